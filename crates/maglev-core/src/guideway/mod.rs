@@ -1,0 +1,614 @@
+//! Guideway: a sequence of spans of Euler-Bernoulli beam finite elements, its modes, and
+//! the evaluation of deflections anywhere through the element shape functions.
+//!
+//! Sign convention: the guideway deflection `w` is positive **downward** (in the direction of
+//! the vehicle's weight); forces on the guideway are positive downward. The guideway occupies
+//! `0 <= x <= total_length()`; before and after it the ground is rigid (a load there deflects
+//! nothing).
+//!
+//! Supports: every support is pinned (deflection zero, rotation free). With
+//! [`Support::SimplySupported`] each span is an independent beam; with [`Support::Continuous`]
+//! the spans form one beam continuous over the intermediate supports.
+//!
+//! For time integration the guideway is represented by its mass-normalised modes below
+//! [`GuidewaySpec::max_mode_frequency`], with modal damping ratio
+//! [`GuidewaySpec::damping_ratio`] in every mode. Each independent beam ("structure") keeps its
+//! own modes, so the cost of a load on one simply supported span does not depend on how many
+//! other spans the route has.
+
+pub mod beam;
+
+use nalgebra::{DMatrix, DVector};
+use std::f64::consts::PI;
+
+/// How the spans are supported.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Support {
+    /// One beam continuous over all supports, pinned at every support.
+    Continuous,
+    /// Independent spans, each pinned at both ends.
+    SimplySupported,
+}
+
+/// Cross-section and material of the guideway beam (uniform along the route).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Section {
+    /// Young's modulus E (Pa).
+    pub youngs_modulus: f64,
+    /// Density rho (kg/m^3).
+    pub density: f64,
+    /// Cross-section area A (m^2).
+    pub area: f64,
+    /// Second moment of area I about the bending axis (m^4).
+    pub second_moment: f64,
+}
+
+impl Section {
+    /// Bending stiffness EI (N m^2).
+    pub fn bending_stiffness(&self) -> f64 {
+        self.youngs_modulus * self.second_moment
+    }
+    /// Mass per unit length rho A (kg/m).
+    pub fn mass_per_length(&self) -> f64 {
+        self.density * self.area
+    }
+    /// Closed-form natural frequency (Hz) of mode `n` of a simply supported span of length `l` (m):
+    /// `f_n = (n pi / L)^2 sqrt(EI / (rho A)) / (2 pi)`.
+    pub fn simply_supported_frequency(&self, l: f64, n: usize) -> f64 {
+        let k = n as f64 * PI / l;
+        k * k * (self.bending_stiffness() / self.mass_per_length()).sqrt() / (2.0 * PI)
+    }
+}
+
+/// Everything that defines a guideway.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GuidewaySpec {
+    /// Span lengths in travel order (m).
+    pub spans: Vec<f64>,
+    /// Support condition.
+    pub support: Support,
+    /// Section and material.
+    pub section: Section,
+    /// Modal damping ratio applied to every retained mode (-), 0 allowed.
+    pub damping_ratio: f64,
+    /// Number of beam elements per span.
+    pub elements_per_span: usize,
+    /// Modes with natural frequency above this (Hz) are not retained for time integration.
+    pub max_mode_frequency: f64,
+}
+
+/// A guideway parameter that cannot describe a physical beam.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{field} = {value}: {reason}")]
+pub struct GuidewayError {
+    /// The parameter, named as its scenario key (e.g. `guideway.spans[1]`).
+    pub field: String,
+    /// The offending value.
+    pub value: f64,
+    /// Why it is rejected.
+    pub reason: &'static str,
+}
+
+impl GuidewaySpec {
+    /// Check every physical quantity; returns all problems found.
+    pub fn validate(&self) -> Vec<GuidewayError> {
+        let mut errs = Vec::new();
+        let mut positive = |field: String, value: f64| {
+            if !(value.is_finite() && value > 0.0) {
+                errs.push(GuidewayError {
+                    field,
+                    value,
+                    reason: "must be a positive finite number",
+                });
+            }
+        };
+        if self.spans.is_empty() {
+            positive("guideway.spans".into(), 0.0);
+        }
+        for (i, &l) in self.spans.iter().enumerate() {
+            positive(format!("guideway.spans[{i}]"), l);
+        }
+        positive("guideway.youngs_modulus".into(), self.section.youngs_modulus);
+        positive("guideway.density".into(), self.section.density);
+        positive("guideway.area".into(), self.section.area);
+        positive("guideway.second_moment".into(), self.section.second_moment);
+        positive("guideway.max_mode_frequency".into(), self.max_mode_frequency);
+        if self.elements_per_span == 0 {
+            errs.push(GuidewayError {
+                field: "guideway.elements_per_span".into(),
+                value: 0.0,
+                reason: "must be at least 1",
+            });
+        }
+        if !(self.damping_ratio.is_finite() && (0.0..1.0).contains(&self.damping_ratio)) {
+            errs.push(GuidewayError {
+                field: "guideway.damping_ratio".into(),
+                value: self.damping_ratio,
+                reason: "must be in [0, 1) (modal damping ratio of an underdamped structure)",
+            });
+        }
+        errs
+    }
+}
+
+/// One span as seen along the route.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SpanInfo {
+    /// Position of the span's first support (m).
+    pub start: f64,
+    /// Span length (m).
+    pub length: f64,
+    /// Index of the structure (independent beam) the span belongs to.
+    pub structure: usize,
+    /// Index of the span's first element within its structure.
+    pub first_element: usize,
+    /// Element length in this span (m).
+    pub element_length: f64,
+}
+
+impl SpanInfo {
+    /// Position of mid-span (m).
+    pub fn middle(&self) -> f64 {
+        self.start + 0.5 * self.length
+    }
+}
+
+/// Finite-element model of one independent beam, and its retained modes.
+#[derive(Debug, Clone)]
+pub struct Structure {
+    /// First node's global position (m).
+    pub start: f64,
+    /// Spans (global indices) of this structure.
+    pub spans: std::ops::Range<usize>,
+    /// Global stiffness matrix on the free DOFs (N/m, N, N m).
+    pub stiffness: DMatrix<f64>,
+    /// Consistent mass matrix on the free DOFs.
+    pub mass: DMatrix<f64>,
+    /// For each of the `2 * n_nodes` nodal DOFs, its index among the free DOFs (None if fixed).
+    pub free_index: Vec<Option<usize>>,
+    /// Natural circular frequencies of the retained modes, ascending (rad/s).
+    pub omega: Vec<f64>,
+    /// Mass-normalised mode shapes restricted to each element: `[element][mode][4]`, flattened.
+    element_modes: Vec<f64>,
+    /// Element lengths, by element index (m).
+    element_length: Vec<f64>,
+}
+
+impl Structure {
+    /// Number of retained modes.
+    pub fn n_modes(&self) -> usize {
+        self.omega.len()
+    }
+    /// Number of elements.
+    pub fn n_elements(&self) -> usize {
+        self.element_length.len()
+    }
+    /// Values (element-local) of every retained mode's 4 element DOFs, for element `e`.
+    fn element_block(&self, e: usize) -> &[f64] {
+        let n = self.n_modes() * 4;
+        &self.element_modes[e * n..(e + 1) * n]
+    }
+}
+
+/// Where a point of the route falls on the guideway.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Location {
+    /// Structure index.
+    pub structure: usize,
+    /// Element index within the structure.
+    pub element: usize,
+    /// Local coordinate in [0, 1].
+    pub xi: f64,
+    /// Element length (m).
+    pub h: f64,
+    /// Global span index.
+    pub span: usize,
+}
+
+/// The assembled guideway: finite-element structures and their modes.
+#[derive(Debug, Clone)]
+pub struct Guideway {
+    /// The specification it was built from.
+    pub spec: GuidewaySpec,
+    /// Spans in travel order.
+    pub spans: Vec<SpanInfo>,
+    /// Independent beams (one for a continuous guideway, one per span otherwise).
+    pub structures: Vec<Structure>,
+    /// All natural frequencies of the FE model below the cutoff, per structure (Hz), same order
+    /// as the modes.
+    span_starts: Vec<f64>,
+}
+
+/// Result of building a guideway.
+pub type Result<T> = std::result::Result<T, GuidewayError>;
+
+impl Guideway {
+    /// Mesh the guideway, assemble every structure and compute its modes below the cutoff.
+    pub fn new(spec: GuidewaySpec) -> Result<Self> {
+        if let Some(e) = spec.validate().into_iter().next() {
+            return Err(e);
+        }
+        let mut spans = Vec::with_capacity(spec.spans.len());
+        let mut x = 0.0;
+        let groups: Vec<std::ops::Range<usize>> = match spec.support {
+            Support::Continuous => vec![0..spec.spans.len()],
+            Support::SimplySupported => (0..spec.spans.len()).map(|i| i..i + 1).collect(),
+        };
+        let mut structures = Vec::with_capacity(groups.len());
+        // Simply supported spans of equal length share their modes: compute them once.
+        let mut cache: Vec<(f64, Structure)> = Vec::new();
+        for (s, group) in groups.into_iter().enumerate() {
+            let start = x;
+            let mut first_element = 0;
+            for i in group.clone() {
+                let l = spec.spans[i];
+                spans.push(SpanInfo {
+                    start: x,
+                    length: l,
+                    structure: s,
+                    first_element,
+                    element_length: l / spec.elements_per_span as f64,
+                });
+                first_element += spec.elements_per_span;
+                x += l;
+            }
+            let lengths = &spec.spans[group.clone()];
+            let reuse = (lengths.len() == 1)
+                .then(|| cache.iter().find(|(l, _)| *l == lengths[0]))
+                .flatten();
+            let mut st = match reuse {
+                Some((_, st)) => st.clone(),
+                None => {
+                    let st = build_structure(&spec, lengths)?;
+                    if lengths.len() == 1 {
+                        cache.push((lengths[0], st.clone()));
+                    }
+                    st
+                }
+            };
+            st.start = start;
+            st.spans = group;
+            structures.push(st);
+        }
+        let span_starts = spans.iter().map(|s| s.start).collect();
+        Ok(Self {
+            spec,
+            spans,
+            structures,
+            span_starts,
+        })
+    }
+
+    /// Total length of the guideway (m).
+    pub fn total_length(&self) -> f64 {
+        self.spans.last().map_or(0.0, |s| s.start + s.length)
+    }
+
+    /// Total number of retained modes over all structures.
+    pub fn n_modes(&self) -> usize {
+        self.structures.iter().map(Structure::n_modes).sum()
+    }
+
+    /// Natural frequencies of all retained modes (Hz), ascending.
+    pub fn frequencies_hz(&self) -> Vec<f64> {
+        let mut f: Vec<f64> = self
+            .structures
+            .iter()
+            .flat_map(|s| s.omega.iter().map(|w| w / (2.0 * PI)))
+            .collect();
+        f.sort_by(f64::total_cmp);
+        f
+    }
+
+    /// Locate `x` (m) on the guideway; `None` on the rigid ground before or after it.
+    pub fn locate(&self, x: f64) -> Option<Location> {
+        if !(x >= 0.0 && x <= self.total_length()) {
+            return None;
+        }
+        let span = self.span_starts.partition_point(|&s| s <= x).saturating_sub(1);
+        let sp = &self.spans[span];
+        let n_e = self.spec.elements_per_span;
+        let u = (x - sp.start) / sp.element_length;
+        let local = (u.floor() as usize).min(n_e - 1);
+        let xi = (u - local as f64).clamp(0.0, 1.0);
+        Some(Location {
+            structure: sp.structure,
+            element: sp.first_element + local,
+            xi,
+            h: sp.element_length,
+            span,
+        })
+    }
+
+    /// Mode-shape values `phi_m(x)` (m per unit modal coordinate) of the structure at `loc`,
+    /// written into `out[..n_modes]`; with `slope`, writes `dphi_m/dx` into `slope[..n_modes]`.
+    pub fn mode_values(&self, loc: &Location, out: &mut [f64], slope: Option<&mut [f64]>) {
+        let st = &self.structures[loc.structure];
+        let n = beam::shape(loc.xi, loc.h);
+        let blk = st.element_block(loc.element);
+        for (m, o) in out[..st.n_modes()].iter_mut().enumerate() {
+            let c = &blk[4 * m..4 * m + 4];
+            *o = n[0] * c[0] + n[1] * c[1] + n[2] * c[2] + n[3] * c[3];
+        }
+        if let Some(slope) = slope {
+            let d = beam::shape_slope(loc.xi, loc.h);
+            for (m, o) in slope[..st.n_modes()].iter_mut().enumerate() {
+                let c = &blk[4 * m..4 * m + 4];
+                *o = d[0] * c[0] + d[1] * c[1] + d[2] * c[2] + d[3] * c[3];
+            }
+        }
+    }
+
+    /// Mode shapes sampled at `points_per_element` points per element, for plotting or export:
+    /// returns `(x, values)` with `values[mode][point]`, modes in the order of
+    /// [`Guideway::frequencies_hz`] (ascending), and the frequencies.
+    pub fn sampled_mode_shapes(&self, points_per_element: usize) -> (Vec<f64>, Vec<Vec<f64>>, Vec<f64>) {
+        let ppe = points_per_element.max(1);
+        let mut xs = Vec::new();
+        for sp in &self.spans {
+            let n = self.spec.elements_per_span * ppe;
+            for k in 0..n {
+                xs.push(sp.start + sp.length * k as f64 / n as f64);
+            }
+        }
+        xs.push(self.total_length());
+        let mut order: Vec<(f64, usize, usize)> = Vec::new();
+        for (s, st) in self.structures.iter().enumerate() {
+            for (m, w) in st.omega.iter().enumerate() {
+                order.push((w / (2.0 * PI), s, m));
+            }
+        }
+        order.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let mut vals = vec![vec![0.0; xs.len()]; order.len()];
+        let max_modes = self.structures.iter().map(Structure::n_modes).max().unwrap_or(0);
+        let mut buf = vec![0.0; max_modes];
+        for (p, &x) in xs.iter().enumerate() {
+            if let Some(loc) = self.locate(x) {
+                self.mode_values(&loc, &mut buf, None);
+                for (k, &(_, s, m)) in order.iter().enumerate() {
+                    if s == loc.structure {
+                        vals[k][p] = buf[m];
+                    }
+                }
+            }
+        }
+        (xs, vals, order.iter().map(|o| o.0).collect())
+    }
+
+    /// Static deflection (m, downward) under point forces `(x, P)` (m, N downward), solved on
+    /// the full finite-element stiffness (no modal truncation).
+    pub fn static_solution(&self, loads: &[(f64, f64)]) -> StaticSolution {
+        let mut nodal: Vec<DVector<f64>> = self
+            .structures
+            .iter()
+            .map(|s| DVector::zeros(s.stiffness.nrows()))
+            .collect();
+        for &(x, p) in loads {
+            if let Some(loc) = self.locate(x) {
+                let st = &self.structures[loc.structure];
+                let n = beam::shape(loc.xi, loc.h);
+                for (a, na) in n.iter().enumerate() {
+                    if let Some(i) = st.free_index[2 * loc.element + a] {
+                        nodal[loc.structure][i] += p * na;
+                    }
+                }
+            }
+        }
+        let dofs = self
+            .structures
+            .iter()
+            .zip(nodal)
+            .map(|(st, f)| {
+                if f.iter().all(|v| *v == 0.0) {
+                    return f;
+                }
+                st.stiffness.clone().cholesky().map_or(f.clone(), |c| c.solve(&f))
+            })
+            .collect();
+        StaticSolution { dofs }
+    }
+
+    /// Deflection (m, downward) at `x` of a static solution.
+    pub fn static_deflection_at(&self, sol: &StaticSolution, x: f64) -> f64 {
+        let Some(loc) = self.locate(x) else { return 0.0 };
+        let st = &self.structures[loc.structure];
+        let n = beam::shape(loc.xi, loc.h);
+        (0..4)
+            .map(|a| st.free_index[2 * loc.element + a].map_or(0.0, |i| n[a] * sol.dofs[loc.structure][i]))
+            .sum()
+    }
+
+    /// Modal coordinates that reproduce, in the retained modes, the static response to point
+    /// forces `(x, P)`: `q_m = phi_m . f / omega_m^2`, written per structure.
+    pub fn modal_static(&self, loads: &[(f64, f64)]) -> Vec<Vec<f64>> {
+        let mut q: Vec<Vec<f64>> = self.structures.iter().map(|s| vec![0.0; s.n_modes()]).collect();
+        let max_modes = self.structures.iter().map(Structure::n_modes).max().unwrap_or(0);
+        let mut buf = vec![0.0; max_modes];
+        for &(x, p) in loads {
+            if let Some(loc) = self.locate(x) {
+                self.mode_values(&loc, &mut buf, None);
+                let st = &self.structures[loc.structure];
+                for m in 0..st.n_modes() {
+                    q[loc.structure][m] += buf[m] * p / (st.omega[m] * st.omega[m]);
+                }
+            }
+        }
+        q
+    }
+}
+
+/// Static nodal solution on the free DOFs of every structure.
+#[derive(Debug, Clone)]
+pub struct StaticSolution {
+    /// Free-DOF displacements per structure.
+    pub dofs: Vec<DVector<f64>>,
+}
+
+/// Assemble one beam over consecutive spans `lengths`, pinned at every support, and compute
+/// its modes below the cutoff.
+fn build_structure(spec: &GuidewaySpec, lengths: &[f64]) -> Result<Structure> {
+    let ne = spec.elements_per_span;
+    let n_el = ne * lengths.len();
+    let n_nodes = n_el + 1;
+    let ei = spec.section.bending_stiffness();
+    let mu = spec.section.mass_per_length();
+    // Pinned supports: deflection DOF fixed at every span boundary node.
+    let mut fixed = vec![false; 2 * n_nodes];
+    for s in 0..=lengths.len() {
+        fixed[2 * s * ne] = true;
+    }
+    let mut free_index = vec![None; 2 * n_nodes];
+    let mut nf = 0;
+    for (d, f) in fixed.iter().enumerate() {
+        if !f {
+            free_index[d] = Some(nf);
+            nf += 1;
+        }
+    }
+    let mut k = DMatrix::zeros(nf, nf);
+    let mut m = DMatrix::zeros(nf, nf);
+    let mut element_length = Vec::with_capacity(n_el);
+    for (s, &l) in lengths.iter().enumerate() {
+        let h = l / ne as f64;
+        let ke = beam::stiffness(ei, h);
+        let me = beam::consistent_mass(mu, h);
+        for j in 0..ne {
+            let e = s * ne + j;
+            element_length.push(h);
+            for a in 0..4 {
+                let Some(ia) = free_index[2 * e + a] else { continue };
+                for b in 0..4 {
+                    let Some(ib) = free_index[2 * e + b] else { continue };
+                    k[(ia, ib)] += ke[a][b];
+                    m[(ia, ib)] += me[a][b];
+                }
+            }
+        }
+    }
+    // Generalised eigenproblem K phi = w^2 M phi via Cholesky M = L L^T.
+    let chol = m.clone().cholesky().ok_or(GuidewayError {
+        field: "guideway".into(),
+        value: f64::NAN,
+        reason: "mass matrix is not positive definite",
+    })?;
+    let l = chol.l();
+    let linv = l.clone().try_inverse().ok_or(GuidewayError {
+        field: "guideway".into(),
+        value: f64::NAN,
+        reason: "mass matrix is singular",
+    })?;
+    let mut a: DMatrix<f64> = &linv * &k * linv.transpose();
+    a = (&a + a.transpose()) * 0.5;
+    let eig = a.symmetric_eigen();
+    let mut order: Vec<usize> = (0..nf).collect();
+    order.sort_by(|&i, &j| eig.eigenvalues[i].total_cmp(&eig.eigenvalues[j]));
+    let w_max = 2.0 * PI * spec.max_mode_frequency;
+    let mut omega = Vec::new();
+    let mut shapes: Vec<DVector<f64>> = Vec::new();
+    let lt_inv = linv.transpose();
+    for &i in &order {
+        let w = eig.eigenvalues[i].max(0.0).sqrt();
+        if w > w_max {
+            break;
+        }
+        let mut phi = &lt_inv * eig.eigenvectors.column(i);
+        // Deterministic sign: the largest deflection entry is positive.
+        let (mut big, mut sgn) = (0.0, 1.0);
+        for d in (0..n_nodes).filter_map(|n| free_index[2 * n]) {
+            if phi[d].abs() > big + 1e-12 * big {
+                big = phi[d].abs();
+                sgn = phi[d].signum();
+            }
+        }
+        phi *= sgn;
+        omega.push(w);
+        shapes.push(phi);
+    }
+    if omega.is_empty() {
+        return Err(GuidewayError {
+            field: "guideway.max_mode_frequency".into(),
+            value: spec.max_mode_frequency,
+            reason: "is below the guideway's first natural frequency: no mode would be retained",
+        });
+    }
+    let nm = omega.len();
+    let mut element_modes = vec![0.0; n_el * nm * 4];
+    for e in 0..n_el {
+        for (mi, phi) in shapes.iter().enumerate() {
+            for a in 0..4 {
+                element_modes[(e * nm + mi) * 4 + a] = free_index[2 * e + a].map_or(0.0, |i| phi[i]);
+            }
+        }
+    }
+    Ok(Structure {
+        start: 0.0,
+        spans: 0..lengths.len(),
+        stiffness: k,
+        mass: m,
+        free_index,
+        omega,
+        element_modes,
+        element_length,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    pub(crate) fn odu_section() -> Section {
+        Section {
+            youngs_modulus: 3.498e10,
+            density: 2409.0,
+            area: 0.5203,
+            second_moment: 0.0895,
+        }
+    }
+
+    fn spec(spans: Vec<f64>, support: Support, ne: usize) -> GuidewaySpec {
+        GuidewaySpec {
+            spans,
+            support,
+            section: odu_section(),
+            damping_ratio: 0.0,
+            elements_per_span: ne,
+            max_mode_frequency: 1e4,
+        }
+    }
+
+    #[test]
+    fn locate_finds_span_element_and_rigid_ground() {
+        let g = Guideway::new(spec(vec![10.0, 20.0], Support::SimplySupported, 4)).unwrap();
+        assert!(g.locate(-0.1).is_none());
+        assert!(g.locate(30.1).is_none());
+        let l = g.locate(12.5).unwrap();
+        assert_eq!((l.span, l.structure, l.element), (1, 1, 0));
+        assert!((l.xi - 0.5).abs() < 1e-12);
+        let end = g.locate(30.0).unwrap();
+        assert_eq!((end.span, end.element), (1, 3));
+        assert!((end.xi - 1.0).abs() < 1e-12);
+    }
+
+    /// Modes are mass-normalised: phi^T M phi = 1, phi^T K phi = omega^2.
+    #[test]
+    fn modes_are_mass_normalised() {
+        let g = Guideway::new(spec(vec![27.0; 3], Support::Continuous, 6)).unwrap();
+        let st = &g.structures[0];
+        let nf = st.stiffness.nrows();
+        // Rebuild the free-DOF vector of mode 2 from element blocks.
+        let m = 2;
+        let mut phi = DVector::zeros(nf);
+        for e in 0..st.n_elements() {
+            let blk = st.element_block(e);
+            for a in 0..4 {
+                if let Some(i) = st.free_index[2 * e + a] {
+                    phi[i] = blk[4 * m + a];
+                }
+            }
+        }
+        let mm = (phi.transpose() * &st.mass * &phi)[0];
+        let kk = (phi.transpose() * &st.stiffness * &phi)[0];
+        assert!((mm - 1.0).abs() < 1e-9, "{mm}");
+        assert!((kk / st.omega[m].powi(2) - 1.0).abs() < 1e-9);
+    }
+}

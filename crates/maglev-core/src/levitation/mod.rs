@@ -1,0 +1,274 @@
+//! EMS levitation: magnet force laws with per-magnet PD gap control, bias currents and the
+//! linearised levitation stiffness and damping.
+//!
+//! The air gap of a magnet is `gap = g0 + w_up(x) - u` with `w_up` the guideway's upward
+//! displacement under the magnet and `u` the magnet's upward displacement; the attractive force
+//! `F` pulls the magnet up and the guideway down. Force laws ([`ForceLaw`]):
+//!
+//! * `Nonlinear` (default): `F = C (I / gap)^2`, `I = max(0, I0 + kp (gap - g0) + kd gap')`,
+//!   with the bias current `I0` set from the magnet's static share of the weight,
+//!   `C (I0 / g0)^2 = F0`.
+//! * `Linearized`: the tangent of the above at `(g0, I0)`:
+//!   `F = F0 + (k_c - k_n) (gap - g0) + c gap'` with control stiffness `k_c = 2 C I0 kp / g0^2`,
+//!   open-loop negative stiffness `k_n = 2 C I0^2 / g0^3` and damping `c = 2 C I0 kd / g0^2`.
+//! * `Paper`: the seed paper's Eqs. 4-7 as written: `F = F0 + C kp^2 e|e| / gap^2 +
+//!   C kd^2 e'|e'| / gap^2`, `e = gap - g0`, keeping the sign of each error (the paper squares
+//!   the errors, which loses it). Its linearisation about `g0` has zero stiffness and damping,
+//!   so small motions are held only by the higher-order terms.
+
+use crate::solver::ConnectorLaw;
+
+/// Which magnet force law to use.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ForceLaw {
+    /// `F = C (I / gap)^2` with PD current control about a bias current.
+    Nonlinear,
+    /// Tangent of the nonlinear law at the nominal gap.
+    Linearized,
+    /// The seed paper's "PD controller equivalence", Eqs. 4-7, signs kept.
+    Paper,
+}
+
+/// Levitation parameters shared by every magnet.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Levitation {
+    /// Force law.
+    pub force_law: ForceLaw,
+    /// Nominal (desired) air gap g0 (m).
+    pub nominal_gap: f64,
+    /// Magnet constant C = mu0 N^2 A / 4 (N m^2 / A^2).
+    pub magnet_constant: f64,
+    /// Proportional gain kp (A/m).
+    pub proportional_gain: f64,
+    /// Derivative gain kd (A s/m).
+    pub derivative_gain: f64,
+    /// Spread each magnet's force (and sensed gap) over its length instead of its centre.
+    pub spread_over_length: bool,
+    /// Gap above which a magnet has lost levitation (m).
+    pub max_gap: f64,
+    /// Current above which the run fails (A).
+    pub max_current: f64,
+}
+
+impl Levitation {
+    /// Check parameters; returns all problems as `(key, reason)`.
+    pub fn validate(&self) -> Vec<(String, String)> {
+        let mut errs = Vec::new();
+        for (k, v) in [
+            ("levitation.nominal_gap", self.nominal_gap),
+            ("levitation.magnet_constant", self.magnet_constant),
+            ("levitation.max_gap", self.max_gap),
+            ("levitation.max_current", self.max_current),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                errs.push((
+                    k.to_string(),
+                    format!("must be a positive finite number (got {v})"),
+                ));
+            }
+        }
+        for (k, v) in [
+            ("levitation.proportional_gain", self.proportional_gain),
+            ("levitation.derivative_gain", self.derivative_gain),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                errs.push((k.to_string(), format!("must be a finite number >= 0 (got {v})")));
+            }
+        }
+        if self.max_gap.is_finite() && self.nominal_gap.is_finite() && self.max_gap <= self.nominal_gap {
+            errs.push((
+                "levitation.max_gap".to_string(),
+                format!("must exceed levitation.nominal_gap ({} m)", self.nominal_gap),
+            ));
+        }
+        errs
+    }
+
+    /// Operating point of a magnet carrying the static force `f0` (N) at the nominal gap.
+    pub fn operating_point(&self, f0: f64) -> OperatingPoint {
+        let (c, g0) = (self.magnet_constant, self.nominal_gap);
+        let i0 = g0 * (f0.max(0.0) / c).sqrt();
+        let negative = 2.0 * c * i0 * i0 / (g0 * g0 * g0);
+        let control = 2.0 * c * i0 * self.proportional_gain / (g0 * g0);
+        let damping = 2.0 * c * i0 * self.derivative_gain / (g0 * g0);
+        let (k, d) = match self.force_law {
+            ForceLaw::Nonlinear | ForceLaw::Linearized => (control - negative, damping),
+            ForceLaw::Paper => (0.0, 0.0),
+        };
+        OperatingPoint {
+            static_force: f0,
+            bias_current: i0,
+            negative_stiffness: negative,
+            control_stiffness: control,
+            control_damping: damping,
+            stiffness: k,
+            damping: d,
+        }
+    }
+
+    /// The connector law of a magnet with operating point `op`.
+    pub fn magnet_law(&self, op: &OperatingPoint) -> MagnetLaw {
+        MagnetLaw {
+            law: self.force_law,
+            c: self.magnet_constant,
+            g0: self.nominal_gap,
+            i0: op.bias_current,
+            kp: self.proportional_gain,
+            kd: self.derivative_gain,
+            f0: op.static_force,
+            k_lin: op.stiffness,
+            c_lin: op.damping,
+        }
+    }
+}
+
+/// Linearised figures of one magnet at the nominal gap.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OperatingPoint {
+    /// Static force carried (N).
+    pub static_force: f64,
+    /// Bias current I0 (A).
+    pub bias_current: f64,
+    /// Open-loop negative stiffness `2 C I0^2 / g0^3` (N/m).
+    pub negative_stiffness: f64,
+    /// Control stiffness `2 C I0 kp / g0^2` (N/m).
+    pub control_stiffness: f64,
+    /// Control damping `2 C I0 kd / g0^2` (N s/m).
+    pub control_damping: f64,
+    /// Net closed-loop levitation stiffness of the selected law at g0 (N/m).
+    pub stiffness: f64,
+    /// Closed-loop levitation damping of the selected law at g0 (N s/m).
+    pub damping: f64,
+}
+
+/// Force law of one magnet as a connector: `lambda` = attractive force (N), `r` = gap (m).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MagnetLaw {
+    law: ForceLaw,
+    c: f64,
+    g0: f64,
+    i0: f64,
+    kp: f64,
+    kd: f64,
+    f0: f64,
+    k_lin: f64,
+    c_lin: f64,
+}
+
+impl MagnetLaw {
+    /// Nominal gap g0 (m).
+    pub fn nominal_gap(&self) -> f64 {
+        self.g0
+    }
+    /// Coil current (A) at gap `gap` (m) and gap rate `rate` (m/s); for the linearized and
+    /// paper laws, the current of the nonlinear law that gives the same force.
+    pub fn current(&self, gap: f64, rate: f64) -> f64 {
+        match self.law {
+            ForceLaw::Nonlinear => (self.i0 + self.kp * (gap - self.g0) + self.kd * rate).max(0.0),
+            _ => {
+                let (f, _, _) = self.force(gap, rate);
+                gap.max(0.0) * (f.max(0.0) / self.c).sqrt()
+            }
+        }
+    }
+}
+
+impl ConnectorLaw for MagnetLaw {
+    fn force(&self, r: f64, rdot: f64) -> (f64, f64, f64) {
+        // Keep the law finite for a closed gap; the model reports the failure.
+        let g = r.max(1e-6 * self.g0);
+        match self.law {
+            ForceLaw::Nonlinear => {
+                let i = self.i0 + self.kp * (g - self.g0) + self.kd * rdot;
+                if i <= 0.0 {
+                    return (0.0, 0.0, 0.0);
+                }
+                let f = self.c * i * i / (g * g);
+                let df_di = 2.0 * self.c * i / (g * g);
+                (f, df_di * self.kp - 2.0 * f / g, df_di * self.kd)
+            }
+            ForceLaw::Linearized => (
+                self.f0 + self.k_lin * (r - self.g0) + self.c_lin * rdot,
+                self.k_lin,
+                self.c_lin,
+            ),
+            ForceLaw::Paper => {
+                let e = g - self.g0;
+                let a = self.c * self.kp * self.kp;
+                let b = self.c * self.kd * self.kd;
+                let g2 = g * g;
+                let fs = a * e * e.abs() / g2;
+                let fd = b * rdot * rdot.abs() / g2;
+                let f = self.f0 + fs + fd;
+                (
+                    f,
+                    2.0 * a * e.abs() / g2 - 2.0 * (fs + fd) / g,
+                    2.0 * b * rdot.abs() / g2,
+                )
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn odu(law: ForceLaw) -> Levitation {
+        Levitation {
+            force_law: law,
+            nominal_gap: 0.00762,
+            magnet_constant: 0.002168,
+            proportional_gain: 110.0 / 0.0254,
+            derivative_gain: 1.5 / 0.0254,
+            spread_over_length: false,
+            max_gap: 0.02,
+            max_current: 200.0,
+        }
+    }
+
+    /// Derived figures from the notes: I0 ~ 15.4 A for W/12 of 10,890 kg.
+    #[test]
+    fn odu_operating_point() {
+        let lev = odu(ForceLaw::Nonlinear);
+        let op = lev.operating_point(10_890.0 * 9.80665 / 12.0);
+        assert!((op.bias_current - 15.4).abs() < 0.1, "{}", op.bias_current);
+        let law = lev.magnet_law(&op);
+        let (f, _, _) = law.force(0.00762, 0.0);
+        assert!((f - op.static_force).abs() < 1e-9 * f);
+        assert!(op.stiffness > 0.0);
+    }
+
+    /// The analytic derivatives of every law match finite differences.
+    #[test]
+    fn law_derivatives_match_finite_differences() {
+        for law in [ForceLaw::Nonlinear, ForceLaw::Linearized, ForceLaw::Paper] {
+            let lev = odu(law);
+            let l = lev.magnet_law(&lev.operating_point(8000.0));
+            for &(g, gd) in &[(0.0070, 0.01), (0.0080, -0.02), (0.0076, 0.0)] {
+                let (_, kr, kv) = l.force(g, gd);
+                let h = 1e-8;
+                let nr = (l.force(g + h, gd).0 - l.force(g - h, gd).0) / (2.0 * h);
+                let hv = 1e-6;
+                let nv = (l.force(g, gd + hv).0 - l.force(g, gd - hv).0) / (2.0 * hv);
+                assert!(
+                    (kr - nr).abs() <= 1e-5 * nr.abs().max(1e3),
+                    "{law:?} kr {kr} {nr}"
+                );
+                // (+1: the paper law is quadratic in the rate, so the central difference at rate 0 is off by C kd^2 hv / g^2 ~ 0.1)
+                assert!((kv - nv).abs() <= 1e-5 * nv.abs() + 1.0, "{law:?} kv {kv} {nv}");
+            }
+        }
+    }
+
+    /// Linearized law equals the tangent of the nonlinear law.
+    #[test]
+    fn linearized_is_tangent_of_nonlinear() {
+        let nl = odu(ForceLaw::Nonlinear);
+        let li = odu(ForceLaw::Linearized);
+        let op = nl.operating_point(8000.0);
+        let (_, kr, kv) = nl.magnet_law(&op).force(0.00762, 0.0);
+        let (_, lr, lv) = li.magnet_law(&li.operating_point(8000.0)).force(0.00762, 0.0);
+        assert!((kr - lr).abs() < 1e-6 * kr.abs() && (kv - lv).abs() < 1e-9 * kv);
+    }
+}

@@ -1,0 +1,749 @@
+//! Model assembly, the time loop and the recorded signals.
+//!
+//! Data flow: [`Scenario`] -> [`Model::new`] (guideway FE and modes, vehicle matrices, bias
+//! currents, coupled system) -> [`Model::run`] (static equilibrium at t = 0, then Newmark steps)
+//! -> [`Record`] (named signals) -> [`Summary`] (post-processing).
+
+use crate::guideway::{Guideway, GuidewayError, GuidewaySpec, Location};
+use crate::levitation::{Levitation, MagnetLaw, OperatingPoint};
+use crate::motion::SpeedProfile;
+use crate::solver::{BlockSpec, ConnectorLaw, CoupledSystem, SpringDamper, StepError};
+use crate::vehicle::{MaglevVehicle, PointForce, Vehicle, VehicleError, G};
+
+/// Time stepping and output settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RunSettings {
+    /// Simulated duration (s).
+    pub duration: f64,
+    /// Integration time step (s).
+    pub time_step: f64,
+    /// Interval between recorded rows (s); a whole multiple of the time step.
+    pub output_interval: f64,
+}
+
+/// Everything a run needs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scenario {
+    /// Name (used for the default output folder).
+    pub name: String,
+    /// Guideway.
+    pub guideway: GuidewaySpec,
+    /// Vehicle.
+    pub vehicle: Vehicle,
+    /// Motion of the vehicle's reference point.
+    pub motion: SpeedProfile,
+    /// Time stepping.
+    pub run: RunSettings,
+}
+
+/// Why a model could not be built.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ModelError {
+    /// Bad guideway parameter.
+    #[error(transparent)]
+    Guideway(#[from] GuidewayError),
+    /// Bad vehicle parameter.
+    #[error(transparent)]
+    Vehicle(#[from] VehicleError),
+    /// Any other inconsistent setting, named by its scenario key.
+    #[error("{key}: {reason}")]
+    Setting {
+        /// Scenario key.
+        key: String,
+        /// Why.
+        reason: String,
+    },
+    /// No static equilibrium could be found at t = 0.
+    #[error("no static equilibrium at t = 0: {0}")]
+    Equilibrium(StepError),
+}
+
+/// A physical failure that ends a run early.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Failure {
+    /// Simulated time (s).
+    pub time: f64,
+    /// Reference-point position (m).
+    pub position: f64,
+    /// What happened, naming the magnet and quantity.
+    pub reason: String,
+}
+
+/// Recorded signals: one row per output instant, columns named by [`Record::channels`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Record {
+    /// Column names.
+    pub channels: Vec<String>,
+    /// Row-major values, `rows * channels.len()`.
+    pub data: Vec<f64>,
+}
+
+impl Record {
+    /// Number of rows.
+    pub fn rows(&self) -> usize {
+        if self.channels.is_empty() {
+            0
+        } else {
+            self.data.len() / self.channels.len()
+        }
+    }
+    /// Index of a channel.
+    pub fn index(&self, name: &str) -> Option<usize> {
+        self.channels.iter().position(|c| c == name)
+    }
+    /// A column as a vector, if present.
+    pub fn column(&self, name: &str) -> Option<Vec<f64>> {
+        let i = self.index(name)?;
+        let n = self.channels.len();
+        Some(self.data.chunks_exact(n).map(|r| r[i]).collect())
+    }
+}
+
+/// Per-span figures of a run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SpanSummary {
+    /// Largest mid-span deflection (m, downward).
+    pub midspan_max_deflection: f64,
+    /// Smallest (most upward) mid-span deflection (m, downward positive).
+    pub midspan_min_deflection: f64,
+    /// Largest static mid-span deflection under the same loads at any vehicle position (m).
+    pub static_midspan_deflection: f64,
+    /// Dynamic amplification factor `midspan_max_deflection / static_midspan_deflection`.
+    pub dynamic_amplification: f64,
+}
+
+/// Scalar results of a run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Summary {
+    /// Simulated time reached (s).
+    pub simulated_time: f64,
+    /// Per span, in travel order.
+    pub spans: Vec<SpanSummary>,
+    /// Largest |vertical body acceleration| (m/s^2), when the vehicle has a body.
+    pub max_abs_body_accel: Option<f64>,
+    /// Smallest and largest air gap over all magnets (m), for a maglev.
+    pub gap_range: Option<(f64, f64)>,
+    /// Number of time steps taken.
+    pub steps: u64,
+}
+
+/// Result of a run: the signals, the summary, and the failure if the run stopped early.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunOutput {
+    /// Signals.
+    pub record: Record,
+    /// Scalars.
+    pub summary: Summary,
+    /// `None` if the run completed.
+    pub failure: Option<Failure>,
+}
+
+/// Progress report passed to the observer of [`Model::run_with`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Progress {
+    /// Simulated time (s).
+    pub time: f64,
+    /// Run duration (s).
+    pub duration: f64,
+    /// Vehicle speed (m/s).
+    pub speed: f64,
+}
+
+/// A magnet's load points: offsets from the reference point and weights (sum 1).
+#[derive(Debug, Clone)]
+struct MagnetPoints {
+    offsets: Vec<f64>,
+    weight: f64,
+}
+
+/// The assembled model, ready to run.
+pub struct Model {
+    /// The scenario it was built from.
+    pub scenario: Scenario,
+    /// Guideway FE model and modes.
+    pub guideway: Guideway,
+    system: CoupledSystem,
+    vehicle_offset: usize,
+    stride: u64,
+    n_steps: u64,
+    /// Operating points of the magnets (maglev only).
+    pub operating_points: Vec<OperatingPoint>,
+    laws: Vec<MagnetLaw>,
+    magnet_points: Vec<MagnetPoints>,
+    midspan: Vec<(Location, Vec<f64>)>,
+    phi: Vec<f64>,
+    dphi: Vec<f64>,
+    touched: Vec<bool>,
+}
+
+impl Model {
+    /// Build the guideway, the vehicle and the coupled system.
+    pub fn new(scenario: Scenario) -> Result<Self, ModelError> {
+        let run = scenario.run;
+        for (k, v) in [
+            ("run.duration", run.duration),
+            ("run.time_step", run.time_step),
+            ("run.output_interval", run.output_interval),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(ModelError::Setting {
+                    key: k.into(),
+                    reason: format!("must be a positive finite number (got {v})"),
+                });
+            }
+        }
+        let stride_f = run.output_interval / run.time_step;
+        let stride = stride_f.round();
+        if stride < 1.0 || (stride - stride_f).abs() > 1e-6 * stride_f {
+            return Err(ModelError::Setting {
+                key: "run.output_interval".into(),
+                reason: format!(
+                    "must be a whole multiple of run.time_step ({} s); got {} s",
+                    run.time_step, run.output_interval
+                ),
+            });
+        }
+        let n_steps = (run.duration / run.time_step - 1e-9).ceil().max(1.0) as u64;
+        let m = &scenario.motion;
+        for (k, v) in [
+            ("motion.start", m.start),
+            ("motion.speed", m.speed),
+            ("motion.hold_time", m.hold_time),
+            ("motion.ramp_time", m.ramp_time),
+        ] {
+            if !v.is_finite() || (k != "motion.start" && v < 0.0) {
+                return Err(ModelError::Setting {
+                    key: k.into(),
+                    reason: format!(
+                        "must be a finite number{} (got {v})",
+                        if k == "motion.start" { "" } else { " >= 0" }
+                    ),
+                });
+            }
+        }
+        let guideway = Guideway::new(scenario.guideway.clone())?;
+        let mut blocks: Vec<BlockSpec> = guideway
+            .structures
+            .iter()
+            .map(|s| BlockSpec::Modal {
+                omega: s.omega.clone(),
+                zeta: scenario.guideway.damping_ratio,
+            })
+            .collect();
+        let vehicle_offset = guideway.n_modes();
+        let mut laws: Vec<Box<dyn ConnectorLaw>> = Vec::new();
+        let mut gravity = Vec::new();
+        let mut operating_points = Vec::new();
+        let mut magnet_laws = Vec::new();
+        let mut magnet_points = Vec::new();
+        match &scenario.vehicle {
+            Vehicle::MovingForce(forces) => {
+                for (i, f) in forces.iter().enumerate() {
+                    if !(f.offset.is_finite() && f.force.is_finite()) {
+                        return Err(ModelError::Setting {
+                            key: format!("vehicle.forces[{i}]"),
+                            reason: "offset and force must be finite".into(),
+                        });
+                    }
+                }
+            }
+            Vehicle::SprungMass(s) => {
+                for (k, v, pos) in [
+                    ("vehicle.mass", s.mass, true),
+                    ("vehicle.stiffness", s.stiffness, true),
+                    ("vehicle.damping", s.damping, false),
+                ] {
+                    if !(v.is_finite() && (v > 0.0 || (!pos && v == 0.0))) {
+                        return Err(ModelError::Setting {
+                            key: k.into(),
+                            reason: format!(
+                                "must be a {} finite number (got {v})",
+                                if pos { "positive" } else { "non-negative" }
+                            ),
+                        });
+                    }
+                }
+                blocks.push(BlockSpec::Dense {
+                    m: nalgebra::DMatrix::from_element(1, 1, s.mass),
+                    c: nalgebra::DMatrix::zeros(1, 1),
+                    k: nalgebra::DMatrix::zeros(1, 1),
+                });
+                gravity = vec![-s.mass * G];
+                laws.push(Box::new(SpringDamper {
+                    k: s.stiffness,
+                    c: s.damping,
+                    r_free: 0.0,
+                }));
+            }
+            Vehicle::Maglev(v, lev) => {
+                if let Some((key, reason)) = lev.validate().into_iter().next() {
+                    return Err(ModelError::Setting { key, reason });
+                }
+                let mats = v.matrices()?;
+                let shares = static_shares(v, &mats)?;
+                for (j, &f0) in shares.iter().enumerate() {
+                    let op = lev.operating_point(f0);
+                    let law = lev.magnet_law(&op);
+                    laws.push(Box::new(law));
+                    magnet_laws.push(law);
+                    operating_points.push(op);
+                    magnet_points.push(magnet_points_of(v, j, lev, &guideway));
+                }
+                gravity = mats.gravity.clone();
+                blocks.push(BlockSpec::Dense {
+                    m: mats.m,
+                    c: mats.c,
+                    k: mats.k,
+                });
+            }
+        }
+        let mut system = CoupledSystem::new(blocks, laws, run.time_step, stride as u64);
+        for (i, g) in gravity.iter().enumerate() {
+            system.f_ext[vehicle_offset + i] = *g;
+        }
+        let max_modes = guideway.structures.iter().map(|s| s.n_modes()).max().unwrap_or(0);
+        let midspan = guideway
+            .spans
+            .iter()
+            .map(|sp| {
+                let loc = guideway.locate(sp.middle()).expect("mid-span is on the guideway");
+                let mut v = vec![0.0; max_modes];
+                guideway.mode_values(&loc, &mut v, None);
+                (loc, v)
+            })
+            .collect();
+        let n_struct = guideway.structures.len();
+        let mut model = Self {
+            scenario,
+            guideway,
+            system,
+            vehicle_offset,
+            stride: stride as u64,
+            n_steps,
+            operating_points,
+            laws: magnet_laws,
+            magnet_points,
+            midspan,
+            phi: vec![0.0; max_modes],
+            dphi: vec![0.0; max_modes],
+            touched: vec![false; n_struct],
+        };
+        model.prepare(0.0);
+        model.system.solve_static().map_err(ModelError::Equilibrium)?;
+        Ok(model)
+    }
+
+    /// The coupled system (state, forces) at the current time.
+    pub fn system(&self) -> &CoupledSystem {
+        &self.system
+    }
+
+    /// Static point loads of the vehicle, `(offset from reference point, force down)`.
+    pub fn static_loads(&self) -> Vec<PointForce> {
+        match &self.scenario.vehicle {
+            Vehicle::MovingForce(f) => f.clone(),
+            Vehicle::SprungMass(s) => vec![PointForce {
+                offset: 0.0,
+                force: s.mass * G,
+            }],
+            Vehicle::Maglev(..) => self
+                .magnet_points
+                .iter()
+                .zip(&self.operating_points)
+                .flat_map(|(p, op)| {
+                    p.offsets.iter().map(move |&o| PointForce {
+                        offset: o,
+                        force: op.static_force * p.weight,
+                    })
+                })
+                .collect(),
+        }
+    }
+
+    /// Set loads, connectors and active structures for time `t`.
+    fn prepare(&mut self, t: f64) {
+        let motion = self.scenario.motion;
+        let x_ref = motion.position(t);
+        let v = motion.speed_at(t);
+        let g = &self.guideway;
+        let sys = &mut self.system;
+        self.touched.iter_mut().for_each(|t| *t = false);
+        let touch = |x: f64, touched: &mut Vec<bool>| {
+            if let Some(l) = g.locate(x) {
+                touched[l.structure] = true;
+            }
+        };
+        match &self.scenario.vehicle {
+            Vehicle::MovingForce(forces) => forces
+                .iter()
+                .for_each(|f| touch(x_ref + f.offset, &mut self.touched)),
+            Vehicle::SprungMass(_) => touch(x_ref, &mut self.touched),
+            Vehicle::Maglev(..) => {
+                for p in &self.magnet_points {
+                    p.offsets.iter().for_each(|o| touch(x_ref + o, &mut self.touched));
+                }
+            }
+        }
+        for (s, &on) in self.touched.iter().enumerate() {
+            // A continuous guideway is one structure: it stays active once loaded.
+            sys.set_active(s, on);
+            if on {
+                let o = sys.block_offset(s);
+                let n = g.structures[s].n_modes();
+                sys.f_ext[o..o + n].iter_mut().for_each(|f| *f = 0.0);
+            }
+        }
+        sys.connectors.clear();
+        let (phi, dphi) = (&mut self.phi, &mut self.dphi);
+        match &self.scenario.vehicle {
+            Vehicle::MovingForce(forces) => {
+                for f in forces {
+                    if let Some(l) = g.locate(x_ref + f.offset) {
+                        g.mode_values(&l, phi, None);
+                        let o = sys.block_offset(l.structure);
+                        for m in 0..g.structures[l.structure].n_modes() {
+                            sys.f_ext[o + m] += f.force * phi[m];
+                        }
+                    }
+                }
+            }
+            Vehicle::SprungMass(_) => {
+                // r = z - w_up = z + sum phi q (spring elongation), tension positive.
+                sys.connectors.begin(0.0, 0);
+                sys.connectors.term(self.vehicle_offset, 1.0);
+                if let Some(l) = g.locate(x_ref) {
+                    g.mode_values(&l, phi, Some(dphi));
+                    let o = sys.block_offset(l.structure);
+                    for m in 0..g.structures[l.structure].n_modes() {
+                        sys.connectors.term(o + m, phi[m]);
+                        sys.connectors.rate_term(o + m, v * dphi[m]);
+                    }
+                }
+            }
+            Vehicle::Maglev(..) => {
+                // r = gap = g0 + w_up - u = g0 - sum phi q - u.
+                let g0 = self.laws.first().map_or(0.0, |l| l.nominal_gap());
+                for (j, p) in self.magnet_points.iter().enumerate() {
+                    sys.connectors.begin(g0, j);
+                    sys.connectors.term(self.vehicle_offset + j, -1.0);
+                    for &off in &p.offsets {
+                        if let Some(l) = g.locate(x_ref + off) {
+                            g.mode_values(&l, phi, Some(dphi));
+                            let o = sys.block_offset(l.structure);
+                            for m in 0..g.structures[l.structure].n_modes() {
+                                sys.connectors.term(o + m, -p.weight * phi[m]);
+                                sys.connectors.rate_term(o + m, -p.weight * v * dphi[m]);
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// Run to the end (or the first physical failure).
+    pub fn run(self) -> RunOutput {
+        self.run_with(|_| {})
+    }
+
+    /// Run, calling `observer` about every 1% of the duration.
+    pub fn run_with(mut self, mut observer: impl FnMut(Progress)) -> RunOutput {
+        let channels = self.channels();
+        let mut data = Vec::with_capacity(channels.len() * (self.n_steps / self.stride + 2) as usize);
+        let mut row = vec![0.0; channels.len()];
+        self.snapshot(&mut row);
+        data.extend_from_slice(&row);
+        let mut failure = self.check_failure();
+        let report_every = (self.n_steps / 100).max(1);
+        let dt = self.scenario.run.time_step;
+        let mut step = 0;
+        while failure.is_none() && step < self.n_steps {
+            let t_new = (step + 1) as f64 * dt;
+            self.prepare(t_new);
+            if let Err(e) = self.system.step() {
+                failure = Some(Failure {
+                    time: t_new,
+                    position: self.scenario.motion.position(t_new),
+                    reason: e.to_string(),
+                });
+                break;
+            }
+            // Keep time an exact multiple of dt (no drift from repeated addition).
+            self.system.time = t_new;
+            step += 1;
+            failure = self.check_failure();
+            if step % self.stride == 0 || failure.is_some() {
+                self.snapshot(&mut row);
+                if row.iter().all(|v| v.is_finite()) {
+                    data.extend_from_slice(&row);
+                }
+            }
+            if step % report_every == 0 {
+                observer(Progress {
+                    time: t_new,
+                    duration: self.scenario.run.duration,
+                    speed: self.scenario.motion.speed_at(t_new),
+                });
+            }
+        }
+        let record = Record { channels, data };
+        let summary = self.summarize(&record);
+        RunOutput {
+            record,
+            summary,
+            failure,
+        }
+    }
+
+    fn check_failure(&self) -> Option<Failure> {
+        let Vehicle::Maglev(_, lev) = &self.scenario.vehicle else {
+            return None;
+        };
+        let t = self.system.time;
+        let pos = self.scenario.motion.position(t);
+        let fail = |reason: String| {
+            Some(Failure {
+                time: t,
+                position: pos,
+                reason,
+            })
+        };
+        for (j, law) in self.laws.iter().enumerate() {
+            let gap = self.system.r[j];
+            let rate = self.system.rdot[j];
+            if !gap.is_finite() {
+                return fail(format!("magnet {}: non-finite air gap", j + 1));
+            }
+            if gap <= 0.0 {
+                return fail(format!(
+                    "magnet {}: air gap closed (gap = {:.3} mm): the magnet strikes the guideway",
+                    j + 1,
+                    gap * 1e3
+                ));
+            }
+            if gap > lev.max_gap {
+                return fail(format!(
+                    "magnet {}: lost levitation (gap = {:.3} mm exceeds levitation.max_gap = {:.3} mm)",
+                    j + 1,
+                    gap * 1e3,
+                    lev.max_gap * 1e3
+                ));
+            }
+            let i = law.current(gap, rate);
+            if i > lev.max_current {
+                return fail(format!(
+                    "magnet {}: current {:.1} A exceeds levitation.max_current = {:.1} A",
+                    j + 1,
+                    i,
+                    lev.max_current
+                ));
+            }
+        }
+        None
+    }
+
+    fn n_spans(&self) -> usize {
+        self.guideway.spans.len()
+    }
+
+    /// Names of the recorded channels.
+    pub fn channels(&self) -> Vec<String> {
+        let mut c: Vec<String> = vec!["time".into(), "position".into(), "speed".into()];
+        c.extend((1..=self.n_spans()).map(|k| format!("deflection_mid_{k}")));
+        match &self.scenario.vehicle {
+            Vehicle::MovingForce(_) => {}
+            Vehicle::SprungMass(_) => {
+                c.extend(["body_accel", "body_displacement", "contact_force"].map(String::from));
+            }
+            Vehicle::Maglev(v, _) => {
+                let n = v.magnets.len();
+                c.extend((1..=n).map(|j| format!("gap_{j}")));
+                c.extend((1..=n).map(|j| format!("current_{j}")));
+                c.extend((1..=n).map(|j| format!("force_{j}")));
+                c.extend(["body_accel", "body_heave", "body_pitch", "body_roll"].map(String::from));
+                for b in 1..=v.bogies.len() {
+                    c.extend([
+                        format!("bogie_{b}_heave"),
+                        format!("bogie_{b}_pitch"),
+                        format!("bogie_{b}_roll"),
+                    ]);
+                }
+            }
+        }
+        c
+    }
+
+    fn snapshot(&mut self, row: &mut [f64]) {
+        let t = self.system.time;
+        self.system.sync();
+        let m = &self.scenario.motion;
+        row[0] = t;
+        row[1] = m.position(t);
+        row[2] = m.speed_at(t);
+        let x = &self.system.state.x;
+        for (k, (loc, phi)) in self.midspan.iter().enumerate() {
+            let o = self.system.block_offset(loc.structure);
+            let n = self.guideway.structures[loc.structure].n_modes();
+            row[3 + k] = (0..n).map(|i| phi[i] * x[o + i]).sum();
+        }
+        let mut c = 3 + self.n_spans();
+        let vo = self.vehicle_offset;
+        let st = &self.system.state;
+        match &self.scenario.vehicle {
+            Vehicle::MovingForce(_) => {}
+            Vehicle::SprungMass(_) => {
+                row[c] = st.a[vo];
+                row[c + 1] = st.x[vo];
+                row[c + 2] = -self.system.lambda.first().copied().unwrap_or(0.0);
+            }
+            Vehicle::Maglev(v, _) => {
+                let n = v.magnets.len();
+                for j in 0..n {
+                    let (gap, rate) = (self.system.r[j], self.system.rdot[j]);
+                    row[c + j] = gap;
+                    row[c + n + j] = self.laws[j].current(gap, rate);
+                    row[c + 2 * n + j] = self.system.lambda[j];
+                }
+                c += 3 * n;
+                let b = vo + v.body_dof();
+                row[c] = st.a[b];
+                row[c + 1] = st.x[b];
+                row[c + 2] = st.x[b + 1];
+                row[c + 3] = st.x[b + 2];
+                c += 4;
+                for bi in 0..v.bogies.len() {
+                    let d = vo + v.bogie_dof(bi);
+                    row[c + 3 * bi] = st.x[d];
+                    row[c + 3 * bi + 1] = st.x[d + 1];
+                    row[c + 3 * bi + 2] = st.x[d + 2];
+                }
+            }
+        }
+    }
+
+    /// Largest static mid-span deflection of every span under the vehicle's static loads, over
+    /// all vehicle positions (full FE stiffness, by reciprocity from unit loads at mid-span).
+    pub fn static_midspan_deflections(&self) -> Vec<f64> {
+        let loads = self.static_loads();
+        let g = &self.guideway;
+        let (lo, hi) = loads
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), f| {
+                (a.min(f.offset), b.max(f.offset))
+            });
+        let h = g
+            .spans
+            .iter()
+            .map(|s| s.element_length)
+            .fold(f64::INFINITY, f64::min)
+            / 8.0;
+        let (x0, x1) = (-hi, g.total_length() - lo);
+        let n = ((x1 - x0) / h).ceil() as usize;
+        g.spans
+            .iter()
+            .map(|sp| {
+                let infl = g.static_solution(&[(sp.middle(), 1.0)]);
+                (0..=n)
+                    .map(|i| {
+                        let xr = x0 + (x1 - x0) * i as f64 / n as f64;
+                        loads
+                            .iter()
+                            .map(|f| f.force * g.static_deflection_at(&infl, xr + f.offset))
+                            .sum::<f64>()
+                    })
+                    .fold(0.0f64, f64::max)
+            })
+            .collect()
+    }
+
+    fn summarize(&self, rec: &Record) -> Summary {
+        let stat = self.static_midspan_deflections();
+        let spans = (0..self.n_spans())
+            .map(|k| {
+                let col = rec
+                    .column(&format!("deflection_mid_{}", k + 1))
+                    .unwrap_or_default();
+                let max = col.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+                let min = col.iter().copied().fold(f64::INFINITY, f64::min);
+                SpanSummary {
+                    midspan_max_deflection: max,
+                    midspan_min_deflection: min,
+                    static_midspan_deflection: stat[k],
+                    dynamic_amplification: if stat[k] > 0.0 { max / stat[k] } else { f64::NAN },
+                }
+            })
+            .collect();
+        let max_abs_body_accel = rec
+            .column("body_accel")
+            .map(|c| c.iter().fold(0.0f64, |m, v| m.max(v.abs())));
+        let gap_range = match &self.scenario.vehicle {
+            Vehicle::Maglev(v, _) => {
+                let mut r = (f64::INFINITY, f64::NEG_INFINITY);
+                for j in 1..=v.magnets.len() {
+                    for g in rec.column(&format!("gap_{j}")).unwrap_or_default() {
+                        r = (r.0.min(g), r.1.max(g));
+                    }
+                }
+                Some(r)
+            }
+            _ => None,
+        };
+        Summary {
+            simulated_time: self.system.time,
+            spans,
+            max_abs_body_accel,
+            gap_range,
+            steps: self.system.steps(),
+        }
+    }
+}
+
+/// Static force each magnet must carry for all magnets to sit at the same height (nominal gap
+/// on a rigid, flat guideway): magnet DOFs held, the rest of the vehicle in equilibrium.
+pub fn static_shares(
+    v: &MaglevVehicle,
+    mats: &crate::vehicle::VehicleMatrices,
+) -> Result<Vec<f64>, ModelError> {
+    let nm = v.magnets.len();
+    let n = v.n_dofs();
+    let nr = n - nm;
+    let krr = mats.k.view((nm, nm), (nr, nr)).into_owned();
+    let gr = nalgebra::DVector::from_iterator(nr, mats.gravity[nm..].iter().copied());
+    let ur = krr.lu().solve(&gr).ok_or_else(|| ModelError::Setting {
+        key: "vehicle".into(),
+        reason: "the bogies and body are not held by the magnets and springs (singular stiffness): check that every bogie carries magnets that are not all on one line and that the springs support the body".into(),
+    })?;
+    let kmr = mats.k.view((0, nm), (nm, nr));
+    let shares: Vec<f64> = (0..nm).map(|j| (kmr.row(j) * &ur)[0] - mats.gravity[j]).collect();
+    // K_mr u_r is the spring force on the magnet (down negative): the magnet force must balance it.
+    let shares: Vec<f64> = shares.iter().map(|s| -s).collect();
+    for (j, &s) in shares.iter().enumerate() {
+        if !(s > 0.0) {
+            return Err(ModelError::Setting {
+                key: format!("vehicle.magnets[{j}]"),
+                reason: format!("would have to push the vehicle away from the guideway (static share {s:.1} N): move it or the springs"),
+            });
+        }
+    }
+    Ok(shares)
+}
+
+fn magnet_points_of(v: &MaglevVehicle, j: usize, lev: &Levitation, _g: &Guideway) -> MagnetPoints {
+    let centre = v.magnet_offset(j);
+    if !lev.spread_over_length {
+        return MagnetPoints {
+            offsets: vec![centre],
+            weight: 1.0,
+        };
+    }
+    // Midpoint rule over the pole length: 8 equal segments.
+    let n = 8;
+    let l = v.magnets[j].length;
+    let offsets = (0..n)
+        .map(|i| centre - 0.5 * l + l * (i as f64 + 0.5) / n as f64)
+        .collect();
+    MagnetPoints {
+        offsets,
+        weight: 1.0 / n as f64,
+    }
+}

@@ -1,0 +1,1050 @@
+//! Coupled time integration: linear second-order subsystems joined by nonlinear connectors.
+//!
+//! The system is `M x'' + C x' + K x = f(t) - sum_j a_j(t) lambda_j`, where `M, C, K` are
+//! block-diagonal (each block a *linear subsystem*: a set of modal coordinates with diagonal
+//! matrices, or a small dense multibody model), and each *connector* `j` couples blocks through
+//! a scalar relative coordinate
+//!
+//! ```text
+//! r_j = r0_j + a_j(t) . x,      r_j' = a_j(t) . x' + a_j'(t) . x
+//! ```
+//!
+//! with a force `lambda_j = law_j(r_j, r_j')` that tends to reduce `r_j`. The integrator knows
+//! nothing of what the blocks or connectors stand for (a guideway, a vehicle, a magnet gap, a
+//! spring).
+//!
+//! ## Method
+//! Newmark's average-acceleration rule (trapezoidal rule, `beta = 1/4`, `gamma = 1/2`):
+//! second-order accurate, unconditionally stable for linear systems, no numerical damping,
+//! relative period error about `(omega dt)^2 / 12`. All blocks and connectors are advanced
+//! together, implicitly: each step reduces the coupled equations to the connector forces
+//! (a Schur complement of size = number of connectors), solved by Newton's method to a
+//! relative tolerance of 1e-10. A linear connector law converges in one iteration.
+//!
+//! Blocks without load or connector ("inactive", such as a simply supported span that the
+//! vehicle has left) are not stepped: they are brought up to date in free vibration with the
+//! exact Newmark recurrence only when their state is read, so the cost of a step does not grow
+//! with unloaded structures.
+
+use nalgebra::{DMatrix, DVector};
+
+/// Newmark average-acceleration constants.
+pub const BETA: f64 = 0.25;
+/// Newmark average-acceleration constants.
+pub const GAMMA: f64 = 0.5;
+
+/// A linear second-order subsystem.
+#[derive(Debug, Clone)]
+pub enum BlockSpec {
+    /// Unit-mass modal coordinates: `q'' + 2 zeta omega q' + omega^2 q = f`.
+    Modal {
+        /// Circular frequencies (rad/s).
+        omega: Vec<f64>,
+        /// Damping ratio of every mode (-).
+        zeta: f64,
+    },
+    /// Small dense system with mass, damping and stiffness matrices (SI units of its DOFs).
+    Dense {
+        /// Mass matrix (symmetric positive definite).
+        m: DMatrix<f64>,
+        /// Damping matrix.
+        c: DMatrix<f64>,
+        /// Stiffness matrix.
+        k: DMatrix<f64>,
+    },
+}
+
+impl BlockSpec {
+    fn len(&self) -> usize {
+        match self {
+            BlockSpec::Modal { omega, .. } => omega.len(),
+            BlockSpec::Dense { m, .. } => m.nrows(),
+        }
+    }
+}
+
+/// Force law of a connector: the force `lambda` (N) tending to reduce the relative coordinate
+/// `r`, as a function of `r` and its rate.
+pub trait ConnectorLaw {
+    /// `(lambda, d lambda / d r, d lambda / d r')`.
+    fn force(&self, r: f64, rdot: f64) -> (f64, f64, f64);
+}
+
+/// Linear spring-damper law `lambda = k (r - r_free) + c r'` (N; tension positive).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SpringDamper {
+    /// Stiffness (N/m).
+    pub k: f64,
+    /// Damping (N s/m).
+    pub c: f64,
+    /// Value of `r` at which the spring is unloaded.
+    pub r_free: f64,
+}
+
+impl ConnectorLaw for SpringDamper {
+    fn force(&self, r: f64, rdot: f64) -> (f64, f64, f64) {
+        (self.k * (r - self.r_free) + self.c * rdot, self.k, self.c)
+    }
+}
+
+/// Why a step could not be taken.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum StepError {
+    /// Newton's method on the connector forces did not converge.
+    #[error("connector forces did not converge in {iterations} Newton iterations at t = {time} s (largest residual {residual} N on connector {connector})")]
+    NotConverged {
+        /// Simulated time (s).
+        time: f64,
+        /// Iterations made.
+        iterations: usize,
+        /// Largest force residual (N).
+        residual: f64,
+        /// Connector with the largest residual.
+        connector: usize,
+    },
+    /// The Newton matrix is singular.
+    #[error("singular coupled system at t = {time} s")]
+    Singular {
+        /// Simulated time (s).
+        time: f64,
+    },
+    /// A state value became NaN or infinite.
+    #[error("non-finite state at t = {time} s")]
+    NonFinite {
+        /// Simulated time (s).
+        time: f64,
+    },
+}
+
+#[derive(Debug, Clone)]
+enum Kind {
+    Modal {
+        c: Vec<f64>,
+        k: Vec<f64>,
+        /// 1 / (1 + gamma dt c + beta dt^2 k)
+        s_inv: Vec<f64>,
+        /// Free-vibration one-step transition of (x, v, a) per mode.
+        t1: Vec<[[f64; 3]; 3]>,
+        /// Same for `stride` steps.
+        ts: Vec<[[f64; 3]; 3]>,
+    },
+    Dense {
+        m: DMatrix<f64>,
+        c: Vec<f64>,
+        k: Vec<f64>,
+        /// S^{-1}, S = M + gamma dt C + beta dt^2 K, row-major.
+        p: Vec<f64>,
+    },
+}
+
+#[derive(Debug, Clone)]
+struct Block {
+    offset: usize,
+    len: usize,
+    kind: Kind,
+    active: bool,
+    /// Step index up to which this block's state is valid.
+    synced: u64,
+    /// State is exactly zero (never loaded, or decayed below 1e-300).
+    at_rest: bool,
+}
+
+/// One term `coef * x[dof]` of a connector's relative coordinate.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Term {
+    /// Global DOF index.
+    pub dof: usize,
+    /// Coefficient.
+    pub coef: f64,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct ConnectorEntry {
+    r0: f64,
+    terms: (usize, usize),
+    rate_terms: (usize, usize),
+    law: usize,
+}
+
+/// The connectors of the current step: rebuilt by the model before every step (no allocation
+/// once warm).
+#[derive(Debug, Default, Clone)]
+pub struct Connectors {
+    entries: Vec<ConnectorEntry>,
+    terms: Vec<Term>,
+    rate_terms: Vec<Term>,
+}
+
+impl Connectors {
+    /// Remove all connectors.
+    pub fn clear(&mut self) {
+        self.entries.clear();
+        self.terms.clear();
+        self.rate_terms.clear();
+    }
+    /// Number of connectors.
+    pub fn len(&self) -> usize {
+        self.entries.len()
+    }
+    /// True if there are no connectors.
+    pub fn is_empty(&self) -> bool {
+        self.entries.is_empty()
+    }
+    /// Start a connector with offset `r0` and law index `law`; add its terms with
+    /// [`Connectors::term`] and [`Connectors::rate_term`].
+    pub fn begin(&mut self, r0: f64, law: usize) {
+        let t = self.terms.len();
+        let rt = self.rate_terms.len();
+        self.entries.push(ConnectorEntry {
+            r0,
+            terms: (t, t),
+            rate_terms: (rt, rt),
+            law,
+        });
+    }
+    /// Add `coef * x[dof]` to the current connector's `r` (and `coef * x'[dof]` to its rate).
+    pub fn term(&mut self, dof: usize, coef: f64) {
+        self.terms.push(Term { dof, coef });
+        self.entries.last_mut().expect("begin() first").terms.1 = self.terms.len();
+    }
+    /// Add `coef * x[dof]` to the current connector's rate only (the `a'(t) . x` part).
+    pub fn rate_term(&mut self, dof: usize, coef: f64) {
+        self.rate_terms.push(Term { dof, coef });
+        self.entries.last_mut().expect("begin() first").rate_terms.1 = self.rate_terms.len();
+    }
+    fn terms_of(&self, j: usize) -> &[Term] {
+        let (a, b) = self.entries[j].terms;
+        &self.terms[a..b]
+    }
+    fn rate_terms_of(&self, j: usize) -> &[Term] {
+        let (a, b) = self.entries[j].rate_terms;
+        &self.rate_terms[a..b]
+    }
+}
+
+/// Displacements (x), velocities (v) and accelerations (a) of all DOFs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct State {
+    /// Displacements.
+    pub x: Vec<f64>,
+    /// Velocities.
+    pub v: Vec<f64>,
+    /// Accelerations.
+    pub a: Vec<f64>,
+}
+
+/// The coupled system and its Newmark integrator.
+pub struct CoupledSystem {
+    blocks: Vec<Block>,
+    block_of: Vec<usize>,
+    /// Current state (valid for active blocks; call [`CoupledSystem::sync`] before reading
+    /// inactive ones).
+    pub state: State,
+    /// External force at the end of the step being taken, set by the model before each step.
+    pub f_ext: Vec<f64>,
+    /// Connectors of the step being taken.
+    pub connectors: Connectors,
+    laws: Vec<Box<dyn ConnectorLaw>>,
+    /// Connector forces of the last step (N), in connector order.
+    pub lambda: Vec<f64>,
+    /// Connector relative coordinates `r` of the last step.
+    pub r: Vec<f64>,
+    /// Connector rates `r'` of the last step.
+    pub rdot: Vec<f64>,
+    dt: f64,
+    step: u64,
+    stride: u64,
+    /// Simulated time (s).
+    pub time: f64,
+    /// Newton iterations in the last step.
+    pub last_iterations: usize,
+    scratch: Scratch,
+}
+
+#[derive(Default)]
+struct Scratch {
+    xt: Vec<f64>,
+    vt: Vec<f64>,
+    a0: Vec<f64>,
+    tmp: Vec<f64>,
+    /// Sparse columns y_k = S^{-1} a_k: (dof, value) with ranges per connector.
+    y: Vec<(usize, f64)>,
+    y_range: Vec<(usize, usize)>,
+    dense: Vec<f64>,
+    g: Vec<f64>,
+    h: Vec<f64>,
+    rhat: Vec<f64>,
+    rdhat: Vec<f64>,
+    jac: Vec<f64>,
+    res: Vec<f64>,
+    kr: Vec<f64>,
+    kv: Vec<f64>,
+}
+
+impl CoupledSystem {
+    /// Build the system from its blocks; `dt` is the time step (s) and `stride` the number of
+    /// steps between reads of inactive blocks (the output stride), used to precompute their
+    /// free-vibration transition.
+    pub fn new(blocks: Vec<BlockSpec>, laws: Vec<Box<dyn ConnectorLaw>>, dt: f64, stride: u64) -> Self {
+        let mut out = Vec::with_capacity(blocks.len());
+        let mut offset = 0;
+        let mut block_of = Vec::new();
+        for (bi, b) in blocks.into_iter().enumerate() {
+            let len = b.len();
+            block_of.extend(std::iter::repeat_n(bi, len));
+            let kind = match b {
+                BlockSpec::Modal { omega, zeta } => {
+                    let c: Vec<f64> = omega.iter().map(|w| 2.0 * zeta * w).collect();
+                    let k: Vec<f64> = omega.iter().map(|w| w * w).collect();
+                    let s_inv: Vec<f64> = c
+                        .iter()
+                        .zip(&k)
+                        .map(|(c, k)| 1.0 / (1.0 + GAMMA * dt * c + BETA * dt * dt * k))
+                        .collect();
+                    let t1: Vec<[[f64; 3]; 3]> = c
+                        .iter()
+                        .zip(&k)
+                        .map(|(&c, &k)| free_transition(c, k, dt))
+                        .collect();
+                    let ts = t1.iter().map(|t| mat_pow(t, stride.max(1))).collect();
+                    Kind::Modal { c, k, s_inv, t1, ts }
+                }
+                BlockSpec::Dense { m, c, k } => {
+                    let s = &m + &c * (GAMMA * dt) + &k * (BETA * dt * dt);
+                    let p = s.try_inverse().unwrap_or_else(|| DMatrix::zeros(len, len));
+                    Kind::Dense {
+                        m,
+                        c: row_major(&c),
+                        k: row_major(&k),
+                        p: row_major(&p),
+                    }
+                }
+            };
+            out.push(Block {
+                offset,
+                len,
+                kind,
+                active: true,
+                synced: 0,
+                at_rest: false,
+            });
+            offset += len;
+        }
+        let n = offset;
+        Self {
+            blocks: out,
+            block_of,
+            state: State {
+                x: vec![0.0; n],
+                v: vec![0.0; n],
+                a: vec![0.0; n],
+            },
+            f_ext: vec![0.0; n],
+            connectors: Connectors::default(),
+            laws,
+            lambda: Vec::new(),
+            r: Vec::new(),
+            rdot: Vec::new(),
+            dt,
+            step: 0,
+            stride: stride.max(1),
+            time: 0.0,
+            last_iterations: 0,
+            scratch: Scratch {
+                tmp: vec![0.0; n],
+                dense: vec![0.0; n],
+                ..Default::default()
+            },
+        }
+    }
+
+    /// Number of DOFs.
+    pub fn n_dofs(&self) -> usize {
+        self.state.x.len()
+    }
+    /// Offset of block `b`'s first DOF in the global vectors.
+    pub fn block_offset(&self, b: usize) -> usize {
+        self.blocks[b].offset
+    }
+    /// Time step (s).
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+    /// Steps taken.
+    pub fn steps(&self) -> u64 {
+        self.step
+    }
+
+    /// Mark block `b` active (stepped with loads and connectors) or inactive (free vibration,
+    /// no force may act on it). Activating a block brings it up to date first.
+    pub fn set_active(&mut self, b: usize, active: bool) {
+        if active && !self.blocks[b].active {
+            self.sync_block(b);
+        }
+        if !active && self.blocks[b].active {
+            self.blocks[b].synced = self.step;
+        }
+        self.blocks[b].active = active;
+    }
+
+    /// Whether block `b` is active.
+    pub fn is_active(&self, b: usize) -> bool {
+        self.blocks[b].active
+    }
+
+    /// Bring every inactive block's state up to the current step.
+    pub fn sync(&mut self) {
+        for b in 0..self.blocks.len() {
+            self.sync_block(b);
+        }
+    }
+
+    /// Bring inactive block `b` up to the current step (free vibration, exact Newmark
+    /// recurrence).
+    pub fn sync_block(&mut self, b: usize) {
+        let step = self.step;
+        let stride = self.stride;
+        let blk = &mut self.blocks[b];
+        if blk.active || blk.synced == step {
+            return;
+        }
+        let mut n = step - blk.synced;
+        blk.synced = step;
+        if blk.at_rest {
+            return;
+        }
+        let Kind::Modal { t1, ts, .. } = &blk.kind else {
+            // Dense blocks are never put to sleep by the models; nothing to do.
+            return;
+        };
+        let o = blk.offset;
+        let (x, v, a) = (&mut self.state.x, &mut self.state.v, &mut self.state.a);
+        let mut biggest: f64 = 0.0;
+        while n > 0 {
+            let t = if n >= stride { ts } else { t1 };
+            n -= if n >= stride { stride } else { 1 };
+            for (i, t) in t.iter().enumerate() {
+                let s = [x[o + i], v[o + i], a[o + i]];
+                x[o + i] = t[0][0] * s[0] + t[0][1] * s[1] + t[0][2] * s[2];
+                v[o + i] = t[1][0] * s[0] + t[1][1] * s[1] + t[1][2] * s[2];
+                a[o + i] = t[2][0] * s[0] + t[2][1] * s[1] + t[2][2] * s[2];
+            }
+        }
+        for i in o..o + blk.len {
+            biggest = biggest.max(x[i].abs()).max(v[i].abs()).max(a[i].abs());
+        }
+        if biggest < 1e-300 {
+            blk.at_rest = true;
+            for i in o..o + blk.len {
+                x[i] = 0.0;
+                v[i] = 0.0;
+                a[i] = 0.0;
+            }
+        }
+    }
+
+    /// Take one step of `dt`: `f_ext` and `connectors` must describe time `time + dt`.
+    pub fn step(&mut self) -> Result<(), StepError> {
+        let dt = self.dt;
+        let t_new = self.time + dt;
+        let n = self.n_dofs();
+        let nc = self.connectors.len();
+        let sc = &mut self.scratch;
+        sc.xt.resize(n, 0.0);
+        sc.vt.resize(n, 0.0);
+        sc.a0.resize(n, 0.0);
+        let (x, v, a) = (&self.state.x, &self.state.v, &self.state.a);
+        // Predictors and the connector-free accelerations a0, block by block.
+        for blk in &mut self.blocks {
+            if !blk.active {
+                continue;
+            }
+            blk.at_rest = false;
+            let r = blk.offset..blk.offset + blk.len;
+            for i in r.clone() {
+                sc.xt[i] = x[i] + dt * v[i] + (0.5 - BETA) * dt * dt * a[i];
+                sc.vt[i] = v[i] + (1.0 - GAMMA) * dt * a[i];
+            }
+            match &blk.kind {
+                Kind::Modal { c, k, s_inv, .. } => {
+                    for (j, i) in r.enumerate() {
+                        sc.a0[i] = (self.f_ext[i] - c[j] * sc.vt[i] - k[j] * sc.xt[i]) * s_inv[j];
+                    }
+                }
+                Kind::Dense { c, k, p, .. } => {
+                    let len = blk.len;
+                    let o = blk.offset;
+                    for row in 0..len {
+                        let mut s = self.f_ext[o + row];
+                        let cr = &c[row * len..(row + 1) * len];
+                        let kr = &k[row * len..(row + 1) * len];
+                        for col in 0..len {
+                            s -= cr[col] * sc.vt[o + col] + kr[col] * sc.xt[o + col];
+                        }
+                        sc.tmp[o + row] = s;
+                    }
+                    for row in 0..len {
+                        let pr = &p[row * len..(row + 1) * len];
+                        let mut s = 0.0;
+                        for col in 0..len {
+                            s += pr[col] * sc.tmp[o + col];
+                        }
+                        sc.a0[o + row] = s;
+                    }
+                }
+            }
+        }
+        let bdt2 = BETA * dt * dt;
+        let gdt = GAMMA * dt;
+        if nc > 0 {
+            // y_k = S^{-1} a_k, sparse.
+            sc.y.clear();
+            sc.y_range.clear();
+            for k in 0..nc {
+                let start = sc.y.len();
+                let terms = self.connectors.terms_of(k);
+                // Dense blocks touched by this connector.
+                for t in terms {
+                    let blk = &self.blocks[self.block_of[t.dof]];
+                    match &blk.kind {
+                        Kind::Modal { s_inv, .. } => {
+                            sc.y.push((t.dof, t.coef * s_inv[t.dof - blk.offset]));
+                        }
+                        Kind::Dense { p, .. } => {
+                            let len = blk.len;
+                            let col = t.dof - blk.offset;
+                            for row in 0..len {
+                                sc.y.push((blk.offset + row, p[row * len + col] * t.coef));
+                            }
+                        }
+                    }
+                }
+                sc.y_range.push((start, sc.y.len()));
+            }
+            // G_jk = a_j . y_k, H_jk = adot_j . y_k (scatter y_k into a dense workspace).
+            sc.g.resize(nc * nc, 0.0);
+            sc.h.resize(nc * nc, 0.0);
+            for k in 0..nc {
+                let (s, e) = sc.y_range[k];
+                for &(d, val) in &sc.y[s..e] {
+                    sc.dense[d] += val;
+                }
+                for j in 0..nc {
+                    let gj: f64 = self
+                        .connectors
+                        .terms_of(j)
+                        .iter()
+                        .map(|t| t.coef * sc.dense[t.dof])
+                        .sum();
+                    let hj: f64 = self
+                        .connectors
+                        .rate_terms_of(j)
+                        .iter()
+                        .map(|t| t.coef * sc.dense[t.dof])
+                        .sum();
+                    sc.g[j * nc + k] = gj;
+                    sc.h[j * nc + k] = hj;
+                }
+                for &(d, _) in &sc.y[s..e] {
+                    sc.dense[d] = 0.0;
+                }
+            }
+            // Predicted r and r' with connector forces zero.
+            sc.rhat.resize(nc, 0.0);
+            sc.rdhat.resize(nc, 0.0);
+            for j in 0..nc {
+                let e = self.connectors.entries[j];
+                let mut r = e.r0;
+                let mut rd = 0.0;
+                for t in self.connectors.terms_of(j) {
+                    let xp = sc.xt[t.dof] + bdt2 * sc.a0[t.dof];
+                    r += t.coef * xp;
+                    rd += t.coef * (sc.vt[t.dof] + gdt * sc.a0[t.dof]);
+                }
+                for t in self.connectors.rate_terms_of(j) {
+                    rd += t.coef * (sc.xt[t.dof] + bdt2 * sc.a0[t.dof]);
+                }
+                sc.rhat[j] = r;
+                sc.rdhat[j] = rd;
+            }
+            // Newton on lambda.
+            if self.lambda.len() != nc {
+                self.lambda = vec![0.0; nc];
+            }
+            self.r.resize(nc, 0.0);
+            self.rdot.resize(nc, 0.0);
+            sc.res.resize(nc, 0.0);
+            sc.kr.resize(nc, 0.0);
+            sc.kv.resize(nc, 0.0);
+            sc.jac.resize(nc * nc, 0.0);
+            let mut it = 0;
+            loop {
+                let mut worst = (0.0, 0);
+                for j in 0..nc {
+                    let mut r = sc.rhat[j];
+                    let mut rd = sc.rdhat[j];
+                    for k in 0..nc {
+                        r -= bdt2 * sc.g[j * nc + k] * self.lambda[k];
+                        rd -= (gdt * sc.g[j * nc + k] + bdt2 * sc.h[j * nc + k]) * self.lambda[k];
+                    }
+                    self.r[j] = r;
+                    self.rdot[j] = rd;
+                    let (f, kr, kv) = self.laws[self.connectors.entries[j].law].force(r, rd);
+                    sc.res[j] = self.lambda[j] - f;
+                    sc.kr[j] = kr;
+                    sc.kv[j] = kv;
+                    let tol = 1e-10 * f.abs().max(self.lambda[j].abs()) + 1e-12;
+                    let ratio = sc.res[j].abs() / tol;
+                    if !ratio.is_finite() {
+                        return Err(StepError::NonFinite { time: t_new });
+                    }
+                    if ratio > worst.0 {
+                        worst = (ratio, j);
+                    }
+                }
+                if worst.0 <= 1.0 {
+                    break;
+                }
+                if it >= 30 {
+                    return Err(StepError::NotConverged {
+                        time: t_new,
+                        iterations: it,
+                        residual: sc.res[worst.1].abs(),
+                        connector: worst.1,
+                    });
+                }
+                for j in 0..nc {
+                    for k in 0..nc {
+                        let djk = if j == k { 1.0 } else { 0.0 };
+                        sc.jac[j * nc + k] = djk
+                            + sc.kr[j] * bdt2 * sc.g[j * nc + k]
+                            + sc.kv[j] * (gdt * sc.g[j * nc + k] + bdt2 * sc.h[j * nc + k]);
+                    }
+                }
+                if !lu_solve(&mut sc.jac, &mut sc.res, nc) {
+                    return Err(StepError::Singular { time: t_new });
+                }
+                for j in 0..nc {
+                    self.lambda[j] -= sc.res[j];
+                }
+                it += 1;
+            }
+            self.last_iterations = it;
+            for k in 0..nc {
+                let (s, e) = sc.y_range[k];
+                let l = self.lambda[k];
+                for &(d, val) in &sc.y[s..e] {
+                    sc.a0[d] -= val * l;
+                }
+            }
+        } else {
+            self.lambda.clear();
+            self.r.clear();
+            self.rdot.clear();
+        }
+        let st = &mut self.state;
+        let mut finite = true;
+        for blk in &self.blocks {
+            if !blk.active {
+                continue;
+            }
+            for i in blk.offset..blk.offset + blk.len {
+                let an = sc.a0[i];
+                st.a[i] = an;
+                st.x[i] = sc.xt[i] + bdt2 * an;
+                st.v[i] = sc.vt[i] + gdt * an;
+                finite &= st.x[i].is_finite() && st.v[i].is_finite();
+            }
+        }
+        self.step += 1;
+        self.time = t_new;
+        if !finite {
+            return Err(StepError::NonFinite { time: t_new });
+        }
+        Ok(())
+    }
+
+    /// Put the active blocks in static equilibrium under `f_ext` and the connectors (velocities
+    /// zero, `r' = a'(t) . x`), by Newton's method on all active DOFs; accelerations are then
+    /// set from the equations of motion (zero to round-off).
+    pub fn solve_static(&mut self) -> Result<(), StepError> {
+        let act: Vec<usize> = (0..self.n_dofs())
+            .filter(|&i| self.blocks[self.block_of[i]].active)
+            .collect();
+        let na = act.len();
+        let mut pos = vec![usize::MAX; self.n_dofs()];
+        for (p, &i) in act.iter().enumerate() {
+            pos[i] = p;
+        }
+        let mut kmat = DMatrix::zeros(na, na);
+        for blk in self.blocks.iter().filter(|b| b.active) {
+            match &blk.kind {
+                Kind::Modal { k, .. } => {
+                    for j in 0..blk.len {
+                        let p = pos[blk.offset + j];
+                        kmat[(p, p)] = k[j];
+                    }
+                }
+                Kind::Dense { k, .. } => {
+                    for r in 0..blk.len {
+                        for c in 0..blk.len {
+                            kmat[(pos[blk.offset + r], pos[blk.offset + c])] = k[r * blk.len + c];
+                        }
+                    }
+                }
+            }
+        }
+        let nc = self.connectors.len();
+        self.lambda = vec![0.0; nc];
+        self.r = vec![0.0; nc];
+        self.rdot = vec![0.0; nc];
+        for v in &mut self.state.v {
+            *v = 0.0;
+        }
+        for it in 0..50 {
+            // Residual f - K x - A lambda(x).
+            let mut res = DVector::zeros(na);
+            let mut jac = kmat.clone();
+            for (p, &i) in act.iter().enumerate() {
+                res[p] = self.f_ext[i];
+            }
+            for (p, &i) in act.iter().enumerate() {
+                let _ = i;
+                let mut s = 0.0;
+                for (q, &jdof) in act.iter().enumerate() {
+                    s += kmat[(p, q)] * self.state.x[jdof];
+                }
+                res[p] -= s;
+            }
+            for j in 0..nc {
+                let e = self.connectors.entries[j];
+                let mut r = e.r0;
+                let mut rd = 0.0;
+                for t in self.connectors.terms_of(j) {
+                    r += t.coef * self.state.x[t.dof];
+                }
+                for t in self.connectors.rate_terms_of(j) {
+                    rd += t.coef * self.state.x[t.dof];
+                }
+                let (f, kr, kv) = self.laws[e.law].force(r, rd);
+                self.lambda[j] = f;
+                self.r[j] = r;
+                self.rdot[j] = rd;
+                for ta in self.connectors.terms_of(j) {
+                    let pa = pos[ta.dof];
+                    if pa == usize::MAX {
+                        continue;
+                    }
+                    res[pa] -= ta.coef * f;
+                    for tb in self.connectors.terms_of(j) {
+                        let pb = pos[tb.dof];
+                        if pb != usize::MAX {
+                            jac[(pa, pb)] += ta.coef * kr * tb.coef;
+                        }
+                    }
+                    for tb in self.connectors.rate_terms_of(j) {
+                        let pb = pos[tb.dof];
+                        if pb != usize::MAX {
+                            jac[(pa, pb)] += ta.coef * kv * tb.coef;
+                        }
+                    }
+                }
+            }
+            let scale = res.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let fscale = self
+                .f_ext
+                .iter()
+                .chain(self.lambda.iter())
+                .fold(1e-12f64, |m, v| m.max(v.abs()));
+            if scale <= 1e-12 * fscale && it > 0 {
+                break;
+            }
+            let Some(dx) = jac.lu().solve(&res) else {
+                return Err(StepError::Singular { time: self.time });
+            };
+            for (p, &i) in act.iter().enumerate() {
+                self.state.x[i] += dx[p];
+            }
+            if !dx.iter().all(|v| v.is_finite()) {
+                return Err(StepError::NonFinite { time: self.time });
+            }
+            if it == 49 {
+                return Err(StepError::NotConverged {
+                    time: self.time,
+                    iterations: it,
+                    residual: scale,
+                    connector: 0,
+                });
+            }
+        }
+        self.set_accelerations_from_equilibrium();
+        Ok(())
+    }
+
+    /// Set accelerations of active blocks from `M a = f - C v - K x - A lambda` at the current
+    /// state, with `lambda` from the current connector laws.
+    pub fn set_accelerations_from_equilibrium(&mut self) {
+        let n = self.n_dofs();
+        let mut rhs = self.f_ext.clone();
+        let nc = self.connectors.len();
+        self.lambda.resize(nc, 0.0);
+        self.r.resize(nc, 0.0);
+        self.rdot.resize(nc, 0.0);
+        for j in 0..nc {
+            let e = self.connectors.entries[j];
+            let mut r = e.r0;
+            let mut rd = 0.0;
+            for t in self.connectors.terms_of(j) {
+                r += t.coef * self.state.x[t.dof];
+                rd += t.coef * self.state.v[t.dof];
+            }
+            for t in self.connectors.rate_terms_of(j) {
+                rd += t.coef * self.state.x[t.dof];
+            }
+            let (f, _, _) = self.laws[e.law].force(r, rd);
+            self.lambda[j] = f;
+            self.r[j] = r;
+            self.rdot[j] = rd;
+            for t in self.connectors.terms_of(j) {
+                rhs[t.dof] -= t.coef * f;
+            }
+        }
+        let _ = n;
+        for blk in self.blocks.iter().filter(|b| b.active) {
+            let o = blk.offset;
+            match &blk.kind {
+                Kind::Modal { c, k, .. } => {
+                    for j in 0..blk.len {
+                        self.state.a[o + j] =
+                            rhs[o + j] - c[j] * self.state.v[o + j] - k[j] * self.state.x[o + j];
+                    }
+                }
+                Kind::Dense { m, c, k, .. } => {
+                    let len = blk.len;
+                    let mut b = DVector::zeros(len);
+                    for r in 0..len {
+                        let mut s = rhs[o + r];
+                        for col in 0..len {
+                            s -= c[r * len + col] * self.state.v[o + col]
+                                + k[r * len + col] * self.state.x[o + col];
+                        }
+                        b[r] = s;
+                    }
+                    if let Some(sol) = m.clone().cholesky().map(|ch| ch.solve(&b)) {
+                        for r in 0..len {
+                            self.state.a[o + r] = sol[r];
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
+fn row_major(m: &DMatrix<f64>) -> Vec<f64> {
+    let (r, c) = m.shape();
+    let mut v = Vec::with_capacity(r * c);
+    for i in 0..r {
+        for j in 0..c {
+            v.push(m[(i, j)]);
+        }
+    }
+    v
+}
+
+/// Newmark one-step map of `(x, v, a)` for a unit-mass SDOF with damping `c` and stiffness
+/// `k` under zero force.
+fn free_transition(c: f64, k: f64, dt: f64) -> [[f64; 3]; 3] {
+    let s = 1.0 + GAMMA * dt * c + BETA * dt * dt * k;
+    // a1 = -(c vt + k xt)/s with xt = x + dt v + (1/2-b)dt^2 a, vt = v + (1-g) dt a
+    let xt = [1.0, dt, (0.5 - BETA) * dt * dt];
+    let vt = [0.0, 1.0, (1.0 - GAMMA) * dt];
+    let mut a1 = [0.0; 3];
+    for i in 0..3 {
+        a1[i] = -(c * vt[i] + k * xt[i]) / s;
+    }
+    let mut t = [[0.0; 3]; 3];
+    for i in 0..3 {
+        t[0][i] = xt[i] + BETA * dt * dt * a1[i];
+        t[1][i] = vt[i] + GAMMA * dt * a1[i];
+        t[2][i] = a1[i];
+    }
+    t
+}
+
+fn mat_mul(a: &[[f64; 3]; 3], b: &[[f64; 3]; 3]) -> [[f64; 3]; 3] {
+    let mut c = [[0.0; 3]; 3];
+    for i in 0..3 {
+        for j in 0..3 {
+            c[i][j] = (0..3).map(|k| a[i][k] * b[k][j]).sum();
+        }
+    }
+    c
+}
+
+fn mat_pow(t: &[[f64; 3]; 3], n: u64) -> [[f64; 3]; 3] {
+    let mut r = *t;
+    for _ in 1..n {
+        r = mat_mul(&r, t);
+    }
+    r
+}
+
+/// In-place LU with partial pivoting; solves `a x = b`, result in `b`. Returns false if
+/// singular.
+fn lu_solve(a: &mut [f64], b: &mut [f64], n: usize) -> bool {
+    for c in 0..n {
+        let mut p = c;
+        let mut best = a[c * n + c].abs();
+        for r in c + 1..n {
+            let v = a[r * n + c].abs();
+            if v > best {
+                best = v;
+                p = r;
+            }
+        }
+        if best == 0.0 || !best.is_finite() {
+            return false;
+        }
+        if p != c {
+            for k in 0..n {
+                a.swap(c * n + k, p * n + k);
+            }
+            b.swap(c, p);
+        }
+        let d = a[c * n + c];
+        for r in c + 1..n {
+            let f = a[r * n + c] / d;
+            if f != 0.0 {
+                a[r * n + c] = f;
+                for k in c + 1..n {
+                    a[r * n + k] -= f * a[c * n + k];
+                }
+                b[r] -= f * b[c];
+            }
+        }
+    }
+    for r in (0..n).rev() {
+        let mut s = b[r];
+        for k in r + 1..n {
+            s -= a[r * n + k] * b[k];
+        }
+        b[r] = s / a[r * n + r];
+    }
+    true
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Undamped SDOF in free vibration: Newmark's period elongation matches the closed form
+    /// `T_num / T = omega dt / (2 atan(omega dt / 2))` (trapezoidal rule) and energy is conserved.
+    #[test]
+    fn sdof_free_vibration_period_and_energy() {
+        let w = 2.0 * std::f64::consts::PI * 5.0;
+        let dt = 0.004;
+        let mut sys = CoupledSystem::new(
+            vec![BlockSpec::Modal {
+                omega: vec![w],
+                zeta: 0.0,
+            }],
+            vec![],
+            dt,
+            1,
+        );
+        sys.state.x[0] = 1.0;
+        sys.state.a[0] = -w * w;
+        let mut crossings = Vec::new();
+        let mut prev = 1.0;
+        for _ in 0..5000 {
+            sys.step().unwrap();
+            let x = sys.state.x[0];
+            let e = 0.5 * sys.state.v[0].powi(2) + 0.5 * w * w * x * x;
+            assert!((e - 0.5 * w * w).abs() < 1e-9 * w * w);
+            if prev > 0.0 && x <= 0.0 {
+                let tc = sys.time - dt * x / (x - prev);
+                crossings.push(tc);
+            }
+            prev = x;
+        }
+        let period = (crossings.last().unwrap() - crossings[0]) / (crossings.len() - 1) as f64;
+        let wd = w * dt;
+        let expected = 2.0 * std::f64::consts::PI / w * wd / (2.0 * (wd / 2.0).atan());
+        assert!((period / expected - 1.0).abs() < 1e-5, "{period} vs {expected}");
+    }
+
+    /// Two unit masses joined by a linear spring connector behave like the same system
+    /// assembled as one dense block.
+    #[test]
+    fn connector_equals_assembled_spring() {
+        let (k, c, dt) = (400.0, 3.0, 0.01);
+        let blocks = vec![
+            BlockSpec::Modal {
+                omega: vec![10.0],
+                zeta: 0.05,
+            },
+            BlockSpec::Modal {
+                omega: vec![0.0],
+                zeta: 0.0,
+            },
+        ];
+        let law: Vec<Box<dyn ConnectorLaw>> = vec![Box::new(SpringDamper { k, c, r_free: 0.0 })];
+        let mut a = CoupledSystem::new(blocks, law, dt, 1);
+        let m = DMatrix::identity(2, 2);
+        let kk = DMatrix::from_row_slice(2, 2, &[100.0 + k, -k, -k, k]);
+        let cc = DMatrix::from_row_slice(2, 2, &[1.0 + c, -c, -c, c]);
+        let mut b = CoupledSystem::new(vec![BlockSpec::Dense { m, c: cc, k: kk }], vec![], dt, 1);
+        for s in [&mut a, &mut b] {
+            s.state.x[0] = 0.01;
+            s.f_ext[1] = 2.0;
+        }
+        a.connectors.begin(0.0, 0);
+        a.connectors.term(1, 1.0);
+        a.connectors.term(0, -1.0);
+        a.set_accelerations_from_equilibrium();
+        b.set_accelerations_from_equilibrium();
+        for _ in 0..300 {
+            a.step().unwrap();
+            b.step().unwrap();
+        }
+        for i in 0..2 {
+            assert!(
+                (a.state.x[i] - b.state.x[i]).abs() < 1e-12,
+                "{} {}",
+                a.state.x[i],
+                b.state.x[i]
+            );
+        }
+        assert!(a.last_iterations <= 1);
+    }
+
+    /// An inactive block synced later equals one stepped every step.
+    #[test]
+    fn lazy_free_vibration_is_exact() {
+        let spec = vec![BlockSpec::Modal {
+            omega: vec![30.0, 70.0],
+            zeta: 0.02,
+        }];
+        let mut a = CoupledSystem::new(spec.clone(), vec![], 0.001, 4);
+        let mut b = CoupledSystem::new(spec, vec![], 0.001, 4);
+        for s in [&mut a, &mut b] {
+            s.state.x = vec![1e-3, -2e-3];
+            s.state.v = vec![0.1, 0.0];
+            s.set_accelerations_from_equilibrium();
+        }
+        b.set_active(0, false);
+        for i in 0..103 {
+            a.step().unwrap();
+            b.step().unwrap();
+            if i % 10 == 3 {
+                b.sync();
+            }
+        }
+        b.sync();
+        for i in 0..2 {
+            assert!((a.state.x[i] - b.state.x[i]).abs() < 1e-15);
+            assert!((a.state.v[i] - b.state.v[i]).abs() < 1e-13);
+        }
+    }
+}

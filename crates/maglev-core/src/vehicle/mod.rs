@@ -1,0 +1,354 @@
+//! Vehicles: constant moving forces, a moving sprung mass, and EMS maglev vehicles (car body,
+//! bogies, magnets, secondary springs).
+//!
+//! Vertical displacements are positive **upward** for vehicle bodies. Longitudinal
+//! coordinates `x` are positive in the direction of travel, measured from the vehicle's
+//! reference point (the car body's centre of gravity for a maglev); lateral `y` is positive
+//! to the left. Pitch is positive nose-up (a point ahead of the centre rises), roll positive
+//! left-side-up: a point `(x, y)` of a rigid body with heave `z`, pitch `theta` and roll `phi`
+//! moves up by `z + x theta + y phi` (x, y relative to the body's centre).
+
+use nalgebra::DMatrix;
+
+/// Standard gravity (m/s^2).
+pub const G: f64 = 9.80665;
+
+/// A constant vertical force at a fixed offset from the vehicle's reference point.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PointForce {
+    /// Longitudinal offset from the reference point, positive ahead (m).
+    pub offset: f64,
+    /// Force on the guideway, positive downward (N).
+    pub force: f64,
+}
+
+/// A single mass on a spring and damper whose lower end follows the guideway surface at the
+/// reference point (quarter-car).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SprungMass {
+    /// Mass (kg).
+    pub mass: f64,
+    /// Spring stiffness (N/m).
+    pub stiffness: f64,
+    /// Damping coefficient (N s/m).
+    pub damping: f64,
+}
+
+/// Rigid car body.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CarBody {
+    /// Mass (kg).
+    pub mass: f64,
+    /// Moment of inertia about the lateral axis (kg m^2).
+    pub pitch_inertia: f64,
+    /// Moment of inertia about the longitudinal axis (kg m^2).
+    pub roll_inertia: f64,
+}
+
+/// Rigid bogie (magnet carrier).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Bogie {
+    /// Mass (kg).
+    pub mass: f64,
+    /// Moment of inertia about the lateral axis (kg m^2).
+    pub pitch_inertia: f64,
+    /// Moment of inertia about the longitudinal axis (kg m^2).
+    pub roll_inertia: f64,
+    /// Longitudinal position of the bogie centre from the body's centre of gravity (m).
+    pub position: f64,
+}
+
+/// An electromagnet hung from a bogie by a spring and damper (the "hockey stick").
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Magnet {
+    /// Index of the bogie it hangs from.
+    pub bogie: usize,
+    /// Longitudinal offset of the magnet centre from the bogie centre (m).
+    pub x: f64,
+    /// Lateral offset from the vehicle centre line (m).
+    pub y: f64,
+    /// Mass (kg).
+    pub mass: f64,
+    /// Magnet-to-bogie stiffness (N/m).
+    pub stiffness: f64,
+    /// Magnet-to-bogie damping (N s/m).
+    pub damping: f64,
+    /// Pole length along the guideway (m), used when forces are spread over the magnet.
+    pub length: f64,
+}
+
+/// Damping of a secondary spring.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum SpringDamping {
+    /// Damping coefficient (N s/m).
+    Coefficient(f64),
+    /// Damping ratio (-): `c = 2 zeta sqrt(k m)` with `m` the body mass times the spring's
+    /// share of the total secondary stiffness.
+    Ratio(f64),
+}
+
+/// Vertical secondary spring between a bogie and the car body.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SecondarySpring {
+    /// Bogie index.
+    pub bogie: usize,
+    /// Longitudinal position from the body's centre of gravity (m); the bogie end is at the
+    /// same point.
+    pub x: f64,
+    /// Lateral position (m).
+    pub y: f64,
+    /// Stiffness (N/m).
+    pub stiffness: f64,
+    /// Damping.
+    pub damping: SpringDamping,
+}
+
+/// An EMS maglev vehicle: body, bogies, magnets and secondary springs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MaglevVehicle {
+    /// Car body.
+    pub body: CarBody,
+    /// Bogies.
+    pub bogies: Vec<Bogie>,
+    /// Magnets.
+    pub magnets: Vec<Magnet>,
+    /// Secondary springs.
+    pub springs: Vec<SecondarySpring>,
+}
+
+/// Linear multibody model of a maglev vehicle: `M u'' + C u' + K u = f_gravity + B F`, with
+/// `F` the magnet forces (upward on magnets) and `u` ordered as magnet heaves, then (heave,
+/// pitch, roll) of each bogie, then of the body.
+#[derive(Debug, Clone)]
+pub struct VehicleMatrices {
+    /// Mass matrix.
+    pub m: DMatrix<f64>,
+    /// Damping matrix.
+    pub c: DMatrix<f64>,
+    /// Stiffness matrix.
+    pub k: DMatrix<f64>,
+    /// Gravity load (N, N m).
+    pub gravity: Vec<f64>,
+    /// Resolved secondary damping coefficients (N s/m), one per spring.
+    pub spring_damping: Vec<f64>,
+}
+
+/// A maglev vehicle that cannot be built.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{field}: {reason}")]
+pub struct VehicleError {
+    /// Scenario key of the offending value.
+    pub field: String,
+    /// Why.
+    pub reason: String,
+}
+
+impl MaglevVehicle {
+    /// Number of degrees of freedom: one per magnet, three per bogie, three for the body.
+    pub fn n_dofs(&self) -> usize {
+        self.magnets.len() + 3 * self.bogies.len() + 3
+    }
+    /// DOF index of bogie `b`'s heave (pitch, roll follow).
+    pub fn bogie_dof(&self, b: usize) -> usize {
+        self.magnets.len() + 3 * b
+    }
+    /// DOF index of the body heave (pitch, roll follow).
+    pub fn body_dof(&self) -> usize {
+        self.magnets.len() + 3 * self.bogies.len()
+    }
+    /// Total mass (kg).
+    pub fn total_mass(&self) -> f64 {
+        self.body.mass
+            + self.bogies.iter().map(|b| b.mass).sum::<f64>()
+            + self.magnets.iter().map(|m| m.mass).sum::<f64>()
+    }
+    /// Longitudinal position of magnet `j` from the vehicle reference point (m).
+    pub fn magnet_offset(&self, j: usize) -> f64 {
+        let m = &self.magnets[j];
+        self.bogies[m.bogie].position + m.x
+    }
+
+    /// Check every physical quantity; returns all problems.
+    pub fn validate(&self) -> Vec<VehicleError> {
+        let mut errs = Vec::new();
+        let mut pos = |field: String, v: f64| {
+            if !(v.is_finite() && v > 0.0) {
+                errs.push(VehicleError {
+                    field,
+                    reason: format!("must be a positive finite number (got {v})"),
+                });
+            }
+        };
+        pos("vehicle.body.mass".into(), self.body.mass);
+        pos("vehicle.body.pitch_inertia".into(), self.body.pitch_inertia);
+        pos("vehicle.body.roll_inertia".into(), self.body.roll_inertia);
+        for (i, b) in self.bogies.iter().enumerate() {
+            pos(format!("vehicle.bogies[{i}].mass"), b.mass);
+            pos(format!("vehicle.bogies[{i}].pitch_inertia"), b.pitch_inertia);
+            pos(format!("vehicle.bogies[{i}].roll_inertia"), b.roll_inertia);
+        }
+        for (i, m) in self.magnets.iter().enumerate() {
+            pos(format!("vehicle.magnets[{i}].mass"), m.mass);
+            pos(format!("vehicle.magnets[{i}].stiffness"), m.stiffness);
+            pos(format!("vehicle.magnets[{i}].length"), m.length);
+        }
+        for (i, s) in self.springs.iter().enumerate() {
+            pos(format!("vehicle.springs[{i}].stiffness"), s.stiffness);
+        }
+        let mut finite_nonneg = |field: String, v: f64| {
+            if !(v.is_finite() && v >= 0.0) {
+                errs.push(VehicleError {
+                    field,
+                    reason: format!("must be a finite number >= 0 (got {v})"),
+                });
+            }
+        };
+        for (i, m) in self.magnets.iter().enumerate() {
+            finite_nonneg(format!("vehicle.magnets[{i}].damping"), m.damping);
+        }
+        for (i, s) in self.springs.iter().enumerate() {
+            match s.damping {
+                SpringDamping::Coefficient(c) => finite_nonneg(format!("vehicle.springs[{i}].damping"), c),
+                SpringDamping::Ratio(z) => finite_nonneg(format!("vehicle.springs[{i}].damping_ratio"), z),
+            }
+        }
+        let nb = self.bogies.len();
+        if nb == 0 {
+            errs.push(VehicleError {
+                field: "vehicle.bogies".into(),
+                reason: "at least one bogie is needed".into(),
+            });
+        }
+        if self.magnets.is_empty() {
+            errs.push(VehicleError {
+                field: "vehicle.magnets".into(),
+                reason: "at least one magnet is needed".into(),
+            });
+        }
+        if self.springs.is_empty() {
+            errs.push(VehicleError {
+                field: "vehicle.springs".into(),
+                reason: "at least one secondary spring is needed".into(),
+            });
+        }
+        for (i, m) in self.magnets.iter().enumerate() {
+            if m.bogie >= nb {
+                errs.push(VehicleError {
+                    field: format!("vehicle.magnets[{i}].bogie"),
+                    reason: format!(
+                        "bogie {} does not exist (there are {nb} bogies, numbered from 0)",
+                        m.bogie
+                    ),
+                });
+            }
+            for (f, v) in [("x", m.x), ("y", m.y)] {
+                if !v.is_finite() {
+                    errs.push(VehicleError {
+                        field: format!("vehicle.magnets[{i}].{f}"),
+                        reason: format!("must be finite (got {v})"),
+                    });
+                }
+            }
+        }
+        for (i, s) in self.springs.iter().enumerate() {
+            if s.bogie >= nb {
+                errs.push(VehicleError {
+                    field: format!("vehicle.springs[{i}].bogie"),
+                    reason: format!(
+                        "bogie {} does not exist (there are {nb} bogies, numbered from 0)",
+                        s.bogie
+                    ),
+                });
+            }
+        }
+        errs
+    }
+
+    /// Assemble mass, damping and stiffness matrices and the gravity load.
+    pub fn matrices(&self) -> Result<VehicleMatrices, VehicleError> {
+        if let Some(e) = self.validate().into_iter().next() {
+            return Err(e);
+        }
+        let n = self.n_dofs();
+        let mut m = DMatrix::zeros(n, n);
+        let mut c = DMatrix::zeros(n, n);
+        let mut k = DMatrix::zeros(n, n);
+        let mut gravity = vec![0.0; n];
+        for (j, mg) in self.magnets.iter().enumerate() {
+            m[(j, j)] = mg.mass;
+            gravity[j] = -mg.mass * G;
+        }
+        for (b, bg) in self.bogies.iter().enumerate() {
+            let d = self.bogie_dof(b);
+            m[(d, d)] = bg.mass;
+            m[(d + 1, d + 1)] = bg.pitch_inertia;
+            m[(d + 2, d + 2)] = bg.roll_inertia;
+            gravity[d] = -bg.mass * G;
+        }
+        let d = self.body_dof();
+        m[(d, d)] = self.body.mass;
+        m[(d + 1, d + 1)] = self.body.pitch_inertia;
+        m[(d + 2, d + 2)] = self.body.roll_inertia;
+        gravity[d] = -self.body.mass * G;
+        let mut add = |row: &[(usize, f64)], kk: f64, cc: f64| {
+            for &(a, va) in row {
+                for &(b, vb) in row {
+                    k[(a, b)] += kk * va * vb;
+                    c[(a, b)] += cc * va * vb;
+                }
+            }
+        };
+        for (j, mg) in self.magnets.iter().enumerate() {
+            let bd = self.bogie_dof(mg.bogie);
+            // elongation = u_magnet - (bogie point displacement)
+            add(
+                &[(j, 1.0), (bd, -1.0), (bd + 1, -mg.x), (bd + 2, -mg.y)],
+                mg.stiffness,
+                mg.damping,
+            );
+        }
+        let k_sum: f64 = self.springs.iter().map(|s| s.stiffness).sum();
+        let mut spring_damping = Vec::new();
+        for s in &self.springs {
+            let bg = &self.bogies[s.bogie];
+            let bd = self.bogie_dof(s.bogie);
+            let cs = match s.damping {
+                SpringDamping::Coefficient(c) => c,
+                SpringDamping::Ratio(z) => {
+                    2.0 * z * (s.stiffness * self.body.mass * s.stiffness / k_sum).sqrt()
+                }
+            };
+            spring_damping.push(cs);
+            add(
+                &[
+                    (d, 1.0),
+                    (d + 1, s.x),
+                    (d + 2, s.y),
+                    (bd, -1.0),
+                    (bd + 1, -(s.x - bg.position)),
+                    (bd + 2, -s.y),
+                ],
+                s.stiffness,
+                cs,
+            );
+        }
+        Ok(VehicleMatrices {
+            m,
+            c,
+            k,
+            gravity,
+            spring_damping,
+        })
+    }
+}
+
+/// The vehicle crossing the guideway.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Vehicle {
+    /// Constant forces at fixed offsets (no vehicle dynamics).
+    MovingForce(Vec<PointForce>),
+    /// One sprung mass.
+    SprungMass(SprungMass),
+    /// EMS maglev vehicle with its levitation.
+    Maglev(Box<MaglevVehicle>, crate::levitation::Levitation),
+}
