@@ -714,11 +714,10 @@ pub fn static_shares(
         reason: "the bogies and body are not held by the magnets and springs (singular stiffness): check that every bogie carries magnets that are not all on one line and that the springs support the body".into(),
     })?;
     let kmr = mats.k.view((0, nm), (nm, nr));
+    // Magnet rows of K u = gravity + F with u_magnets = 0: F_m = K_mr u_r - gravity_m.
     let shares: Vec<f64> = (0..nm).map(|j| (kmr.row(j) * &ur)[0] - mats.gravity[j]).collect();
-    // K_mr u_r is the spring force on the magnet (down negative): the magnet force must balance it.
-    let shares: Vec<f64> = shares.iter().map(|s| -s).collect();
     for (j, &s) in shares.iter().enumerate() {
-        if !(s > 0.0) {
+        if s.is_nan() || s <= 0.0 {
             return Err(ModelError::Setting {
                 key: format!("vehicle.magnets[{j}]"),
                 reason: format!("would have to push the vehicle away from the guideway (static share {s:.1} N): move it or the springs"),

@@ -231,7 +231,7 @@ impl Guideway {
         let mut spans = Vec::with_capacity(spec.spans.len());
         let mut x = 0.0;
         let groups: Vec<std::ops::Range<usize>> = match spec.support {
-            Support::Continuous => vec![0..spec.spans.len()],
+            Support::Continuous => std::iter::once(0..spec.spans.len()).collect(),
             Support::SimplySupported => (0..spec.spans.len()).map(|i| i..i + 1).collect(),
         };
         let mut structures = Vec::with_capacity(groups.len());

@@ -702,6 +702,9 @@ impl CoupledSystem {
             *v = 0.0;
         }
         for it in 0..50 {
+            if na == 0 {
+                break;
+            }
             // Residual f - K x - A lambda(x).
             let mut res = DVector::zeros(na);
             let mut jac = kmat.clone();

@@ -8,6 +8,8 @@
 //! left-side-up: a point `(x, y)` of a rigid body with heave `z`, pitch `theta` and roll `phi`
 //! moves up by `z + x theta + y phi` (x, y relative to the body's centre).
 
+pub mod modes;
+
 use nalgebra::DMatrix;
 
 /// Standard gravity (m/s^2).

@@ -1,0 +1,322 @@
+//! The subcommands: thin wrappers that load a scenario, call the library and write results.
+
+use crate::output::{num, write_csv, write_json, Staging};
+use crate::scenario::{self, Loaded};
+use crate::ScenarioArgs;
+use anyhow::{anyhow, Result};
+use maglev_core::guideway::Support;
+use maglev_core::levitation::OperatingPoint;
+use maglev_core::paper;
+use maglev_core::simulation::{Model, RunOutput};
+use maglev_core::vehicle::modes::{vehicle_modes, VehicleModes};
+use maglev_core::vehicle::Vehicle;
+use serde_json::{json, Value};
+use std::path::PathBuf;
+
+/// How a command ended when it did not fail on input.
+pub enum Outcome {
+    /// Success.
+    Ok,
+    /// The simulation ran but failed physically.
+    PhysicalFailure,
+}
+
+fn load(args: &ScenarioArgs) -> Result<Loaded> {
+    scenario::load(args.scenario.as_deref(), &args.set)
+}
+
+fn build(l: &Loaded) -> Result<Model> {
+    Model::new(l.scenario.clone()).map_err(|e| anyhow!("invalid scenario {}:\n  {e}", l.source))
+}
+
+/// Vehicle modes and stability of a maglev model.
+fn maglev_modes(model: &Model) -> Option<VehicleModes> {
+    let Vehicle::Maglev(v, _) = &model.scenario.vehicle else {
+        return None;
+    };
+    let mats = v.matrices().ok()?;
+    Some(vehicle_modes(v, &mats, &model.operating_points))
+}
+
+/// `maglev run`.
+pub fn run(
+    args: &ScenarioArgs,
+    out: Option<PathBuf>,
+    force: bool,
+    allow_unstable: bool,
+    quiet: bool,
+) -> Result<Outcome> {
+    let loaded = load(args)?;
+    let model = build(&loaded)?;
+    if let Some(vm) = maglev_modes(&model) {
+        if !vm.stable && !allow_unstable && vm.max_real_part > 0.0 {
+            return Err(anyhow!(
+                "invalid scenario {}:\n  levitation.proportional_gain / levitation.derivative_gain: the linearised levitation loop is unstable (largest eigenvalue real part {:+.3} 1/s); check the gains against the open-loop negative stiffness (`maglev modes`), or pass --allow-unstable to study the instability",
+                loaded.source,
+                vm.max_real_part
+            ));
+        }
+    }
+    let target = out.unwrap_or_else(|| PathBuf::from(&loaded.scenario.name));
+    let staging = Staging::new(&target, force)?;
+    let statics = model.static_midspan_deflections();
+    let ops = model.operating_points.clone();
+    let show = !quiet && std::io::IsTerminal::is_terminal(&std::io::stderr());
+    let started = std::time::Instant::now();
+    let mut last = 0;
+    let res = model.run_with(|p| {
+        if show {
+            let pct = (100.0 * p.time / p.duration) as usize;
+            if pct != last {
+                last = pct;
+                eprint!(
+                    "\r  t = {:7.3} s of {:.3} s   v = {:5.2} m/s  {:3}%",
+                    p.time, p.duration, p.speed, pct
+                );
+            }
+        }
+    });
+    if show {
+        eprintln!();
+    }
+    let wall = started.elapsed().as_secs_f64();
+    write_csv(&staging.path("timeseries.csv"), &res.record)?;
+    let summary = summary_json(&loaded, &res, &statics, &ops);
+    write_json(&staging.path("summary.json"), &summary)?;
+    let dir = staging.commit()?;
+    print_summary(&loaded, &res, wall, &dir);
+    Ok(if res.failure.is_some() {
+        Outcome::PhysicalFailure
+    } else {
+        Outcome::Ok
+    })
+}
+
+fn summary_json(l: &Loaded, res: &RunOutput, _statics: &[f64], ops: &[OperatingPoint]) -> Value {
+    let s = &res.summary;
+    let spans: Vec<Value> = s
+        .spans
+        .iter()
+        .enumerate()
+        .map(|(k, sp)| {
+            json!({
+                "span": k + 1,
+                "midspan_max_deflection": num(sp.midspan_max_deflection),
+                "midspan_min_deflection": num(sp.midspan_min_deflection),
+                "static_midspan_deflection": num(sp.static_midspan_deflection),
+                "dynamic_amplification": num(sp.dynamic_amplification),
+            })
+        })
+        .collect();
+    let mut v = json!({
+        "status": if res.failure.is_some() { "failed" } else { "ok" },
+        "failure": res.failure.as_ref().map(|f| json!({"time": num(f.time), "position": num(f.position), "reason": f.reason})),
+        "scenario": l.scenario.name,
+        "source": l.source,
+        "software_version": env!("CARGO_PKG_VERSION"),
+        "simulated_time": num(s.simulated_time),
+        "time_steps": s.steps,
+        "spans": spans,
+        "midspan_max_deflection": s.spans.iter().map(|x| num(x.midspan_max_deflection)).collect::<Vec<_>>(),
+        "midspan_min_deflection": s.spans.iter().map(|x| num(x.midspan_min_deflection)).collect::<Vec<_>>(),
+        "static_midspan_deflection": s.spans.iter().map(|x| num(x.static_midspan_deflection)).collect::<Vec<_>>(),
+        "dynamic_amplification": s.spans.iter().map(|x| num(x.dynamic_amplification)).collect::<Vec<_>>(),
+        "defaults_used": l.defaults_used,
+    });
+    if let Some(a) = s.max_abs_body_accel {
+        v["max_abs_body_accel"] = num(a);
+        v["accel_limit"] = num(paper::ACCEL_LIMIT);
+        v["accel_ok"] = json!(a <= paper::ACCEL_LIMIT);
+    }
+    if let Some((lo, hi)) = s.gap_range {
+        v["min_gap"] = num(lo);
+        v["max_gap"] = num(hi);
+        v["magnets"] = ops
+            .iter()
+            .enumerate()
+            .map(|(j, op)| json!({"magnet": j + 1, "static_force": num(op.static_force), "bias_current": num(op.bias_current)}))
+            .collect();
+    }
+    v
+}
+
+fn print_summary(l: &Loaded, res: &RunOutput, wall: f64, dir: &std::path::Path) {
+    let s = &res.summary;
+    println!("scenario {} ({})", l.scenario.name, l.source);
+    println!(
+        "simulated {:.3} s in {} steps, {:.3} s wall ({:.0} x real time)",
+        s.simulated_time,
+        s.steps,
+        wall,
+        s.simulated_time / wall.max(1e-9)
+    );
+    if let Some((lo, hi)) = s.gap_range {
+        println!("air gap: {:.3} .. {:.3} mm", lo * 1e3, hi * 1e3);
+    }
+    if let Some(a) = s.max_abs_body_accel {
+        println!(
+            "peak body vertical acceleration: {:.4} m/s2 = {:.4} g ({} the 0.05 g limit)",
+            a,
+            a / maglev_core::vehicle::G,
+            if a <= paper::ACCEL_LIMIT {
+                "within"
+            } else {
+                "EXCEEDS"
+            }
+        );
+    }
+    println!("span  mid-span deflection max / min (mm)   static (mm)   DAF");
+    for (k, sp) in s.spans.iter().enumerate() {
+        println!(
+            "{:>4}  {:>9.3} / {:>9.3}              {:>9.3}   {:.3}",
+            k + 1,
+            sp.midspan_max_deflection * 1e3,
+            sp.midspan_min_deflection * 1e3,
+            sp.static_midspan_deflection * 1e3,
+            sp.dynamic_amplification
+        );
+    }
+    if let Some(f) = &res.failure {
+        println!(
+            "FAILED at t = {:.4} s, x = {:.3} m: {}",
+            f.time, f.position, f.reason
+        );
+        println!("partial results (status \"failed\") written to {}", dir.display());
+    } else {
+        println!("results written to {}", dir.display());
+    }
+}
+
+/// `maglev modes`.
+pub fn modes(args: &ScenarioArgs, as_json: bool, shapes: Option<PathBuf>) -> Result<Outcome> {
+    let loaded = load(args)?;
+    let model = build(&loaded)?;
+    let g = &model.guideway;
+    let freqs = g.frequencies_hz();
+    if let Some(path) = &shapes {
+        let (xs, vals, fr) = g.sampled_mode_shapes(4);
+        let mut channels = vec!["x".to_string()];
+        channels.extend(
+            fr.iter()
+                .enumerate()
+                .map(|(i, f)| format!("mode_{}_{:.3}Hz", i + 1, f)),
+        );
+        let mut data = Vec::new();
+        for (p, x) in xs.iter().enumerate() {
+            data.push(*x);
+            data.extend(vals.iter().map(|m| m[p]));
+        }
+        write_csv(path, &maglev_core::simulation::Record { channels, data })?;
+    }
+    let sec = &loaded.scenario.guideway.section;
+    let span0 = loaded.scenario.guideway.spans[0];
+    let closed: Vec<f64> = (1..=3)
+        .map(|n| sec.simply_supported_frequency(span0, n))
+        .collect();
+    let vm = maglev_modes(&model);
+    let ops = &model.operating_points;
+    if as_json {
+        let mut v = json!({
+            "guideway": {
+                "frequencies_hz": freqs,
+                "support": match loaded.scenario.guideway.support { Support::Continuous => "continuous", Support::SimplySupported => "simply_supported" },
+                "max_mode_frequency": loaded.scenario.guideway.max_mode_frequency,
+                "simply_supported_closed_form_hz": closed,
+                "paper_table2": {"euler_bernoulli_hz": paper::TABLE2_EULER_BERNOULLI_HZ, "experiment_hz": paper::TABLE2_EXPERIMENT_HZ, "nastran_hz": paper::TABLE2_NASTRAN_HZ},
+            }
+        });
+        if let Some(vm) = &vm {
+            v["vehicle"] = json!({
+                "modes": vm.modes.iter().map(|m| json!({"frequency_hz": m.frequency_hz, "label": m.label})).collect::<Vec<_>>(),
+                "stable": vm.stable,
+                "max_real_part": vm.max_real_part,
+                "paper_madymo_hz": {"heave": paper::MADYMO_BODY_HZ[0], "pitch": paper::MADYMO_BODY_HZ[1], "roll": paper::MADYMO_BODY_HZ[2]},
+                "paper_nastran_hz": {"heave": paper::NASTRAN_BODY_HZ[0], "pitch": paper::NASTRAN_BODY_HZ[1], "roll": paper::NASTRAN_BODY_HZ[2]},
+                "levitation": ops.iter().enumerate().map(|(j, op)| json!({
+                    "magnet": j + 1,
+                    "static_force": op.static_force,
+                    "bias_current": op.bias_current,
+                    "negative_stiffness": op.negative_stiffness,
+                    "control_stiffness": op.control_stiffness,
+                    "control_damping": op.control_damping,
+                    "net_stiffness": op.stiffness,
+                    "damping": op.damping,
+                })).collect::<Vec<_>>(),
+            });
+        }
+        println!("{}", serde_json::to_string_pretty(&v)?);
+        return Ok(Outcome::Ok);
+    }
+    println!("scenario {} ({})", loaded.scenario.name, loaded.source);
+    println!(
+        "guideway: {} spans, {:?}, {} elements per span; {} modes below {} Hz",
+        g.spans.len(),
+        loaded.scenario.guideway.support,
+        loaded.scenario.guideway.elements_per_span,
+        freqs.len(),
+        loaded.scenario.guideway.max_mode_frequency
+    );
+    for (i, f) in freqs.iter().enumerate() {
+        println!("  mode {:>3}: {:>9.3} Hz", i + 1, f);
+    }
+    println!(
+        "simply supported closed form for a {span0} m span with these properties: {:.2} / {:.2} / {:.2} Hz",
+        closed[0], closed[1], closed[2]
+    );
+    println!("paper Table 2 (27 m span, Hz):  mode   Euler-Bernoulli  experiment  NASTRAN");
+    for i in 0..3 {
+        println!(
+            "                                  {}       {:>6.2}        {:>6.2}    {:>6.2}",
+            i + 1,
+            paper::TABLE2_EULER_BERNOULLI_HZ[i],
+            paper::TABLE2_EXPERIMENT_HZ[i],
+            paper::TABLE2_NASTRAN_HZ[i]
+        );
+    }
+    println!("  (the paper's Table 1 properties give the closed-form values above, not Table 2's \"Euler-Bernoulli\" column: the paper is inconsistent; nothing here is tuned to Table 2)");
+    if let Some(vm) = &vm {
+        println!("vehicle modes (linearised about levitated equilibrium, magnets on their closed-loop levitation stiffness and damping, rigid guideway):");
+        for m in &vm.modes {
+            println!("  {:>9.3} Hz  {}", m.frequency_hz, m.label);
+        }
+        println!("body modes          ours     MADYMO   NASTRAN (paper)");
+        for (q, name) in ["heave", "pitch", "roll"].iter().enumerate() {
+            let ours = vm
+                .modes
+                .iter()
+                .find(|m| m.label == *name)
+                .map_or("  n/a".to_string(), |m| format!("{:6.2}", m.frequency_hz));
+            println!(
+                "  {name:<8}        {ours}     {:5.2}     {:5.2}",
+                paper::MADYMO_BODY_HZ[q],
+                paper::NASTRAN_BODY_HZ[q]
+            );
+        }
+        println!("levitation per magnet (linearised at the nominal gap):");
+        println!("  magnet  static force (N)  bias current (A)  negative stiffness (N/m)  control stiffness (N/m)  control damping (N s/m)  net stiffness (N/m)");
+        for (j, op) in ops.iter().enumerate() {
+            println!(
+                "  {:>6}  {:>16.1}  {:>16.3}  {:>24.4e}  {:>23.4e}  {:>23.4e}  {:>19.4e}",
+                j + 1,
+                op.static_force,
+                op.bias_current,
+                op.negative_stiffness,
+                op.control_stiffness,
+                op.control_damping,
+                op.stiffness
+            );
+        }
+        println!(
+            "closed loop: {} (largest eigenvalue real part {:+.4} 1/s)",
+            if vm.stable {
+                "stable"
+            } else if vm.max_real_part > 0.0 {
+                "UNSTABLE"
+            } else {
+                "marginally stable (zero linear stiffness or damping)"
+            },
+            vm.max_real_part
+        );
+    }
+    Ok(Outcome::Ok)
+}

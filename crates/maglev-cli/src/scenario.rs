@@ -1,0 +1,1165 @@
+//! Scenario files: TOML -> raw mirror (unknown keys rejected) -> validated model input.
+//!
+//! [`KEYS`] is the single list of scenario keys, with unit, default and meaning; it generates
+//! the README's scenario reference (`maglev keys`) and is tested against the parser.
+
+use anyhow::{anyhow, Result};
+use maglev_core::guideway::{GuidewaySpec, Section, Support};
+use maglev_core::levitation::{ForceLaw, Levitation};
+use maglev_core::motion::SpeedProfile;
+use maglev_core::simulation::{RunSettings, Scenario};
+use maglev_core::vehicle::{
+    Bogie, CarBody, MaglevVehicle, Magnet, PointForce, SecondarySpring, SpringDamping, SprungMass, Vehicle,
+};
+use serde::{Deserialize, Serialize};
+
+/// The built-in ODU scenario, shipped as `scenarios/odu.toml`.
+pub const ODU_TOML: &str = include_str!("../../../scenarios/odu.toml");
+
+/// One documented scenario key.
+pub struct KeyDoc {
+    /// Dotted path; `[]` marks an array of tables.
+    pub key: &'static str,
+    /// Unit.
+    pub unit: &'static str,
+    /// Default, or "required".
+    pub default: &'static str,
+    /// Meaning.
+    pub meaning: &'static str,
+}
+
+macro_rules! keys {
+    ($( $k:literal, $u:literal, $d:literal, $m:literal; )*) => { &[ $( KeyDoc { key: $k, unit: $u, default: $d, meaning: $m } ),* ] };
+}
+
+/// Every scenario key.
+pub const KEYS: &[KeyDoc] = keys! {
+    "name", "-", "file name", "Scenario name; names the default output folder.";
+    "guideway.spans", "m", "required", "Span lengths in travel order. An entry may be `{ count = N, length = L }` for N equal spans.";
+    "guideway.support", "-", "\"simply_supported\"", "`\"continuous\"` (one beam pinned at every support) or `\"simply_supported\"` (independent spans).";
+    "guideway.youngs_modulus", "Pa", "required", "Young's modulus E.";
+    "guideway.density", "kg/m3", "required", "Density rho.";
+    "guideway.area", "m2", "required", "Cross-section area A.";
+    "guideway.second_moment", "m4", "required", "Second moment of area I about the bending axis.";
+    "guideway.damping_ratio", "-", "0.02", "Modal damping ratio applied to every mode (assumption: the paper gives none); 0 allowed.";
+    "guideway.elements_per_span", "-", "12", "Euler-Bernoulli beam elements per span.";
+    "guideway.max_mode_frequency", "Hz", "300", "Modes above this frequency are not retained in the time integration.";
+    "vehicle.kind", "-", "required", "`\"moving_force\"`, `\"sprung_mass\"` or `\"maglev\"`.";
+    "vehicle.forces[].offset", "m", "required", "moving_force: offset of the force from the reference point, positive ahead.";
+    "vehicle.forces[].force", "N", "required", "moving_force: force on the guideway, positive downward.";
+    "vehicle.mass", "kg", "required", "sprung_mass: mass.";
+    "vehicle.stiffness", "N/m", "required", "sprung_mass: spring stiffness.";
+    "vehicle.damping", "N s/m", "0", "sprung_mass: damper coefficient.";
+    "vehicle.body.mass", "kg", "required", "maglev: car body mass.";
+    "vehicle.body.pitch_inertia", "kg m2", "required", "maglev: body moment of inertia about the lateral axis.";
+    "vehicle.body.roll_inertia", "kg m2", "required", "maglev: body moment of inertia about the longitudinal axis.";
+    "vehicle.bogies[].mass", "kg", "required", "maglev: bogie mass.";
+    "vehicle.bogies[].pitch_inertia", "kg m2", "required", "maglev: bogie pitch inertia.";
+    "vehicle.bogies[].roll_inertia", "kg m2", "required", "maglev: bogie roll inertia.";
+    "vehicle.bogies[].position", "m", "required", "maglev: bogie centre from the body's centre of gravity, positive ahead.";
+    "vehicle.magnets[].bogie", "-", "required", "maglev: index (from 0) of the bogie the magnet hangs from.";
+    "vehicle.magnets[].x", "m", "required", "maglev: magnet centre from the bogie centre, positive ahead.";
+    "vehicle.magnets[].y", "m", "0", "maglev: lateral offset, positive left.";
+    "vehicle.magnets[].mass", "kg", "required", "maglev: magnet mass.";
+    "vehicle.magnets[].stiffness", "N/m", "required", "maglev: magnet-to-bogie (hockey stick) stiffness.";
+    "vehicle.magnets[].damping", "N s/m", "0", "maglev: magnet-to-bogie damping.";
+    "vehicle.magnets[].length", "m", "1.0", "maglev: pole length, used when levitation.spread_over_length is true.";
+    "vehicle.springs[].bogie", "-", "required", "maglev: index of the bogie under the secondary spring.";
+    "vehicle.springs[].x", "m", "required", "maglev: spring position from the body's centre of gravity, positive ahead.";
+    "vehicle.springs[].y", "m", "0", "maglev: lateral position, positive left.";
+    "vehicle.springs[].stiffness", "N/m", "required", "maglev: vertical stiffness.";
+    "vehicle.springs[].damping", "N s/m", "-", "maglev: damping coefficient (give this or damping_ratio).";
+    "vehicle.springs[].damping_ratio", "-", "0", "maglev: damping ratio, c = 2 zeta sqrt(k m) with m the body mass times the spring's stiffness share.";
+    "levitation.force_law", "-", "\"nonlinear\"", "`\"nonlinear\"` F = C (I/gap)^2 with PD current about a bias; `\"linearized\"` its tangent at the nominal gap; `\"paper\"` the paper's Eqs. 4-7, error signs kept.";
+    "levitation.nominal_gap", "m", "0.00762", "Desired air gap g0 (0.3 in).";
+    "levitation.magnet_constant", "N m2/A2", "0.002168", "C = mu0 N^2 A / 4.";
+    "levitation.proportional_gain", "A/m", "4330.7", "kp (110 A/in).";
+    "levitation.derivative_gain", "A s/m", "59.055", "kd (1.5 A s/in).";
+    "levitation.spread_over_length", "-", "false", "Spread each magnet's force and sensed gap over its length instead of its centre.";
+    "levitation.max_gap", "m", "0.02", "A gap above this means levitation is lost: the run fails.";
+    "levitation.max_current", "A", "100", "A current above this fails the run.";
+    "motion.start", "m", "0", "Position of the reference point at t = 0 (0 = start of the first span; negative = on the approach).";
+    "motion.speed", "m/s", "required", "Cruise speed.";
+    "motion.hold_time", "s", "0", "Time at rest before the ramp.";
+    "motion.ramp_time", "s", "0", "Duration of the linear ramp from rest to cruise speed.";
+    "run.duration", "s", "required", "Simulated time.";
+    "run.time_step", "s", "0.0005", "Integration time step (Newmark average acceleration).";
+    "run.output_interval", "s", "0.002", "Interval between output rows; a whole multiple of run.time_step.";
+};
+
+#[derive(Debug, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+struct RawScenario {
+    name: Option<String>,
+    guideway: Option<RawGuideway>,
+    vehicle: Option<RawVehicle>,
+    levitation: Option<RawLevitation>,
+    motion: Option<RawMotion>,
+    run: Option<RawRun>,
+}
+
+#[derive(Debug, Deserialize, Serialize)]
+#[serde(untagged)]
+enum RawSpan {
+    Length(f64),
+    Repeat { count: i64, length: f64 },
+}
+
+#[derive(Debug, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+struct RawGuideway {
+    spans: Option<Vec<RawSpan>>,
+    support: Option<String>,
+    youngs_modulus: Option<f64>,
+    density: Option<f64>,
+    area: Option<f64>,
+    second_moment: Option<f64>,
+    damping_ratio: Option<f64>,
+    elements_per_span: Option<i64>,
+    max_mode_frequency: Option<f64>,
+}
+
+#[derive(Debug, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+struct RawForce {
+    offset: Option<f64>,
+    force: Option<f64>,
+}
+
+#[derive(Debug, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+struct RawBody {
+    mass: Option<f64>,
+    pitch_inertia: Option<f64>,
+    roll_inertia: Option<f64>,
+}
+
+#[derive(Debug, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+struct RawBogie {
+    mass: Option<f64>,
+    pitch_inertia: Option<f64>,
+    roll_inertia: Option<f64>,
+    position: Option<f64>,
+}
+
+#[derive(Debug, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+struct RawMagnet {
+    bogie: Option<i64>,
+    x: Option<f64>,
+    y: Option<f64>,
+    mass: Option<f64>,
+    stiffness: Option<f64>,
+    damping: Option<f64>,
+    length: Option<f64>,
+}
+
+#[derive(Debug, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+struct RawSpring {
+    bogie: Option<i64>,
+    x: Option<f64>,
+    y: Option<f64>,
+    stiffness: Option<f64>,
+    damping: Option<f64>,
+    damping_ratio: Option<f64>,
+}
+
+#[derive(Debug, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+struct RawVehicle {
+    kind: Option<String>,
+    forces: Option<Vec<RawForce>>,
+    mass: Option<f64>,
+    stiffness: Option<f64>,
+    damping: Option<f64>,
+    body: Option<RawBody>,
+    bogies: Option<Vec<RawBogie>>,
+    magnets: Option<Vec<RawMagnet>>,
+    springs: Option<Vec<RawSpring>>,
+}
+
+#[derive(Debug, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+struct RawLevitation {
+    force_law: Option<String>,
+    nominal_gap: Option<f64>,
+    magnet_constant: Option<f64>,
+    proportional_gain: Option<f64>,
+    derivative_gain: Option<f64>,
+    spread_over_length: Option<bool>,
+    max_gap: Option<f64>,
+    max_current: Option<f64>,
+}
+
+#[derive(Debug, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+struct RawMotion {
+    start: Option<f64>,
+    speed: Option<f64>,
+    hold_time: Option<f64>,
+    ramp_time: Option<f64>,
+}
+
+#[derive(Debug, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+struct RawRun {
+    duration: Option<f64>,
+    time_step: Option<f64>,
+    output_interval: Option<f64>,
+}
+
+/// A scenario with the defaults that were filled in.
+pub struct Loaded {
+    /// The model input.
+    pub scenario: Scenario,
+    /// Keys left out and given their default, as `key = value`.
+    pub defaults_used: Vec<String>,
+    /// Where the scenario came from (file path or "built-in ODU scenario").
+    pub source: String,
+}
+
+/// Problems with a scenario: every one names its key.
+#[derive(Debug)]
+pub struct ScenarioErrors {
+    /// Source file (or "built-in").
+    pub source: String,
+    /// `(key, reason)` pairs.
+    pub problems: Vec<(String, String)>,
+}
+
+impl std::fmt::Display for ScenarioErrors {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        writeln!(f, "invalid scenario {}:", self.source)?;
+        for (k, r) in &self.problems {
+            writeln!(f, "  {k}: {r}")?;
+        }
+        Ok(())
+    }
+}
+impl std::error::Error for ScenarioErrors {}
+
+/// Read a scenario: file text (or the built-in ODU scenario), then `--set` overrides.
+pub fn load(path: Option<&std::path::Path>, sets: &[String]) -> Result<Loaded> {
+    let (text, source, stem) = match path {
+        Some(p) => {
+            let t = std::fs::read_to_string(p)
+                .map_err(|e| anyhow!("cannot read scenario {}: {e}", p.display()))?;
+            let stem = p
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_else(|| "scenario".into());
+            (t, p.display().to_string(), stem)
+        }
+        None => (
+            ODU_TOML.to_string(),
+            "built-in ODU scenario (scenarios/odu.toml)".to_string(),
+            "odu".to_string(),
+        ),
+    };
+    parse(&text, &source, &stem, sets)
+}
+
+/// Parse scenario text with overrides.
+pub fn parse(text: &str, source: &str, stem: &str, sets: &[String]) -> Result<Loaded> {
+    let mut doc: toml::Table =
+        toml::from_str(text).map_err(|e| anyhow!("{source}: {}", e.to_string().trim_end()))?;
+    for s in sets {
+        apply_set(&mut doc, s).map_err(|e| anyhow!("--set {s}: {e}"))?;
+    }
+    let mut problems = Vec::new();
+    check_keys(&toml::Value::Table(doc.clone()), "", &mut problems);
+    if !problems.is_empty() {
+        return Err(ScenarioErrors {
+            source: source.into(),
+            problems,
+        }
+        .into());
+    }
+    let raw: RawScenario = toml::Value::Table(doc)
+        .try_into()
+        .map_err(|e: toml::de::Error| anyhow!("{source}: {}", e.to_string().trim_end()))?;
+    let mut v = Validator {
+        problems: Vec::new(),
+        defaults: Vec::new(),
+    };
+    let scenario = v.scenario(raw, stem);
+    if !v.problems.is_empty() {
+        return Err(ScenarioErrors {
+            source: source.into(),
+            problems: v.problems,
+        }
+        .into());
+    }
+    Ok(Loaded {
+        scenario: scenario.expect("no problems"),
+        defaults_used: v.defaults,
+        source: source.into(),
+    })
+}
+
+/// Apply `key.path=VALUE` (VALUE a TOML literal) to the document.
+fn apply_set(doc: &mut toml::Table, s: &str) -> Result<()> {
+    let (key, value) = s
+        .split_once('=')
+        .ok_or_else(|| anyhow!("expected KEY=VALUE, e.g. motion.speed=25.0"))?;
+    let key = key.trim();
+    let value: toml::Table = toml::from_str(&format!("v = {}", value.trim())).map_err(|_| {
+        anyhow!(
+            "`{}` is not a TOML value (strings need quotes: key=\"text\")",
+            value.trim()
+        )
+    })?;
+    let value = value["v"].clone();
+    let parts: Vec<&str> = key.split('.').collect();
+    if parts.iter().any(|p| p.is_empty()) {
+        return Err(anyhow!(
+            "`{key}` is not a key path (expected e.g. guideway.spans)"
+        ));
+    }
+    let mut cur = doc;
+    for (i, p) in parts.iter().enumerate() {
+        let last = i + 1 == parts.len();
+        let (name, index) = match p.split_once('[') {
+            Some((n, rest)) => {
+                let idx: usize = rest
+                    .strip_suffix(']')
+                    .and_then(|r| r.parse().ok())
+                    .ok_or_else(|| anyhow!("bad index in `{p}` (expected name[N])"))?;
+                (n, Some(idx))
+            }
+            None => (*p, None),
+        };
+        match index {
+            None if last => {
+                cur.insert(name.to_string(), value);
+                return Ok(());
+            }
+            None => {
+                let e = cur
+                    .entry(name.to_string())
+                    .or_insert_with(|| toml::Value::Table(Default::default()));
+                cur = e
+                    .as_table_mut()
+                    .ok_or_else(|| anyhow!("`{name}` is not a table"))?;
+            }
+            Some(idx) => {
+                let arr = cur
+                    .get_mut(name)
+                    .and_then(|v| v.as_array_mut())
+                    .ok_or_else(|| anyhow!("`{name}` is not an array in the scenario"))?;
+                let len = arr.len();
+                let item = arr
+                    .get_mut(idx)
+                    .ok_or_else(|| anyhow!("`{name}` has {len} entries; index {idx} is out of range"))?;
+                if last {
+                    *item = value;
+                    return Ok(());
+                }
+                cur = item
+                    .as_table_mut()
+                    .ok_or_else(|| anyhow!("`{name}[{idx}]` is not a table"))?;
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Report keys not in [`KEYS`], suggesting the closest known key.
+fn check_keys(v: &toml::Value, prefix: &str, problems: &mut Vec<(String, String)>) {
+    let toml::Value::Table(t) = v else { return };
+    for (k, val) in t {
+        let path = if prefix.is_empty() {
+            k.clone()
+        } else {
+            format!("{prefix}.{k}")
+        };
+        let generic = path.clone();
+        let is_leaf = KEYS.iter().any(|d| d.key == generic);
+        let is_table = KEYS.iter().any(|d| {
+            d.key.starts_with(&format!("{generic}.")) || d.key.starts_with(&format!("{generic}[]."))
+        });
+        if !is_leaf && !is_table {
+            let suggestion = closest(&generic);
+            problems.push((
+                path.clone(),
+                format!(
+                    "unknown key{}",
+                    suggestion
+                        .map(|s| format!(" (did you mean `{s}`?)"))
+                        .unwrap_or_default()
+                ),
+            ));
+            continue;
+        }
+        if is_leaf {
+            continue;
+        }
+        match val {
+            toml::Value::Table(_) => check_keys(val, &generic, problems),
+            toml::Value::Array(items) => {
+                for (i, item) in items.iter().enumerate() {
+                    if let toml::Value::Table(tt) = item {
+                        for (kk, vv) in tt {
+                            let p = format!("{generic}[].{kk}");
+                            if !KEYS.iter().any(|d| d.key == p) {
+                                let s = closest(&p)
+                                    .map(|s| {
+                                        format!(" (did you mean `{}`?)", s.replace("[]", &format!("[{i}]")))
+                                    })
+                                    .unwrap_or_default();
+                                problems.push((format!("{generic}[{i}].{kk}"), format!("unknown key{s}")));
+                            }
+                            let _ = vv;
+                        }
+                    }
+                }
+            }
+            _ => problems.push((path, "expected a table".into())),
+        }
+    }
+}
+
+fn closest(key: &str) -> Option<&'static str> {
+    let best = KEYS.iter().map(|d| (levenshtein(key, d.key), d.key)).min()?;
+    (best.0 <= 3.max(key.len() / 3)).then_some(best.1)
+}
+
+fn levenshtein(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut prev: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut cur = vec![i + 1; b.len() + 1];
+        for (j, cb) in b.iter().enumerate() {
+            cur[j + 1] = (prev[j] + usize::from(ca != *cb))
+                .min(prev[j + 1] + 1)
+                .min(cur[j] + 1);
+        }
+        prev = cur;
+    }
+    prev[b.len()]
+}
+
+struct Validator {
+    problems: Vec<(String, String)>,
+    defaults: Vec<String>,
+}
+
+impl Validator {
+    fn bad(&mut self, key: impl Into<String>, reason: impl Into<String>) {
+        self.problems.push((key.into(), reason.into()));
+    }
+    fn required(&mut self, key: &str, v: Option<f64>) -> f64 {
+        match v {
+            Some(x) => x,
+            None => {
+                self.bad(key, "is required");
+                f64::NAN
+            }
+        }
+    }
+    fn or_default(&mut self, key: &str, v: Option<f64>, default: f64) -> f64 {
+        v.unwrap_or_else(|| {
+            self.defaults.push(format!("{key} = {default}"));
+            default
+        })
+    }
+    fn positive(&mut self, key: &str, v: f64) -> f64 {
+        if v.is_nan() && self.problems.iter().any(|(k, _)| k == key) {
+            return v;
+        }
+        if !(v.is_finite() && v > 0.0) {
+            self.bad(key, format!("must be a positive finite number (got {v})"));
+        }
+        v
+    }
+    fn non_negative(&mut self, key: &str, v: f64) -> f64 {
+        if !(v.is_finite() && v >= 0.0) {
+            self.bad(key, format!("must be a finite number >= 0 (got {v})"));
+        }
+        v
+    }
+    fn finite(&mut self, key: &str, v: f64) -> f64 {
+        if !v.is_finite() && !self.problems.iter().any(|(k, _)| k == key) {
+            self.bad(key, format!("must be a finite number (got {v})"));
+        }
+        v
+    }
+    fn req_pos(&mut self, key: &str, v: Option<f64>) -> f64 {
+        let x = self.required(key, v);
+        self.positive(key, x)
+    }
+
+    fn scenario(&mut self, raw: RawScenario, stem: &str) -> Option<Scenario> {
+        let name = raw.name.unwrap_or_else(|| stem.to_string());
+        if name.is_empty() || name.contains(['/', '\\']) || name == "." || name == ".." {
+            self.bad("name", "must be a plain folder name (no slashes)");
+        }
+        let g = raw.guideway.unwrap_or_default();
+        let spans = self.spans(g.spans);
+        let support = match g.support.as_deref() {
+            None => {
+                self.defaults
+                    .push("guideway.support = \"simply_supported\"".into());
+                Support::SimplySupported
+            }
+            Some("continuous") => Support::Continuous,
+            Some("simply_supported") => Support::SimplySupported,
+            Some(other) => {
+                self.bad(
+                    "guideway.support",
+                    format!("`{other}` is not a support; choose \"continuous\" or \"simply_supported\""),
+                );
+                Support::SimplySupported
+            }
+        };
+        let section = Section {
+            youngs_modulus: self.req_pos("guideway.youngs_modulus", g.youngs_modulus),
+            density: self.req_pos("guideway.density", g.density),
+            area: self.req_pos("guideway.area", g.area),
+            second_moment: self.req_pos("guideway.second_moment", g.second_moment),
+        };
+        let damping_ratio = self.or_default("guideway.damping_ratio", g.damping_ratio, 0.02);
+        if !(damping_ratio.is_finite() && (0.0..1.0).contains(&damping_ratio)) {
+            self.bad(
+                "guideway.damping_ratio",
+                format!("must be in [0, 1) (got {damping_ratio})"),
+            );
+        }
+        let epp = match g.elements_per_span {
+            None => {
+                self.defaults.push("guideway.elements_per_span = 12".into());
+                12
+            }
+            Some(n) if (1..=10_000).contains(&n) => n as usize,
+            Some(n) => {
+                self.bad(
+                    "guideway.elements_per_span",
+                    format!("must be a whole number from 1 to 10000 (got {n})"),
+                );
+                1
+            }
+        };
+        let max_f = self.or_default("guideway.max_mode_frequency", g.max_mode_frequency, 300.0);
+        self.positive("guideway.max_mode_frequency", max_f);
+        let guideway = GuidewaySpec {
+            spans,
+            support,
+            section,
+            damping_ratio,
+            elements_per_span: epp,
+            max_mode_frequency: max_f,
+        };
+        let vehicle = self.vehicle(raw.vehicle, raw.levitation);
+        let m = raw.motion.unwrap_or_default();
+        let motion = SpeedProfile {
+            start: {
+                let s = self.or_default("motion.start", m.start, 0.0);
+                self.finite("motion.start", s)
+            },
+            speed: {
+                let s = self.required("motion.speed", m.speed);
+                self.non_negative("motion.speed", s)
+            },
+            hold_time: {
+                let s = self.or_default("motion.hold_time", m.hold_time, 0.0);
+                self.non_negative("motion.hold_time", s)
+            },
+            ramp_time: {
+                let s = self.or_default("motion.ramp_time", m.ramp_time, 0.0);
+                self.non_negative("motion.ramp_time", s)
+            },
+        };
+        let r = raw.run.unwrap_or_default();
+        let duration = self.req_pos("run.duration", r.duration);
+        let time_step = self.or_default("run.time_step", r.time_step, 0.0005);
+        self.positive("run.time_step", time_step);
+        let output_interval = match r.output_interval {
+            Some(v) => self.positive("run.output_interval", v),
+            None => {
+                // Default 2 ms, but never finer than the time step.
+                let v = (0.002 / time_step).round().max(1.0) * time_step;
+                self.defaults.push(format!("run.output_interval = {v}"));
+                v
+            }
+        };
+        if time_step.is_finite() && output_interval.is_finite() && time_step > 0.0 && output_interval > 0.0 {
+            let ratio = output_interval / time_step;
+            if ratio.round() < 1.0 || (ratio - ratio.round()).abs() > 1e-6 * ratio {
+                self.bad(
+                    "run.output_interval",
+                    format!("must be a whole multiple of run.time_step ({time_step} s)"),
+                );
+            }
+            if duration.is_finite() && duration / time_step > 1e9 {
+                self.bad(
+                    "run.time_step",
+                    "gives more than 1e9 steps for run.duration: use a larger step",
+                );
+            }
+        }
+        let vehicle = vehicle?;
+        self.problems.is_empty().then_some(Scenario {
+            name,
+            guideway,
+            vehicle,
+            motion,
+            run: RunSettings {
+                duration,
+                time_step,
+                output_interval,
+            },
+        })
+    }
+
+    fn spans(&mut self, raw: Option<Vec<RawSpan>>) -> Vec<f64> {
+        let Some(raw) = raw else {
+            self.bad("guideway.spans", "is required (list of span lengths in m)");
+            return vec![];
+        };
+        if raw.is_empty() {
+            self.bad("guideway.spans", "must list at least one span");
+        }
+        let mut out = Vec::new();
+        for (i, s) in raw.into_iter().enumerate() {
+            let key = format!("guideway.spans[{i}]");
+            match s {
+                RawSpan::Length(l) => out.push(self.positive(&key, l)),
+                RawSpan::Repeat { count, length } => {
+                    if !(1..=100_000).contains(&count) {
+                        self.bad(
+                            format!("{key}.count"),
+                            format!("must be a whole number from 1 to 100000 (got {count})"),
+                        );
+                        continue;
+                    }
+                    let l = self.positive(&format!("{key}.length"), length);
+                    out.extend(std::iter::repeat_n(l, count as usize));
+                }
+            }
+        }
+        out
+    }
+
+    fn vehicle(&mut self, raw: Option<RawVehicle>, lev: Option<RawLevitation>) -> Option<Vehicle> {
+        let Some(v) = raw else {
+            self.bad(
+                "vehicle",
+                "is required ([vehicle] with kind = \"moving_force\", \"sprung_mass\" or \"maglev\")",
+            );
+            return None;
+        };
+        let kind = v.kind.clone().unwrap_or_default();
+        let stray = |v: &RawVehicle, allowed: &[&str]| -> Vec<&'static str> {
+            let present = [
+                ("forces", v.forces.is_some()),
+                ("mass", v.mass.is_some()),
+                ("stiffness", v.stiffness.is_some()),
+                ("damping", v.damping.is_some()),
+                ("body", v.body.is_some()),
+                ("bogies", v.bogies.is_some()),
+                ("magnets", v.magnets.is_some()),
+                ("springs", v.springs.is_some()),
+            ];
+            present
+                .iter()
+                .filter(|(k, p)| *p && !allowed.contains(k))
+                .map(|(k, _)| *k)
+                .collect()
+        };
+        let allowed: &[&str] = match kind.as_str() {
+            "moving_force" => &["forces"],
+            "sprung_mass" => &["mass", "stiffness", "damping"],
+            "maglev" => &["body", "bogies", "magnets", "springs"],
+            "" => {
+                self.bad(
+                    "vehicle.kind",
+                    "is required: \"moving_force\", \"sprung_mass\" or \"maglev\"",
+                );
+                return None;
+            }
+            other => {
+                self.bad("vehicle.kind", format!("`{other}` is not a vehicle kind; choose \"moving_force\", \"sprung_mass\" or \"maglev\""));
+                return None;
+            }
+        };
+        for k in stray(&v, allowed) {
+            self.bad(
+                format!("vehicle.{k}"),
+                format!("does not apply to vehicle.kind = \"{kind}\""),
+            );
+        }
+        if kind != "maglev" && lev.is_some() {
+            self.bad(
+                "levitation",
+                format!("does not apply to vehicle.kind = \"{kind}\" (only to \"maglev\")"),
+            );
+        }
+        match kind.as_str() {
+            "moving_force" => {
+                let forces = v.forces.unwrap_or_default();
+                if forces.is_empty() {
+                    self.bad(
+                        "vehicle.forces",
+                        "must list at least one force: [{ offset = 0.0, force = 1e5 }]",
+                    );
+                }
+                let out = forces
+                    .into_iter()
+                    .enumerate()
+                    .map(|(i, f)| {
+                        let o = self.required(&format!("vehicle.forces[{i}].offset"), f.offset);
+                        let o = self.finite(&format!("vehicle.forces[{i}].offset"), o);
+                        let p = self.required(&format!("vehicle.forces[{i}].force"), f.force);
+                        let p = self.finite(&format!("vehicle.forces[{i}].force"), p);
+                        PointForce { offset: o, force: p }
+                    })
+                    .collect();
+                Some(Vehicle::MovingForce(out))
+            }
+            "sprung_mass" => {
+                let mass = self.req_pos("vehicle.mass", v.mass);
+                let stiffness = self.req_pos("vehicle.stiffness", v.stiffness);
+                let d = self.or_default("vehicle.damping", v.damping, 0.0);
+                let damping = self.non_negative("vehicle.damping", d);
+                Some(Vehicle::SprungMass(SprungMass {
+                    mass,
+                    stiffness,
+                    damping,
+                }))
+            }
+            _ => self.maglev(v, lev.unwrap_or_default()),
+        }
+    }
+
+    fn maglev(&mut self, v: RawVehicle, l: RawLevitation) -> Option<Vehicle> {
+        let b = v.body.unwrap_or_default();
+        let body = CarBody {
+            mass: self.req_pos("vehicle.body.mass", b.mass),
+            pitch_inertia: self.req_pos("vehicle.body.pitch_inertia", b.pitch_inertia),
+            roll_inertia: self.req_pos("vehicle.body.roll_inertia", b.roll_inertia),
+        };
+        let bogies: Vec<Bogie> = v
+            .bogies
+            .unwrap_or_default()
+            .into_iter()
+            .enumerate()
+            .map(|(i, b)| Bogie {
+                mass: self.req_pos(&format!("vehicle.bogies[{i}].mass"), b.mass),
+                pitch_inertia: self.req_pos(&format!("vehicle.bogies[{i}].pitch_inertia"), b.pitch_inertia),
+                roll_inertia: self.req_pos(&format!("vehicle.bogies[{i}].roll_inertia"), b.roll_inertia),
+                position: {
+                    let k = format!("vehicle.bogies[{i}].position");
+                    let p = self.required(&k, b.position);
+                    self.finite(&k, p)
+                },
+            })
+            .collect();
+        if bogies.is_empty() {
+            self.bad("vehicle.bogies", "must list at least one bogie");
+        }
+        let nb = bogies.len();
+        let index = |s: &mut Self, key: String, b: Option<i64>| -> usize {
+            match b {
+                None => {
+                    s.bad(key, "is required (bogie index from 0)");
+                    0
+                }
+                Some(b) if b >= 0 && (b as usize) < nb => b as usize,
+                Some(b) => {
+                    s.bad(
+                        key,
+                        format!("bogie {b} does not exist (there are {nb} bogies, numbered from 0)"),
+                    );
+                    0
+                }
+            }
+        };
+        let magnets: Vec<Magnet> = v
+            .magnets
+            .unwrap_or_default()
+            .into_iter()
+            .enumerate()
+            .map(|(i, m)| {
+                let k = |f: &str| format!("vehicle.magnets[{i}].{f}");
+                Magnet {
+                    bogie: index(self, k("bogie"), m.bogie),
+                    x: {
+                        let x = self.required(&k("x"), m.x);
+                        self.finite(&k("x"), x)
+                    },
+                    y: self.finite(&k("y"), m.y.unwrap_or(0.0)),
+                    mass: self.req_pos(&k("mass"), m.mass),
+                    stiffness: self.req_pos(&k("stiffness"), m.stiffness),
+                    damping: self.non_negative(&k("damping"), m.damping.unwrap_or(0.0)),
+                    length: self.positive(&k("length"), m.length.unwrap_or(1.0)),
+                }
+            })
+            .collect();
+        if magnets.is_empty() {
+            self.bad("vehicle.magnets", "must list at least one magnet");
+        }
+        let springs: Vec<SecondarySpring> = v
+            .springs
+            .unwrap_or_default()
+            .into_iter()
+            .enumerate()
+            .map(|(i, s)| {
+                let k = |f: &str| format!("vehicle.springs[{i}].{f}");
+                let damping = match (s.damping, s.damping_ratio) {
+                    (Some(_), Some(_)) => {
+                        self.bad(k("damping"), "give damping or damping_ratio, not both");
+                        SpringDamping::Coefficient(0.0)
+                    }
+                    (Some(c), None) => SpringDamping::Coefficient(self.non_negative(&k("damping"), c)),
+                    (None, Some(z)) => SpringDamping::Ratio(self.non_negative(&k("damping_ratio"), z)),
+                    (None, None) => SpringDamping::Ratio(0.0),
+                };
+                SecondarySpring {
+                    bogie: index(self, k("bogie"), s.bogie),
+                    x: {
+                        let x = self.required(&k("x"), s.x);
+                        self.finite(&k("x"), x)
+                    },
+                    y: self.finite(&k("y"), s.y.unwrap_or(0.0)),
+                    stiffness: self.req_pos(&k("stiffness"), s.stiffness),
+                    damping,
+                }
+            })
+            .collect();
+        if springs.is_empty() {
+            self.bad("vehicle.springs", "must list at least one secondary spring");
+        }
+        let force_law = match l.force_law.as_deref() {
+            None => {
+                self.defaults.push("levitation.force_law = \"nonlinear\"".into());
+                ForceLaw::Nonlinear
+            }
+            Some("nonlinear") => ForceLaw::Nonlinear,
+            Some("linearized") => ForceLaw::Linearized,
+            Some("paper") => ForceLaw::Paper,
+            Some(o) => {
+                self.bad(
+                    "levitation.force_law",
+                    format!("`{o}` is not a force law; choose \"nonlinear\", \"linearized\" or \"paper\""),
+                );
+                ForceLaw::Nonlinear
+            }
+        };
+        let g0 = self.or_default("levitation.nominal_gap", l.nominal_gap, 0.00762);
+        let lev = Levitation {
+            force_law,
+            nominal_gap: self.positive("levitation.nominal_gap", g0),
+            magnet_constant: {
+                let c = self.or_default("levitation.magnet_constant", l.magnet_constant, 0.002168);
+                self.positive("levitation.magnet_constant", c)
+            },
+            proportional_gain: {
+                let c = self.or_default(
+                    "levitation.proportional_gain",
+                    l.proportional_gain,
+                    110.0 / 0.0254,
+                );
+                self.non_negative("levitation.proportional_gain", c)
+            },
+            derivative_gain: {
+                let c = self.or_default("levitation.derivative_gain", l.derivative_gain, 1.5 / 0.0254);
+                self.non_negative("levitation.derivative_gain", c)
+            },
+            spread_over_length: l.spread_over_length.unwrap_or(false),
+            max_gap: {
+                let c = self.or_default("levitation.max_gap", l.max_gap, 0.02);
+                self.positive("levitation.max_gap", c)
+            },
+            max_current: {
+                let c = self.or_default("levitation.max_current", l.max_current, 100.0);
+                self.positive("levitation.max_current", c)
+            },
+        };
+        if lev.max_gap <= lev.nominal_gap {
+            self.bad(
+                "levitation.max_gap",
+                format!("must exceed levitation.nominal_gap ({} m)", lev.nominal_gap),
+            );
+        }
+        let veh = MaglevVehicle {
+            body,
+            bogies,
+            magnets,
+            springs,
+        };
+        if self.problems.is_empty() {
+            for e in veh.validate() {
+                self.bad(e.field, e.reason);
+            }
+        }
+        Some(Vehicle::Maglev(Box::new(veh), lev))
+    }
+}
+
+/// The scenario reference as a Markdown table (the README's copy is tested against this).
+pub fn keys_markdown() -> String {
+    let mut s = String::from("| key | unit | default | meaning |\n|---|---|---|---|\n");
+    for k in KEYS {
+        s.push_str(&format!(
+            "| `{}` | {} | {} | {} |\n",
+            k.key, k.unit, k.default, k.meaning
+        ));
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const MF: &str = r#"
+[guideway]
+spans = [27.0]
+youngs_modulus = 3.498e10
+density = 2409.0
+area = 0.5203
+second_moment = 0.0895
+[vehicle]
+kind = "moving_force"
+forces = [{ offset = 0.0, force = 1e5 }]
+[motion]
+speed = 20.0
+[run]
+duration = 1.0
+"#;
+
+    fn errs(text: &str, sets: &[&str]) -> String {
+        let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+        match parse(text, "t.toml", "t", &sets) {
+            Ok(_) => String::new(),
+            Err(e) => e.to_string(),
+        }
+    }
+
+    #[test]
+    fn minimal_moving_force_parses_with_defaults() {
+        let l = parse(MF, "t.toml", "t", &[]).unwrap();
+        assert_eq!(l.scenario.guideway.elements_per_span, 12);
+        assert_eq!(l.scenario.run.time_step, 0.0005);
+        assert!(l
+            .defaults_used
+            .iter()
+            .any(|d| d.starts_with("guideway.damping_ratio")));
+        assert_eq!(l.scenario.name, "t");
+    }
+
+    #[test]
+    fn every_documented_key_is_accepted_and_every_accepted_key_is_documented() {
+        // Documented -> accepted: the unknown-key check passes for every key in KEYS.
+        for k in KEYS {
+            let text = match k.key.rsplit_once('.') {
+                None => format!("{} = 0", k.key),
+                Some((table, leaf)) => match table.strip_suffix("[]") {
+                    Some(arr) => format!("[[{arr}]]\n{leaf} = 0\n"),
+                    None => format!("[{table}]\n{leaf} = 0\n"),
+                },
+            };
+            let v: toml::Value = toml::from_str(&text).unwrap();
+            let mut p = Vec::new();
+            check_keys(&v, "", &mut p);
+            assert!(p.is_empty(), "{}: {p:?}", k.key);
+        }
+        // Accepted -> documented: serialise a fully populated raw scenario and list its keys.
+        let full = RawScenario {
+            name: Some("x".into()),
+            guideway: Some(RawGuideway {
+                spans: Some(vec![RawSpan::Length(1.0)]),
+                support: Some("x".into()),
+                youngs_modulus: Some(1.0),
+                density: Some(1.0),
+                area: Some(1.0),
+                second_moment: Some(1.0),
+                damping_ratio: Some(1.0),
+                elements_per_span: Some(1),
+                max_mode_frequency: Some(1.0),
+            }),
+            vehicle: Some(RawVehicle {
+                kind: Some("x".into()),
+                forces: Some(vec![RawForce {
+                    offset: Some(0.0),
+                    force: Some(0.0),
+                }]),
+                mass: Some(1.0),
+                stiffness: Some(1.0),
+                damping: Some(1.0),
+                body: Some(RawBody {
+                    mass: Some(1.0),
+                    pitch_inertia: Some(1.0),
+                    roll_inertia: Some(1.0),
+                }),
+                bogies: Some(vec![RawBogie {
+                    mass: Some(1.0),
+                    pitch_inertia: Some(1.0),
+                    roll_inertia: Some(1.0),
+                    position: Some(1.0),
+                }]),
+                magnets: Some(vec![RawMagnet {
+                    bogie: Some(0),
+                    x: Some(1.0),
+                    y: Some(1.0),
+                    mass: Some(1.0),
+                    stiffness: Some(1.0),
+                    damping: Some(1.0),
+                    length: Some(1.0),
+                }]),
+                springs: Some(vec![RawSpring {
+                    bogie: Some(0),
+                    x: Some(1.0),
+                    y: Some(1.0),
+                    stiffness: Some(1.0),
+                    damping: Some(1.0),
+                    damping_ratio: Some(1.0),
+                }]),
+            }),
+            levitation: Some(RawLevitation {
+                force_law: Some("x".into()),
+                nominal_gap: Some(1.0),
+                magnet_constant: Some(1.0),
+                proportional_gain: Some(1.0),
+                derivative_gain: Some(1.0),
+                spread_over_length: Some(true),
+                max_gap: Some(1.0),
+                max_current: Some(1.0),
+            }),
+            motion: Some(RawMotion {
+                start: Some(0.0),
+                speed: Some(1.0),
+                hold_time: Some(0.0),
+                ramp_time: Some(0.0),
+            }),
+            run: Some(RawRun {
+                duration: Some(1.0),
+                time_step: Some(1.0),
+                output_interval: Some(1.0),
+            }),
+        };
+        let v = toml::Value::try_from(&full).unwrap();
+        let mut found = Vec::new();
+        fn walk(v: &toml::Value, prefix: &str, out: &mut Vec<String>) {
+            match v {
+                toml::Value::Table(t) => {
+                    for (k, x) in t {
+                        let p = if prefix.is_empty() {
+                            k.clone()
+                        } else {
+                            format!("{prefix}.{k}")
+                        };
+                        walk(x, &p, out);
+                    }
+                }
+                toml::Value::Array(a) if a.first().is_some_and(|x| x.is_table()) => {
+                    walk(&a[0], &format!("{prefix}[]"), out)
+                }
+                _ => out.push(prefix.to_string()),
+            }
+        }
+        walk(&v, "", &mut found);
+        for k in &found {
+            assert!(
+                KEYS.iter().any(|d| d.key == k),
+                "accepted key {k} is not documented in KEYS"
+            );
+        }
+        assert_eq!(found.len(), KEYS.len(), "{found:?}");
+    }
+
+    #[test]
+    fn unknown_key_suggests_the_closest() {
+        let e = errs(&MF.replace("density", "densty"), &[]);
+        assert!(
+            e.contains("guideway.densty: unknown key (did you mean `guideway.density`?)"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn all_problems_reported_at_once_with_keys() {
+        let e = errs(
+            MF,
+            &[
+                "guideway.area=-1.0",
+                "guideway.spans=[]",
+                "guideway.elements_per_span=0",
+                "guideway.second_moment=nan",
+            ],
+        );
+        for k in [
+            "guideway.area: must be a positive",
+            "guideway.spans: must list",
+            "guideway.elements_per_span: must be",
+            "guideway.second_moment: must be a positive finite number (got NaN)",
+        ] {
+            assert!(e.contains(k), "missing `{k}` in\n{e}");
+        }
+    }
+
+    #[test]
+    fn syntax_error_names_the_line() {
+        let e = errs("[guideway]\nspans = [27.0\n", &[]);
+        assert!(e.contains("t.toml") && e.contains("line 2"), "{e}");
+    }
+
+    #[test]
+    fn set_overrides_and_rejects_bad_values() {
+        let l = parse(
+            MF,
+            "t",
+            "t",
+            &[
+                "guideway.spans=[10.0, 20.0]".into(),
+                "guideway.support=\"continuous\"".into(),
+            ],
+        )
+        .unwrap();
+        assert_eq!(l.scenario.guideway.spans, vec![10.0, 20.0]);
+        assert_eq!(l.scenario.guideway.support, Support::Continuous);
+        assert!(errs(MF, &["guideway.support=continuous"]).contains("is not a TOML value"));
+        assert!(errs(MF, &["motion.speed"]).contains("expected KEY=VALUE"));
+        assert!(errs(MF, &["guideway.spanz=[1.0]"]).contains("did you mean `guideway.spans`"));
+        assert!(errs(MF, &["vehicle.forces[3].force=1.0"]).contains("index 3 is out of range"));
+        assert!(errs(MF, &["guideway.support=\"roller\""]).contains("is not a support"));
+    }
+
+    #[test]
+    fn span_repeat_form() {
+        let l = parse(
+            MF,
+            "t",
+            "t",
+            &["guideway.spans=[{ count = 3, length = 27.0 }, 10.0]".into()],
+        )
+        .unwrap();
+        assert_eq!(l.scenario.guideway.spans, vec![27.0, 27.0, 27.0, 10.0]);
+        assert!(
+            errs(MF, &["guideway.spans=[{ count = 0, length = 27.0 }]"]).contains("guideway.spans[0].count")
+        );
+    }
+
+    #[test]
+    fn kind_specific_keys_are_checked() {
+        let e = errs(MF, &["vehicle.mass=1.0"]);
+        assert!(
+            e.contains("vehicle.mass: does not apply to vehicle.kind = \"moving_force\""),
+            "{e}"
+        );
+        let e = errs(MF, &["vehicle.kind=\"sprung_mass\""]);
+        assert!(
+            e.contains("vehicle.mass: is required") && e.contains("vehicle.forces: does not apply"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn built_in_odu_scenario_is_valid() {
+        let l = load(None, &[]).unwrap();
+        assert_eq!(l.scenario.name, "odu");
+        assert_eq!(l.scenario.guideway.spans, vec![27.0; 3]);
+    }
+}

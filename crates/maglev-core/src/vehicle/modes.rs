@@ -1,0 +1,120 @@
+//! Modes of a maglev vehicle linearised about levitated equilibrium, with each magnet held to a
+//! rigid guideway by its closed-loop levitation stiffness and damping.
+
+use super::{MaglevVehicle, VehicleMatrices};
+use crate::levitation::OperatingPoint;
+use nalgebra::DMatrix;
+use std::f64::consts::PI;
+
+/// One undamped mode of the linearised vehicle.
+#[derive(Debug, Clone, PartialEq)]
+pub struct VehicleMode {
+    /// Natural frequency (Hz).
+    pub frequency_hz: f64,
+    /// `heave`, `pitch`, `roll` for the three body-dominated modes; otherwise what dominates
+    /// (`bogie 1 pitch`, `magnets`, ...).
+    pub label: String,
+    /// Share of the mode's kinetic energy in the body's heave, pitch and roll (-).
+    pub body_energy: [f64; 3],
+}
+
+/// Vehicle modes and the closed-loop stability verdict.
+#[derive(Debug, Clone, PartialEq)]
+pub struct VehicleModes {
+    /// Modes, ascending in frequency.
+    pub modes: Vec<VehicleMode>,
+    /// Largest real part of the damped closed-loop eigenvalues (1/s); `> 0` is unstable.
+    pub max_real_part: f64,
+    /// True when every closed-loop eigenvalue has a negative real part.
+    pub stable: bool,
+}
+
+/// Linearised modes of `v` with levitation stiffness and damping `ops` at each magnet.
+pub fn vehicle_modes(v: &MaglevVehicle, mats: &VehicleMatrices, ops: &[OperatingPoint]) -> VehicleModes {
+    let n = v.n_dofs();
+    let mut k = mats.k.clone();
+    let mut c = mats.c.clone();
+    for (j, op) in ops.iter().enumerate() {
+        k[(j, j)] += op.stiffness;
+        c[(j, j)] += op.damping;
+    }
+    // Mass is diagonal: symmetric form M^-1/2 K M^-1/2.
+    let s: Vec<f64> = (0..n).map(|i| 1.0 / mats.m[(i, i)].sqrt()).collect();
+    let ks = DMatrix::from_fn(n, n, |i, j| k[(i, j)] * s[i] * s[j]);
+    let eig = ks.symmetric_eigen();
+    let mut modes: Vec<(f64, Vec<f64>)> = (0..n)
+        .map(|i| {
+            let w2 = eig.eigenvalues[i];
+            let y = eig.eigenvectors.column(i);
+            // kinetic-energy shares: (M^1/2 phi)_i^2 = y_i^2
+            let e: Vec<f64> = y.iter().map(|v| v * v).collect();
+            (w2.max(0.0).sqrt() / (2.0 * PI), e)
+        })
+        .collect();
+    modes.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let bd = v.body_dof();
+    let mut labels: Vec<String> = modes.iter().map(|(_, e)| dominant(v, e)).collect();
+    for (q, name) in ["heave", "pitch", "roll"].iter().enumerate() {
+        // The mode with the largest share in this body DOF, if the body dominates it.
+        if let Some((i, _)) = modes
+            .iter()
+            .enumerate()
+            .max_by(|a, b| a.1 .1[bd + q].total_cmp(&b.1 .1[bd + q]))
+        {
+            let e = &modes[i].1;
+            let body: f64 = e[bd..bd + 3].iter().sum();
+            if body >= 0.5 {
+                labels[i] = name.to_string();
+            }
+        }
+    }
+    let out = modes
+        .iter()
+        .zip(labels)
+        .map(|((f, e), label)| VehicleMode {
+            frequency_hz: *f,
+            label,
+            body_energy: [e[bd], e[bd + 1], e[bd + 2]],
+        })
+        .collect();
+    // Closed-loop state matrix.
+    let minv: Vec<f64> = (0..n).map(|i| 1.0 / mats.m[(i, i)]).collect();
+    let mut a = DMatrix::zeros(2 * n, 2 * n);
+    for i in 0..n {
+        a[(i, n + i)] = 1.0;
+        for j in 0..n {
+            a[(n + i, j)] = -minv[i] * k[(i, j)];
+            a[(n + i, n + j)] = -minv[i] * c[(i, j)];
+        }
+    }
+    let ev = a.complex_eigenvalues();
+    let max_re = ev.iter().map(|z| z.re).fold(f64::NEG_INFINITY, f64::max);
+    let scale = ev.iter().map(|z| z.norm()).fold(0.0f64, f64::max);
+    VehicleModes {
+        modes: out,
+        max_real_part: max_re,
+        stable: max_re < -1e-9 * scale.max(1.0),
+    }
+}
+
+fn dominant(v: &MaglevVehicle, e: &[f64]) -> String {
+    let nm = v.magnets.len();
+    let magnets: f64 = e[..nm].iter().sum();
+    let mut best = ("magnets".to_string(), magnets);
+    let names = ["heave", "pitch", "roll"];
+    for b in 0..v.bogies.len() {
+        for (q, name) in names.iter().enumerate() {
+            let s = e[v.bogie_dof(b) + q];
+            if s > best.1 {
+                best = (format!("bogie {} {name}", b + 1), s);
+            }
+        }
+    }
+    for (q, name) in names.iter().enumerate() {
+        let s = e[v.body_dof() + q];
+        if s > best.1 {
+            best = (format!("body {name} (coupled)"), s);
+        }
+    }
+    best.0
+}
