@@ -3,9 +3,7 @@
 //! Exit codes: 0 success; 1 the simulation ran but failed physically (gap closed, levitation
 //! lost, current limit, divergence); 2 bad input or usage.
 
-mod commands;
-mod output;
-mod scenario;
+use maglev_cli::{commands, scenario, ScenarioArgs};
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -18,18 +16,6 @@ const EXIT_CODES: &str = "Exit codes: 0 success; 1 the simulation ran but failed
 struct Cli {
     #[command(subcommand)]
     command: Command,
-}
-
-/// Options that pick and override a scenario.
-#[derive(clap::Args, Clone)]
-pub struct ScenarioArgs {
-    /// Scenario file (TOML); without it the built-in ODU scenario (scenarios/odu.toml) is used.
-    #[arg(long, value_name = "FILE")]
-    pub scenario: Option<PathBuf>,
-    /// Override a scenario key: KEY.PATH=VALUE with VALUE a TOML literal (repeatable), e.g.
-    /// --set 'guideway.spans=[27.0]' --set 'guideway.support="simply_supported"'.
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    pub set: Vec<String>,
 }
 
 #[derive(Subcommand)]

@@ -414,10 +414,9 @@ impl Model {
                 if let Some(l) = g.locate(x_ref) {
                     g.mode_values(&l, phi, Some(dphi));
                     let o = sys.block_offset(l.structure);
-                    for m in 0..g.structures[l.structure].n_modes() {
-                        sys.connectors.term(o + m, phi[m]);
-                        sys.connectors.rate_term(o + m, v * dphi[m]);
-                    }
+                    let n = g.structures[l.structure].n_modes();
+                    sys.connectors.terms(o, 1.0, &phi[..n]);
+                    sys.connectors.rate_terms(o, v, &dphi[..n]);
                 }
             }
             Vehicle::Maglev(..) => {
@@ -430,10 +429,9 @@ impl Model {
                         if let Some(l) = g.locate(x_ref + off) {
                             g.mode_values(&l, phi, Some(dphi));
                             let o = sys.block_offset(l.structure);
-                            for m in 0..g.structures[l.structure].n_modes() {
-                                sys.connectors.term(o + m, -p.weight * phi[m]);
-                                sys.connectors.rate_term(o + m, -p.weight * v * dphi[m]);
-                            }
+                            let n = g.structures[l.structure].n_modes();
+                            sys.connectors.terms(o, -p.weight, &phi[..n]);
+                            sys.connectors.rate_terms(o, -p.weight * v, &dphi[..n]);
                         }
                     }
                 }
@@ -637,12 +635,16 @@ impl Model {
             .map(|s| s.element_length)
             .fold(f64::INFINITY, f64::min)
             / 8.0;
-        let (x0, x1) = (-hi, g.total_length() - lo);
-        let n = ((x1 - x0) / h).ceil() as usize;
         g.spans
             .iter()
             .map(|sp| {
                 let infl = g.static_solution(&[(sp.middle(), 1.0)]);
+                // Only vehicle positions that put a load on this span's structure matter.
+                let st = &g.structures[sp.structure];
+                let first = &g.spans[st.spans.start];
+                let last = &g.spans[st.spans.end - 1];
+                let (x0, x1) = (first.start - hi, last.start + last.length - lo);
+                let n = ((x1 - x0) / h).ceil().max(1.0) as usize;
                 (0..=n)
                     .map(|i| {
                         let xr = x0 + (x1 - x0) * i as f64 / n as f64;

@@ -149,38 +149,41 @@ struct Block {
     at_rest: bool,
 }
 
-/// One term `coef * x[dof]` of a connector's relative coordinate.
+/// A run of coefficients `coefs[i] * x[start + i]` within one block.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Term {
-    /// Global DOF index.
-    pub dof: usize,
-    /// Coefficient.
-    pub coef: f64,
+struct Segment {
+    start: usize,
+    len: usize,
+    /// Offset of the first coefficient in the arena.
+    at: usize,
 }
 
 #[derive(Debug, Clone, Copy)]
 struct ConnectorEntry {
     r0: f64,
-    terms: (usize, usize),
-    rate_terms: (usize, usize),
+    segs: (usize, usize),
+    rate_segs: (usize, usize),
     law: usize,
 }
 
 /// The connectors of the current step: rebuilt by the model before every step (no allocation
-/// once warm).
+/// once warm). A connector's relative coordinate is `r = r0 + sum coef * x[dof]`, given as
+/// contiguous runs of DOFs (each run inside one block).
 #[derive(Debug, Default, Clone)]
 pub struct Connectors {
     entries: Vec<ConnectorEntry>,
-    terms: Vec<Term>,
-    rate_terms: Vec<Term>,
+    segs: Vec<Segment>,
+    rate_segs: Vec<Segment>,
+    coefs: Vec<f64>,
 }
 
 impl Connectors {
     /// Remove all connectors.
     pub fn clear(&mut self) {
         self.entries.clear();
-        self.terms.clear();
-        self.rate_terms.clear();
+        self.segs.clear();
+        self.rate_segs.clear();
+        self.coefs.clear();
     }
     /// Number of connectors.
     pub fn len(&self) -> usize {
@@ -190,36 +193,125 @@ impl Connectors {
     pub fn is_empty(&self) -> bool {
         self.entries.is_empty()
     }
-    /// Start a connector with offset `r0` and law index `law`; add its terms with
-    /// [`Connectors::term`] and [`Connectors::rate_term`].
+    /// Start a connector with offset `r0` and law index `law`; then add its terms.
     pub fn begin(&mut self, r0: f64, law: usize) {
-        let t = self.terms.len();
-        let rt = self.rate_terms.len();
+        let (s, r) = (self.segs.len(), self.rate_segs.len());
         self.entries.push(ConnectorEntry {
             r0,
-            terms: (t, t),
-            rate_terms: (rt, rt),
+            segs: (s, s),
+            rate_segs: (r, r),
             law,
         });
     }
-    /// Add `coef * x[dof]` to the current connector's `r` (and `coef * x'[dof]` to its rate).
+    /// Add `coef * x[dof]` to the current connector's `r`.
     pub fn term(&mut self, dof: usize, coef: f64) {
-        self.terms.push(Term { dof, coef });
-        self.entries.last_mut().expect("begin() first").terms.1 = self.terms.len();
+        self.terms(dof, coef, &[1.0]);
     }
-    /// Add `coef * x[dof]` to the current connector's rate only (the `a'(t) . x` part).
-    pub fn rate_term(&mut self, dof: usize, coef: f64) {
-        self.rate_terms.push(Term { dof, coef });
-        self.entries.last_mut().expect("begin() first").rate_terms.1 = self.rate_terms.len();
+    /// Add `scale * coefs[i] * x[start + i]` to the current connector's `r`; the DOFs must lie
+    /// in one block. Runs with the same start and length are accumulated.
+    pub fn terms(&mut self, start: usize, scale: f64, coefs: &[f64]) {
+        self.push(false, start, scale, coefs);
     }
-    fn terms_of(&self, j: usize) -> &[Term] {
-        let (a, b) = self.entries[j].terms;
-        &self.terms[a..b]
+    /// Add `scale * coefs[i] * x[start + i]` to the current connector's rate only (the
+    /// `a'(t) . x` part of `r'`).
+    pub fn rate_terms(&mut self, start: usize, scale: f64, coefs: &[f64]) {
+        self.push(true, start, scale, coefs);
     }
-    fn rate_terms_of(&self, j: usize) -> &[Term] {
-        let (a, b) = self.entries[j].rate_terms;
-        &self.rate_terms[a..b]
+    fn push(&mut self, rate: bool, start: usize, scale: f64, coefs: &[f64]) {
+        let e = self.entries.last_mut().expect("begin() first");
+        let (range, segs) = if rate {
+            (&mut e.rate_segs, &mut self.rate_segs)
+        } else {
+            (&mut e.segs, &mut self.segs)
+        };
+        let len = coefs.len();
+        if let Some(sg) = segs[range.0..range.1]
+            .iter()
+            .find(|sg| sg.start == start && sg.len == len)
+        {
+            for (c, v) in self.coefs[sg.at..sg.at + len].iter_mut().zip(coefs) {
+                *c += scale * v;
+            }
+            return;
+        }
+        let at = self.coefs.len();
+        self.coefs.extend(coefs.iter().map(|v| scale * v));
+        segs.push(Segment { start, len, at });
+        range.1 = segs.len();
     }
+    fn segs_of(&self, j: usize) -> &[Segment] {
+        let (a, b) = self.entries[j].segs;
+        &self.segs[a..b]
+    }
+    fn rate_segs_of(&self, j: usize) -> &[Segment] {
+        let (a, b) = self.entries[j].rate_segs;
+        &self.rate_segs[a..b]
+    }
+    /// `(dof, coef)` of every term of connector `j`'s `r`.
+    fn terms_of(&self, j: usize) -> impl Iterator<Item = (usize, f64)> + '_ {
+        self.segs_of(j).iter().flat_map(move |s| {
+            self.coefs(s)
+                .iter()
+                .enumerate()
+                .map(move |(i, c)| (s.start + i, *c))
+        })
+    }
+    /// `(dof, coef)` of every rate-only term of connector `j`.
+    fn rate_terms_of(&self, j: usize) -> impl Iterator<Item = (usize, f64)> + '_ {
+        self.rate_segs_of(j).iter().flat_map(move |s| {
+            self.coefs(s)
+                .iter()
+                .enumerate()
+                .map(move |(i, c)| (s.start + i, *c))
+        })
+    }
+    fn coefs(&self, s: &Segment) -> &[f64] {
+        &self.coefs[s.at..s.at + s.len]
+    }
+    /// `r0 + a . x` and the rate `a . v + adot . x` of connector `j`.
+    fn evaluate(&self, j: usize, x: &[f64], v: &[f64]) -> (f64, f64) {
+        let mut r = self.entries[j].r0;
+        let mut rd = 0.0;
+        for s in self.segs_of(j) {
+            r += dot(self.coefs(s), &x[s.start..s.start + s.len]);
+            rd += dot(self.coefs(s), &v[s.start..s.start + s.len]);
+        }
+        for s in self.rate_segs_of(j) {
+            rd += dot(self.coefs(s), &x[s.start..s.start + s.len]);
+        }
+        (r, rd)
+    }
+}
+
+/// Dot product with four accumulators (vectorises; fixed order, so deterministic).
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len().min(b.len());
+    let (a, b) = (&a[..n], &b[..n]);
+    let mut acc = [0.0; 4];
+    let ca = a.chunks_exact(4);
+    let cb = b.chunks_exact(4);
+    let (ra, rb) = (ca.remainder(), cb.remainder());
+    for (x, y) in ca.zip(cb) {
+        acc[0] += x[0] * y[0];
+        acc[1] += x[1] * y[1];
+        acc[2] += x[2] * y[2];
+        acc[3] += x[3] * y[3];
+    }
+    let mut s = (acc[0] + acc[1]) + (acc[2] + acc[3]);
+    for (x, y) in ra.iter().zip(rb) {
+        s += x * y;
+    }
+    s
+}
+
+/// `sum coefs[i] * y[i]` over the overlap of a coefficient run and a y run.
+fn overlap_dot(c: &[f64], cs: usize, y: &[f64], ys: usize) -> f64 {
+    let lo = cs.max(ys);
+    let hi = (cs + c.len()).min(ys + y.len());
+    if lo >= hi {
+        return 0.0;
+    }
+    dot(&c[lo - cs..hi - cs], &y[lo - ys..hi - ys])
 }
 
 /// Displacements (x), velocities (v) and accelerations (a) of all DOFs.
@@ -267,10 +359,12 @@ struct Scratch {
     vt: Vec<f64>,
     a0: Vec<f64>,
     tmp: Vec<f64>,
-    /// Sparse columns y_k = S^{-1} a_k: (dof, value) with ranges per connector.
-    y: Vec<(usize, f64)>,
+    /// Columns y_k = S^{-1} a_k as runs: (start, len, offset into y_val), ranges per connector.
+    y_seg: Vec<(usize, usize, usize)>,
+    y_val: Vec<f64>,
     y_range: Vec<(usize, usize)>,
-    dense: Vec<f64>,
+    xp: Vec<f64>,
+    vp: Vec<f64>,
     g: Vec<f64>,
     h: Vec<f64>,
     rhat: Vec<f64>,
@@ -352,7 +446,8 @@ impl CoupledSystem {
             last_iterations: 0,
             scratch: Scratch {
                 tmp: vec![0.0; n],
-                dense: vec![0.0; n],
+                xp: vec![0.0; n],
+                vp: vec![0.0; n],
                 ..Default::default()
             },
         }
@@ -497,73 +592,73 @@ impl CoupledSystem {
         let bdt2 = BETA * dt * dt;
         let gdt = GAMMA * dt;
         if nc > 0 {
-            // y_k = S^{-1} a_k, sparse.
-            sc.y.clear();
+            // y_k = S^{-1} a_k, as runs.
+            sc.y_seg.clear();
+            sc.y_val.clear();
             sc.y_range.clear();
             for k in 0..nc {
-                let start = sc.y.len();
-                let terms = self.connectors.terms_of(k);
-                // Dense blocks touched by this connector.
-                for t in terms {
-                    let blk = &self.blocks[self.block_of[t.dof]];
+                let first = sc.y_seg.len();
+                for sg in self.connectors.segs_of(k) {
+                    let blk = &self.blocks[self.block_of[sg.start]];
+                    let c = self.connectors.coefs(sg);
+                    let at = sc.y_val.len();
                     match &blk.kind {
                         Kind::Modal { s_inv, .. } => {
-                            sc.y.push((t.dof, t.coef * s_inv[t.dof - blk.offset]));
+                            let o = sg.start - blk.offset;
+                            sc.y_val
+                                .extend(c.iter().zip(&s_inv[o..o + sg.len]).map(|(c, s)| c * s));
+                            sc.y_seg.push((sg.start, sg.len, at));
                         }
                         Kind::Dense { p, .. } => {
                             let len = blk.len;
-                            let col = t.dof - blk.offset;
+                            let o = sg.start - blk.offset;
                             for row in 0..len {
-                                sc.y.push((blk.offset + row, p[row * len + col] * t.coef));
+                                sc.y_val.push(dot(&p[row * len + o..row * len + o + sg.len], c));
                             }
+                            sc.y_seg.push((blk.offset, len, at));
                         }
                     }
                 }
-                sc.y_range.push((start, sc.y.len()));
+                sc.y_range.push((first, sc.y_seg.len()));
             }
-            // G_jk = a_j . y_k, H_jk = adot_j . y_k (scatter y_k into a dense workspace).
+            // G_jk = a_j . y_k (symmetric), H_jk = adot_j . y_k.
             sc.g.resize(nc * nc, 0.0);
             sc.h.resize(nc * nc, 0.0);
+            let conn = &self.connectors;
+            let ys = |k: usize| sc.y_seg[sc.y_range[k].0..sc.y_range[k].1].iter();
             for k in 0..nc {
-                let (s, e) = sc.y_range[k];
-                for &(d, val) in &sc.y[s..e] {
-                    sc.dense[d] += val;
-                }
                 for j in 0..nc {
-                    let gj: f64 = self
-                        .connectors
-                        .terms_of(j)
-                        .iter()
-                        .map(|t| t.coef * sc.dense[t.dof])
-                        .sum();
-                    let hj: f64 = self
-                        .connectors
-                        .rate_terms_of(j)
-                        .iter()
-                        .map(|t| t.coef * sc.dense[t.dof])
-                        .sum();
-                    sc.g[j * nc + k] = gj;
-                    sc.h[j * nc + k] = hj;
-                }
-                for &(d, _) in &sc.y[s..e] {
-                    sc.dense[d] = 0.0;
+                    if j < k {
+                        sc.g[j * nc + k] = sc.g[k * nc + j];
+                    } else {
+                        let mut g = 0.0;
+                        for sg in conn.segs_of(j) {
+                            for &(st, len, at) in ys(k) {
+                                g += overlap_dot(conn.coefs(sg), sg.start, &sc.y_val[at..at + len], st);
+                            }
+                        }
+                        sc.g[j * nc + k] = g;
+                    }
+                    let mut h = 0.0;
+                    for sg in conn.rate_segs_of(j) {
+                        for &(st, len, at) in ys(k) {
+                            h += overlap_dot(conn.coefs(sg), sg.start, &sc.y_val[at..at + len], st);
+                        }
+                    }
+                    sc.h[j * nc + k] = h;
                 }
             }
             // Predicted r and r' with connector forces zero.
+            for blk in self.blocks.iter().filter(|b| b.active) {
+                for i in blk.offset..blk.offset + blk.len {
+                    sc.xp[i] = sc.xt[i] + bdt2 * sc.a0[i];
+                    sc.vp[i] = sc.vt[i] + gdt * sc.a0[i];
+                }
+            }
             sc.rhat.resize(nc, 0.0);
             sc.rdhat.resize(nc, 0.0);
             for j in 0..nc {
-                let e = self.connectors.entries[j];
-                let mut r = e.r0;
-                let mut rd = 0.0;
-                for t in self.connectors.terms_of(j) {
-                    let xp = sc.xt[t.dof] + bdt2 * sc.a0[t.dof];
-                    r += t.coef * xp;
-                    rd += t.coef * (sc.vt[t.dof] + gdt * sc.a0[t.dof]);
-                }
-                for t in self.connectors.rate_terms_of(j) {
-                    rd += t.coef * (sc.xt[t.dof] + bdt2 * sc.a0[t.dof]);
-                }
+                let (r, rd) = conn.evaluate(j, &sc.xp, &sc.vp);
                 sc.rhat[j] = r;
                 sc.rdhat[j] = rd;
             }
@@ -631,10 +726,11 @@ impl CoupledSystem {
             }
             self.last_iterations = it;
             for k in 0..nc {
-                let (s, e) = sc.y_range[k];
                 let l = self.lambda[k];
-                for &(d, val) in &sc.y[s..e] {
-                    sc.a0[d] -= val * l;
+                for &(st, len, at) in &sc.y_seg[sc.y_range[k].0..sc.y_range[k].1] {
+                    for (a, y) in sc.a0[st..st + len].iter_mut().zip(&sc.y_val[at..at + len]) {
+                        *a -= y * l;
+                    }
                 }
             }
         } else {
@@ -719,36 +815,30 @@ impl CoupledSystem {
                 }
                 res[p] -= s;
             }
+            let zeros = vec![0.0; self.n_dofs()];
             for j in 0..nc {
                 let e = self.connectors.entries[j];
-                let mut r = e.r0;
-                let mut rd = 0.0;
-                for t in self.connectors.terms_of(j) {
-                    r += t.coef * self.state.x[t.dof];
-                }
-                for t in self.connectors.rate_terms_of(j) {
-                    rd += t.coef * self.state.x[t.dof];
-                }
+                let (r, rd) = self.connectors.evaluate(j, &self.state.x, &zeros);
                 let (f, kr, kv) = self.laws[e.law].force(r, rd);
                 self.lambda[j] = f;
                 self.r[j] = r;
                 self.rdot[j] = rd;
-                for ta in self.connectors.terms_of(j) {
-                    let pa = pos[ta.dof];
+                for (da, ca) in self.connectors.terms_of(j) {
+                    let pa = pos[da];
                     if pa == usize::MAX {
                         continue;
                     }
-                    res[pa] -= ta.coef * f;
-                    for tb in self.connectors.terms_of(j) {
-                        let pb = pos[tb.dof];
+                    res[pa] -= ca * f;
+                    for (db, cb) in self.connectors.terms_of(j) {
+                        let pb = pos[db];
                         if pb != usize::MAX {
-                            jac[(pa, pb)] += ta.coef * kr * tb.coef;
+                            jac[(pa, pb)] += ca * kr * cb;
                         }
                     }
-                    for tb in self.connectors.rate_terms_of(j) {
-                        let pb = pos[tb.dof];
+                    for (db, cb) in self.connectors.rate_terms_of(j) {
+                        let pb = pos[db];
                         if pb != usize::MAX {
-                            jac[(pa, pb)] += ta.coef * kv * tb.coef;
+                            jac[(pa, pb)] += ca * kv * cb;
                         }
                     }
                 }
@@ -795,21 +885,13 @@ impl CoupledSystem {
         self.rdot.resize(nc, 0.0);
         for j in 0..nc {
             let e = self.connectors.entries[j];
-            let mut r = e.r0;
-            let mut rd = 0.0;
-            for t in self.connectors.terms_of(j) {
-                r += t.coef * self.state.x[t.dof];
-                rd += t.coef * self.state.v[t.dof];
-            }
-            for t in self.connectors.rate_terms_of(j) {
-                rd += t.coef * self.state.x[t.dof];
-            }
+            let (r, rd) = self.connectors.evaluate(j, &self.state.x, &self.state.v);
             let (f, _, _) = self.laws[e.law].force(r, rd);
             self.lambda[j] = f;
             self.r[j] = r;
             self.rdot[j] = rd;
-            for t in self.connectors.terms_of(j) {
-                rhs[t.dof] -= t.coef * f;
+            for (d, c) in self.connectors.terms_of(j) {
+                rhs[d] -= c * f;
             }
         }
         let _ = n;
@@ -1005,6 +1087,10 @@ mod tests {
         a.connectors.begin(0.0, 0);
         a.connectors.term(1, 1.0);
         a.connectors.term(0, -1.0);
+        assert_eq!(
+            a.connectors.terms_of(0).collect::<Vec<_>>(),
+            vec![(1, 1.0), (0, -1.0)]
+        );
         a.set_accelerations_from_equilibrium();
         b.set_accelerations_from_equilibrium();
         for _ in 0..300 {

@@ -1,0 +1,44 @@
+//! Benchmarks of whole runs (the time loop only: model assembly and output are excluded).
+//! Figures are reported per simulated second in BENCHMARKS.md.
+
+use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
+use maglev_cli::scenario;
+use maglev_core::simulation::Model;
+
+fn model(file: Option<&str>, sets: &[&str]) -> Model {
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    let path = file
+        .map(|f| std::path::PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/")).join(f));
+    let l = scenario::load(path.as_deref(), &sets).expect("scenario");
+    Model::new(l.scenario).expect("model")
+}
+
+fn bench(c: &mut Criterion) {
+    let mut g = c.benchmark_group("runs");
+    g.sample_size(10);
+    // (name, scenario file, overrides): the ODU vehicle's weight as 12 moving forces at 20 m/s on
+    // the ODU three-span continuous guideway, the same on the 60-span route, and the full ODU
+    // maglev run (21 vehicle DOFs, nonlinear levitation).
+    let cases: [(&str, Option<&str>, &[&str]); 3] = [
+        (
+            "moving_force_3_spans_4.5s",
+            Some("odu_route.toml"),
+            &[
+                "guideway.spans=[27.0, 27.0, 27.0]",
+                "guideway.support=\"continuous\"",
+                "run.duration=4.5",
+            ],
+        ),
+        ("moving_force_60_spans_82s", Some("odu_route.toml"), &[]),
+        ("odu_maglev_5.5s", None, &[]),
+    ];
+    for (name, file, sets) in cases {
+        g.bench_function(name, |b| {
+            b.iter_batched(|| model(file, sets), |m| m.run(), BatchSize::LargeInput)
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

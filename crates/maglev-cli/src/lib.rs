@@ -1,0 +1,20 @@
+//! File formats and commands of the `maglev` CLI: scenario TOML, output files, subcommands.
+//! The physics is in `maglev-core`; this crate only reads, writes and prints.
+
+pub mod commands;
+pub mod output;
+pub mod scenario;
+
+use std::path::PathBuf;
+
+/// Options that pick and override a scenario.
+#[derive(clap::Args, Clone)]
+pub struct ScenarioArgs {
+    /// Scenario file (TOML); without it the built-in ODU scenario (scenarios/odu.toml) is used.
+    #[arg(long, value_name = "FILE")]
+    pub scenario: Option<PathBuf>,
+    /// Override a scenario key: KEY.PATH=VALUE with VALUE a TOML literal (repeatable), e.g.
+    /// --set 'guideway.spans=[27.0]' --set 'guideway.support="simply_supported"'.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+}

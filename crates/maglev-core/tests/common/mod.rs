@@ -1,0 +1,150 @@
+//! Shared helpers of the guideway verification suites (`tests/verification.rs`,
+//! `tests/convergence.rs`): section data, scenario builders, closed forms and error norms.
+//!
+//! Closed forms and tables are from `/work/shared/notes/benchmarks.md` (cited as "notes").
+//! Nothing here calls the library to compute a reference value.
+#![allow(dead_code)]
+
+use std::f64::consts::PI;
+
+use maglev_core::guideway::{GuidewaySpec, Section, Support};
+use maglev_core::motion::SpeedProfile;
+use maglev_core::simulation::{Model, RunOutput, RunSettings, Scenario};
+use maglev_core::vehicle::Vehicle;
+
+/// ODU span length (m), seed paper Sec. 2 / notes `odu-model.md`.
+pub const ODU_L: f64 = 27.0;
+
+/// ODU guideway section, the paper's Table 1: E = 3.498e10 Pa, rho = 2409 kg/m^3,
+/// A = 0.5203 m^2, I = 0.0895 m^4.
+pub fn odu_section() -> Section {
+    Section {
+        youngs_modulus: 3.498e10,
+        density: 2409.0,
+        area: 0.5203,
+        second_moment: 0.0895,
+    }
+}
+
+/// EI (N m^2), computed here from the section fields (not through the library).
+pub fn ei(s: &Section) -> f64 {
+    s.youngs_modulus * s.second_moment
+}
+
+/// Mass per length rho A (kg/m).
+pub fn mu(s: &Section) -> f64 {
+    s.density * s.area
+}
+
+/// Closed-form frequency (Hz) of mode `n` of a simply supported Euler-Bernoulli span:
+/// `f_n = (n pi / L)^2 sqrt(EI / mu) / (2 pi)` (notes, "Conventions").
+pub fn ss_frequency(s: &Section, l: f64, n: usize) -> f64 {
+    let k = n as f64 * PI / l;
+    k * k * (ei(s) / mu(s)).sqrt() / (2.0 * PI)
+}
+
+/// A guideway specification.
+pub fn guideway(
+    spans: Vec<f64>,
+    support: Support,
+    section: Section,
+    elements_per_span: usize,
+    max_mode_frequency: f64,
+    damping_ratio: f64,
+) -> GuidewaySpec {
+    GuidewaySpec {
+        spans,
+        support,
+        section,
+        damping_ratio,
+        elements_per_span,
+        max_mode_frequency,
+    }
+}
+
+/// One simply supported span.
+pub fn ss_span(
+    section: Section,
+    l: f64,
+    elements: usize,
+    max_mode_frequency: f64,
+    damping: f64,
+) -> GuidewaySpec {
+    guideway(
+        vec![l],
+        Support::SimplySupported,
+        section,
+        elements,
+        max_mode_frequency,
+        damping,
+    )
+}
+
+/// Constant speed from t = 0 (no hold, no ramp).
+pub fn constant_speed(start: f64, speed: f64) -> SpeedProfile {
+    SpeedProfile {
+        start,
+        speed,
+        hold_time: 0.0,
+        ramp_time: 0.0,
+    }
+}
+
+/// Build and run a scenario; panics if the model cannot be built or the run fails.
+pub fn run(
+    guideway: GuidewaySpec,
+    vehicle: Vehicle,
+    motion: SpeedProfile,
+    duration: f64,
+    time_step: f64,
+    output_every: usize,
+) -> RunOutput {
+    let scenario = Scenario {
+        name: "verification".into(),
+        guideway,
+        vehicle,
+        motion,
+        run: RunSettings {
+            duration,
+            time_step,
+            output_interval: time_step * output_every as f64,
+        },
+    };
+    let out = Model::new(scenario).expect("model builds").run();
+    assert!(out.failure.is_none(), "run failed: {:?}", out.failure);
+    out
+}
+
+/// A recorded column (panics with the channel list if absent).
+pub fn column(out: &RunOutput, name: &str) -> Vec<f64> {
+    out.record
+        .column(name)
+        .unwrap_or_else(|| panic!("no channel {name:?}; channels: {:?}", out.record.channels))
+}
+
+/// Largest |a_i - b_i| over the common length.
+pub fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max)
+}
+
+/// Root mean square of a_i - b_i over the common length.
+pub fn rms_diff(a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len().min(b.len());
+    assert!(n > 0);
+    (a.iter().zip(b).map(|(x, y)| (x - y).powi(2)).sum::<f64>() / n as f64).sqrt()
+}
+
+/// Largest |a_i|.
+pub fn max_abs(a: &[f64]) -> f64 {
+    a.iter().map(|x| x.abs()).fold(0.0, f64::max)
+}
+
+/// Largest a_i.
+pub fn max_of(a: &[f64]) -> f64 {
+    a.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+}
+
+/// Observed order of convergence from errors at two resolutions differing by `ratio`.
+pub fn observed_order(e_coarse: f64, e_fine: f64, ratio: f64) -> f64 {
+    (e_coarse / e_fine).ln() / ratio.ln()
+}
