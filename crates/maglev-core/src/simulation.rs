@@ -459,10 +459,16 @@ impl Model {
             let t_new = (step + 1) as f64 * dt;
             self.prepare(t_new);
             if let Err(e) = self.system.step() {
+                let reason = match (&e, &self.scenario.vehicle) {
+                    (StepError::NotConverged { connector, .. }, Vehicle::Maglev(..)) => {
+                        format!("magnet {}: levitation force diverged ({e})", connector + 1)
+                    }
+                    _ => e.to_string(),
+                };
                 failure = Some(Failure {
                     time: t_new,
                     position: self.scenario.motion.position(t_new),
-                    reason: e.to_string(),
+                    reason,
                 });
                 break;
             }
