@@ -59,7 +59,6 @@ pub fn run(
     }
     let target = out.unwrap_or_else(|| PathBuf::from(&loaded.scenario.name));
     let staging = Staging::new(&target, force)?;
-    let statics = model.static_midspan_deflections();
     let ops = model.operating_points.clone();
     let show = !quiet && std::io::IsTerminal::is_terminal(&std::io::stderr());
     let started = std::time::Instant::now();
@@ -81,7 +80,7 @@ pub fn run(
     }
     let wall = started.elapsed().as_secs_f64();
     write_csv(&staging.path("timeseries.csv"), &res.record)?;
-    let summary = summary_json(&loaded, &res, &statics, &ops);
+    let summary = summary_json(&loaded, &res, &ops);
     write_json(&staging.path("summary.json"), &summary)?;
     let dir = staging.commit()?;
     print_summary(&loaded, &res, wall, &dir);
@@ -92,7 +91,7 @@ pub fn run(
     })
 }
 
-fn summary_json(l: &Loaded, res: &RunOutput, _statics: &[f64], ops: &[OperatingPoint]) -> Value {
+fn summary_json(l: &Loaded, res: &RunOutput, ops: &[OperatingPoint]) -> Value {
     let s = &res.summary;
     let spans: Vec<Value> = s
         .spans
