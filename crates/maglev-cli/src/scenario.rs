@@ -401,7 +401,7 @@ fn check_keys(v: &toml::Value, prefix: &str, problems: &mut Vec<(String, String)
             toml::Value::Array(items) => {
                 for (i, item) in items.iter().enumerate() {
                     if let toml::Value::Table(tt) = item {
-                        for (kk, vv) in tt {
+                        for kk in tt.keys() {
                             let p = format!("{generic}[].{kk}");
                             if !KEYS.iter().any(|d| d.key == p) {
                                 let s = closest(&p)
@@ -411,7 +411,6 @@ fn check_keys(v: &toml::Value, prefix: &str, problems: &mut Vec<(String, String)
                                     .unwrap_or_default();
                                 problems.push((format!("{generic}[{i}].{kk}"), format!("unknown key{s}")));
                             }
-                            let _ = vv;
                         }
                     }
                 }

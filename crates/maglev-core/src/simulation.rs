@@ -171,6 +171,11 @@ pub struct Model {
     laws: Vec<MagnetLaw>,
     magnet_points: Vec<MagnetPoints>,
     midspan: Vec<(Location, Vec<f64>)>,
+    /// Offsets of every load point from the reference point, in the order `prepare` uses them:
+    /// the forces, the sprung mass's contact, or each magnet's points magnet by magnet.
+    point_offsets: Vec<f64>,
+    /// Where each load point is this step (scratch).
+    locations: Vec<Option<Location>>,
     phi: Vec<f64>,
     dphi: Vec<f64>,
     touched: Vec<bool>,
@@ -287,7 +292,7 @@ impl Model {
                     laws.push(Box::new(law));
                     magnet_laws.push(law);
                     operating_points.push(op);
-                    magnet_points.push(magnet_points_of(v, j, lev, &guideway));
+                    magnet_points.push(magnet_points_of(v, j, lev));
                 }
                 gravity = mats.gravity.clone();
                 blocks.push(BlockSpec::Dense {
@@ -313,6 +318,14 @@ impl Model {
             })
             .collect();
         let n_struct = guideway.structures.len();
+        let point_offsets: Vec<f64> = match &scenario.vehicle {
+            Vehicle::MovingForce(forces) => forces.iter().map(|f| f.offset).collect(),
+            Vehicle::SprungMass(_) => vec![0.0],
+            Vehicle::Maglev(..) => magnet_points
+                .iter()
+                .flat_map(|p| p.offsets.iter().copied())
+                .collect(),
+        };
         let mut model = Self {
             scenario,
             guideway,
@@ -324,6 +337,8 @@ impl Model {
             laws: magnet_laws,
             magnet_points,
             midspan,
+            locations: vec![None; point_offsets.len()],
+            point_offsets,
             phi: vec![0.0; max_modes],
             dphi: vec![0.0; max_modes],
             touched: vec![false; n_struct],
@@ -367,25 +382,15 @@ impl Model {
         let v = motion.speed_at(t);
         let g = &self.guideway;
         let sys = &mut self.system;
+        // Locate every load point once; a structure is active while a point is on it.
         self.touched.iter_mut().for_each(|t| *t = false);
-        let touch = |x: f64, touched: &mut Vec<bool>| {
-            if let Some(l) = g.locate(x) {
-                touched[l.structure] = true;
-            }
-        };
-        match &self.scenario.vehicle {
-            Vehicle::MovingForce(forces) => forces
-                .iter()
-                .for_each(|f| touch(x_ref + f.offset, &mut self.touched)),
-            Vehicle::SprungMass(_) => touch(x_ref, &mut self.touched),
-            Vehicle::Maglev(..) => {
-                for p in &self.magnet_points {
-                    p.offsets.iter().for_each(|o| touch(x_ref + o, &mut self.touched));
-                }
+        for (loc, off) in self.locations.iter_mut().zip(&self.point_offsets) {
+            *loc = g.locate(x_ref + off);
+            if let Some(l) = loc {
+                self.touched[l.structure] = true;
             }
         }
         for (s, &on) in self.touched.iter().enumerate() {
-            // A continuous guideway is one structure: it stays active once loaded.
             sys.set_active(s, on);
             if on {
                 let o = sys.block_offset(s);
@@ -395,11 +400,12 @@ impl Model {
         }
         sys.connectors.clear();
         let (phi, dphi) = (&mut self.phi, &mut self.dphi);
+        let mut locs = self.locations.iter();
         match &self.scenario.vehicle {
             Vehicle::MovingForce(forces) => {
-                for f in forces {
-                    if let Some(l) = g.locate(x_ref + f.offset) {
-                        g.mode_values(&l, phi, None);
+                for (f, loc) in forces.iter().zip(locs) {
+                    if let Some(l) = loc {
+                        g.mode_values(l, phi, None);
                         let o = sys.block_offset(l.structure);
                         for m in 0..g.structures[l.structure].n_modes() {
                             sys.f_ext[o + m] += f.force * phi[m];
@@ -411,8 +417,8 @@ impl Model {
                 // r = z - w_up = z + sum phi q (spring elongation), tension positive.
                 sys.connectors.begin(0.0, 0);
                 sys.connectors.term(self.vehicle_offset, 1.0);
-                if let Some(l) = g.locate(x_ref) {
-                    g.mode_values(&l, phi, Some(dphi));
+                if let Some(Some(l)) = locs.next() {
+                    g.mode_values(l, phi, Some(dphi));
                     let o = sys.block_offset(l.structure);
                     let n = g.structures[l.structure].n_modes();
                     sys.connectors.terms(o, 1.0, &phi[..n]);
@@ -425,14 +431,12 @@ impl Model {
                 for (j, p) in self.magnet_points.iter().enumerate() {
                     sys.connectors.begin(g0, j);
                     sys.connectors.term(self.vehicle_offset + j, -1.0);
-                    for &off in &p.offsets {
-                        if let Some(l) = g.locate(x_ref + off) {
-                            g.mode_values(&l, phi, Some(dphi));
-                            let o = sys.block_offset(l.structure);
-                            let n = g.structures[l.structure].n_modes();
-                            sys.connectors.terms(o, -p.weight, &phi[..n]);
-                            sys.connectors.rate_terms(o, -p.weight * v, &dphi[..n]);
-                        }
+                    for l in locs.by_ref().take(p.offsets.len()).flatten() {
+                        g.mode_values(l, phi, Some(dphi));
+                        let o = sys.block_offset(l.structure);
+                        let n = g.structures[l.structure].n_modes();
+                        sys.connectors.terms(o, -p.weight, &phi[..n]);
+                        sys.connectors.rate_terms(o, -p.weight * v, &dphi[..n]);
                     }
                 }
             }
@@ -735,7 +739,7 @@ pub fn static_shares(
     Ok(shares)
 }
 
-fn magnet_points_of(v: &MaglevVehicle, j: usize, lev: &Levitation, _g: &Guideway) -> MagnetPoints {
+fn magnet_points_of(v: &MaglevVehicle, j: usize, lev: &Levitation) -> MagnetPoints {
     let centre = v.magnet_offset(j);
     if !lev.spread_over_length {
         return MagnetPoints {

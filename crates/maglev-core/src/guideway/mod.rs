@@ -164,6 +164,8 @@ pub struct Structure {
     pub stiffness: DMatrix<f64>,
     /// Consistent mass matrix on the free DOFs.
     pub mass: DMatrix<f64>,
+    /// Cholesky factor of `stiffness`, for static solutions.
+    stiffness_factor: nalgebra::Cholesky<f64, nalgebra::Dyn>,
     /// For each of the `2 * n_nodes` nodal DOFs, its index among the free DOFs (None if fixed).
     pub free_index: Vec<Option<usize>>,
     /// Natural circular frequencies of the retained modes, ascending (rad/s).
@@ -214,8 +216,7 @@ pub struct Guideway {
     pub spans: Vec<SpanInfo>,
     /// Independent beams (one for a continuous guideway, one per span otherwise).
     pub structures: Vec<Structure>,
-    /// All natural frequencies of the FE model below the cutoff, per structure (Hz), same order
-    /// as the modes.
+    /// Start of every span (m), for locating points by bisection.
     span_starts: Vec<f64>,
 }
 
@@ -402,7 +403,7 @@ impl Guideway {
                 if f.iter().all(|v| *v == 0.0) {
                     return f;
                 }
-                st.stiffness.clone().cholesky().map_or(f.clone(), |c| c.solve(&f))
+                st.stiffness_factor.solve(&f)
             })
             .collect();
         StaticSolution { dofs }
@@ -416,24 +417,6 @@ impl Guideway {
         (0..4)
             .map(|a| st.free_index[2 * loc.element + a].map_or(0.0, |i| n[a] * sol.dofs[loc.structure][i]))
             .sum()
-    }
-
-    /// Modal coordinates that reproduce, in the retained modes, the static response to point
-    /// forces `(x, P)`: `q_m = phi_m . f / omega_m^2`, written per structure.
-    pub fn modal_static(&self, loads: &[(f64, f64)]) -> Vec<Vec<f64>> {
-        let mut q: Vec<Vec<f64>> = self.structures.iter().map(|s| vec![0.0; s.n_modes()]).collect();
-        let max_modes = self.structures.iter().map(Structure::n_modes).max().unwrap_or(0);
-        let mut buf = vec![0.0; max_modes];
-        for &(x, p) in loads {
-            if let Some(loc) = self.locate(x) {
-                self.mode_values(&loc, &mut buf, None);
-                let st = &self.structures[loc.structure];
-                for m in 0..st.n_modes() {
-                    q[loc.structure][m] += buf[m] * p / (st.omega[m] * st.omega[m]);
-                }
-            }
-        }
-        q
     }
 }
 
@@ -540,9 +523,15 @@ fn build_structure(spec: &GuidewaySpec, lengths: &[f64]) -> Result<Structure> {
             }
         }
     }
+    let stiffness_factor = k.clone().cholesky().ok_or(GuidewayError {
+        field: "guideway".into(),
+        value: f64::NAN,
+        reason: "stiffness matrix is not positive definite",
+    })?;
     Ok(Structure {
         start: 0.0,
         spans: 0..lengths.len(),
+        stiffness_factor,
         stiffness: k,
         mass: m,
         free_index,

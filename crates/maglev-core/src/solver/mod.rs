@@ -797,25 +797,18 @@ impl CoupledSystem {
         for v in &mut self.state.v {
             *v = 0.0;
         }
+        if na == 0 {
+            // Nothing to balance (e.g. moving forces all off the guideway).
+            self.set_accelerations_from_equilibrium();
+            return Ok(());
+        }
+        let zeros = vec![0.0; self.n_dofs()];
         for it in 0..50 {
-            if na == 0 {
-                break;
-            }
             // Residual f - K x - A lambda(x).
-            let mut res = DVector::zeros(na);
+            let xa = DVector::from_iterator(na, act.iter().map(|&i| self.state.x[i]));
+            let fa = DVector::from_iterator(na, act.iter().map(|&i| self.f_ext[i]));
+            let mut res = fa - &kmat * xa;
             let mut jac = kmat.clone();
-            for (p, &i) in act.iter().enumerate() {
-                res[p] = self.f_ext[i];
-            }
-            for (p, &i) in act.iter().enumerate() {
-                let _ = i;
-                let mut s = 0.0;
-                for (q, &jdof) in act.iter().enumerate() {
-                    s += kmat[(p, q)] * self.state.x[jdof];
-                }
-                res[p] -= s;
-            }
-            let zeros = vec![0.0; self.n_dofs()];
             for j in 0..nc {
                 let e = self.connectors.entries[j];
                 let (r, rd) = self.connectors.evaluate(j, &self.state.x, &zeros);
@@ -877,7 +870,6 @@ impl CoupledSystem {
     /// Set accelerations of active blocks from `M a = f - C v - K x - A lambda` at the current
     /// state, with `lambda` from the current connector laws.
     pub fn set_accelerations_from_equilibrium(&mut self) {
-        let n = self.n_dofs();
         let mut rhs = self.f_ext.clone();
         let nc = self.connectors.len();
         self.lambda.resize(nc, 0.0);
@@ -894,7 +886,6 @@ impl CoupledSystem {
                 rhs[d] -= c * f;
             }
         }
-        let _ = n;
         for blk in self.blocks.iter().filter(|b| b.active) {
             let o = blk.offset;
             match &blk.kind {
