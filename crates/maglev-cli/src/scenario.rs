@@ -7,6 +7,7 @@ use anyhow::{anyhow, Result};
 use maglev_core::guideway::{GuidewaySpec, Section, Support};
 use maglev_core::levitation::{ForceLaw, Levitation};
 use maglev_core::motion::SpeedProfile;
+use maglev_core::problem::Checker;
 use maglev_core::simulation::{RunSettings, Scenario};
 use maglev_core::vehicle::{
     Bogie, CarBody, MaglevVehicle, Magnet, PointForce, SecondarySpring, SpringDamping, SprungMass, Vehicle,
@@ -283,6 +284,7 @@ pub fn parse(text: &str, source: &str, stem: &str, sets: &[String]) -> Result<Lo
     let mut v = Validator {
         problems: Vec::new(),
         defaults: Vec::new(),
+        span_keys: Vec::new(),
     };
     let scenario = v.scenario(raw, stem);
     if !v.problems.is_empty() {
@@ -443,6 +445,8 @@ fn levenshtein(a: &str, b: &str) -> usize {
 struct Validator {
     problems: Vec<(String, String)>,
     defaults: Vec<String>,
+    /// The file's key of every span after `{ count, length }` entries are expanded.
+    span_keys: Vec<String>,
 }
 
 impl Validator {
@@ -464,30 +468,22 @@ impl Validator {
             default
         })
     }
-    fn positive(&mut self, key: &str, v: f64) -> f64 {
-        if v.is_nan() && self.problems.iter().any(|(k, _)| k == key) {
-            return v;
+    /// Add the library's findings, except for keys already reported (a missing value is
+    /// reported once, as "is required", not again as "got NaN").
+    fn absorb(&mut self, c: Checker) {
+        for p in c.problems {
+            // The library numbers expanded spans; name them as the file does.
+            let key = p
+                .key
+                .strip_prefix("guideway.spans[")
+                .and_then(|r| r.strip_suffix(']'))
+                .and_then(|i| i.parse::<usize>().ok())
+                .and_then(|i| self.span_keys.get(i).cloned())
+                .unwrap_or(p.key);
+            if !self.problems.iter().any(|(k, _)| *k == key) {
+                self.problems.push((key, p.reason));
+            }
         }
-        if !(v.is_finite() && v > 0.0) {
-            self.bad(key, format!("must be a positive finite number (got {v})"));
-        }
-        v
-    }
-    fn non_negative(&mut self, key: &str, v: f64) -> f64 {
-        if !(v.is_finite() && v >= 0.0) {
-            self.bad(key, format!("must be a finite number >= 0 (got {v})"));
-        }
-        v
-    }
-    fn finite(&mut self, key: &str, v: f64) -> f64 {
-        if !v.is_finite() && !self.problems.iter().any(|(k, _)| k == key) {
-            self.bad(key, format!("must be a finite number (got {v})"));
-        }
-        v
-    }
-    fn req_pos(&mut self, key: &str, v: Option<f64>) -> f64 {
-        let x = self.required(key, v);
-        self.positive(key, x)
     }
 
     fn scenario(&mut self, raw: RawScenario, stem: &str) -> Option<Scenario> {
@@ -514,18 +510,12 @@ impl Validator {
             }
         };
         let section = Section {
-            youngs_modulus: self.req_pos("guideway.youngs_modulus", g.youngs_modulus),
-            density: self.req_pos("guideway.density", g.density),
-            area: self.req_pos("guideway.area", g.area),
-            second_moment: self.req_pos("guideway.second_moment", g.second_moment),
+            youngs_modulus: self.required("guideway.youngs_modulus", g.youngs_modulus),
+            density: self.required("guideway.density", g.density),
+            area: self.required("guideway.area", g.area),
+            second_moment: self.required("guideway.second_moment", g.second_moment),
         };
         let damping_ratio = self.or_default("guideway.damping_ratio", g.damping_ratio, 0.02);
-        if !(damping_ratio.is_finite() && (0.0..1.0).contains(&damping_ratio)) {
-            self.bad(
-                "guideway.damping_ratio",
-                format!("must be in [0, 1) (got {damping_ratio})"),
-            );
-        }
         let epp = match g.elements_per_span {
             None => {
                 self.defaults.push("guideway.elements_per_span = 12".into());
@@ -541,7 +531,6 @@ impl Validator {
             }
         };
         let max_f = self.or_default("guideway.max_mode_frequency", g.max_mode_frequency, 300.0);
-        self.positive("guideway.max_mode_frequency", max_f);
         let guideway = GuidewaySpec {
             spans,
             support,
@@ -553,29 +542,16 @@ impl Validator {
         let vehicle = self.vehicle(raw.vehicle, raw.levitation);
         let m = raw.motion.unwrap_or_default();
         let motion = SpeedProfile {
-            start: {
-                let s = self.or_default("motion.start", m.start, 0.0);
-                self.finite("motion.start", s)
-            },
-            speed: {
-                let s = self.required("motion.speed", m.speed);
-                self.non_negative("motion.speed", s)
-            },
-            hold_time: {
-                let s = self.or_default("motion.hold_time", m.hold_time, 0.0);
-                self.non_negative("motion.hold_time", s)
-            },
-            ramp_time: {
-                let s = self.or_default("motion.ramp_time", m.ramp_time, 0.0);
-                self.non_negative("motion.ramp_time", s)
-            },
+            start: self.or_default("motion.start", m.start, 0.0),
+            speed: self.required("motion.speed", m.speed),
+            hold_time: self.or_default("motion.hold_time", m.hold_time, 0.0),
+            ramp_time: self.or_default("motion.ramp_time", m.ramp_time, 0.0),
         };
         let r = raw.run.unwrap_or_default();
-        let duration = self.req_pos("run.duration", r.duration);
+        let duration = self.required("run.duration", r.duration);
         let time_step = self.or_default("run.time_step", r.time_step, 0.0005);
-        self.positive("run.time_step", time_step);
         let output_interval = match r.output_interval {
-            Some(v) => self.positive("run.output_interval", v),
+            Some(v) => v,
             None => {
                 // Default 2 ms, but never finer than the time step.
                 let v = (0.002 / time_step).round().max(1.0) * time_step;
@@ -583,32 +559,27 @@ impl Validator {
                 v
             }
         };
-        if time_step.is_finite() && output_interval.is_finite() && time_step > 0.0 && output_interval > 0.0 {
-            let ratio = output_interval / time_step;
-            if ratio.round() < 1.0 || (ratio - ratio.round()).abs() > 1e-6 * ratio {
-                self.bad(
-                    "run.output_interval",
-                    format!("must be a whole multiple of run.time_step ({time_step} s)"),
-                );
-            }
-            if duration.is_finite() && duration / time_step > 1e9 {
-                self.bad(
-                    "run.time_step",
-                    "gives more than 1e9 steps for run.duration: use a larger step",
-                );
-            }
+        let run = RunSettings {
+            duration,
+            time_step,
+            output_interval,
+        };
+        // Physical checks are the library's: one set of rules and messages.
+        let mut c = Checker::default();
+        guideway.validate(&mut c);
+        if let Some(v) = &vehicle {
+            v.validate(&mut c);
         }
+        motion.validate(&mut c);
+        run.validate(&mut c);
+        self.absorb(c);
         let vehicle = vehicle?;
         self.problems.is_empty().then_some(Scenario {
             name,
             guideway,
             vehicle,
             motion,
-            run: RunSettings {
-                duration,
-                time_step,
-                output_interval,
-            },
+            run,
         })
     }
 
@@ -617,14 +588,14 @@ impl Validator {
             self.bad("guideway.spans", "is required (list of span lengths in m)");
             return vec![];
         };
-        if raw.is_empty() {
-            self.bad("guideway.spans", "must list at least one span");
-        }
         let mut out = Vec::new();
         for (i, s) in raw.into_iter().enumerate() {
             let key = format!("guideway.spans[{i}]");
             match s {
-                RawSpan::Length(l) => out.push(self.positive(&key, l)),
+                RawSpan::Length(l) => {
+                    out.push(l);
+                    self.span_keys.push(key);
+                }
                 RawSpan::Repeat { count, length } => {
                     if !(1..=100_000).contains(&count) {
                         self.bad(
@@ -633,8 +604,9 @@ impl Validator {
                         );
                         continue;
                     }
-                    let l = self.positive(&format!("{key}.length"), length);
-                    out.extend(std::iter::repeat_n(l, count as usize));
+                    out.extend(std::iter::repeat_n(length, count as usize));
+                    self.span_keys
+                        .extend(std::iter::repeat_n(format!("{key}.length"), count as usize));
                 }
             }
         }
@@ -698,30 +670,21 @@ impl Validator {
         match kind.as_str() {
             "moving_force" => {
                 let forces = v.forces.unwrap_or_default();
-                if forces.is_empty() {
-                    self.bad(
-                        "vehicle.forces",
-                        "must list at least one force: [{ offset = 0.0, force = 1e5 }]",
-                    );
-                }
                 let out = forces
                     .into_iter()
                     .enumerate()
                     .map(|(i, f)| {
                         let o = self.required(&format!("vehicle.forces[{i}].offset"), f.offset);
-                        let o = self.finite(&format!("vehicle.forces[{i}].offset"), o);
                         let p = self.required(&format!("vehicle.forces[{i}].force"), f.force);
-                        let p = self.finite(&format!("vehicle.forces[{i}].force"), p);
                         PointForce { offset: o, force: p }
                     })
                     .collect();
                 Some(Vehicle::MovingForce(out))
             }
             "sprung_mass" => {
-                let mass = self.req_pos("vehicle.mass", v.mass);
-                let stiffness = self.req_pos("vehicle.stiffness", v.stiffness);
-                let d = self.or_default("vehicle.damping", v.damping, 0.0);
-                let damping = self.non_negative("vehicle.damping", d);
+                let mass = self.required("vehicle.mass", v.mass);
+                let stiffness = self.required("vehicle.stiffness", v.stiffness);
+                let damping = self.or_default("vehicle.damping", v.damping, 0.0);
                 Some(Vehicle::SprungMass(SprungMass {
                     mass,
                     stiffness,
@@ -735,9 +698,9 @@ impl Validator {
     fn maglev(&mut self, v: RawVehicle, l: RawLevitation) -> Option<Vehicle> {
         let b = v.body.unwrap_or_default();
         let body = CarBody {
-            mass: self.req_pos("vehicle.body.mass", b.mass),
-            pitch_inertia: self.req_pos("vehicle.body.pitch_inertia", b.pitch_inertia),
-            roll_inertia: self.req_pos("vehicle.body.roll_inertia", b.roll_inertia),
+            mass: self.required("vehicle.body.mass", b.mass),
+            pitch_inertia: self.required("vehicle.body.pitch_inertia", b.pitch_inertia),
+            roll_inertia: self.required("vehicle.body.roll_inertia", b.roll_inertia),
         };
         let bogies: Vec<Bogie> = v
             .bogies
@@ -745,34 +708,23 @@ impl Validator {
             .into_iter()
             .enumerate()
             .map(|(i, b)| Bogie {
-                mass: self.req_pos(&format!("vehicle.bogies[{i}].mass"), b.mass),
-                pitch_inertia: self.req_pos(&format!("vehicle.bogies[{i}].pitch_inertia"), b.pitch_inertia),
-                roll_inertia: self.req_pos(&format!("vehicle.bogies[{i}].roll_inertia"), b.roll_inertia),
-                position: {
-                    let k = format!("vehicle.bogies[{i}].position");
-                    let p = self.required(&k, b.position);
-                    self.finite(&k, p)
-                },
+                mass: self.required(&format!("vehicle.bogies[{i}].mass"), b.mass),
+                pitch_inertia: self.required(&format!("vehicle.bogies[{i}].pitch_inertia"), b.pitch_inertia),
+                roll_inertia: self.required(&format!("vehicle.bogies[{i}].roll_inertia"), b.roll_inertia),
+                position: self.required(&format!("vehicle.bogies[{i}].position"), b.position),
             })
             .collect();
-        if bogies.is_empty() {
-            self.bad("vehicle.bogies", "must list at least one bogie");
-        }
-        let nb = bogies.len();
+        // The range is checked with the vehicle (library); here only what is not an index.
         let index = |s: &mut Self, key: String, b: Option<i64>| -> usize {
             match b {
                 None => {
                     s.bad(key, "is required (bogie index from 0)");
                     0
                 }
-                Some(b) if b >= 0 && (b as usize) < nb => b as usize,
-                Some(b) => {
-                    s.bad(
-                        key,
-                        format!("bogie {b} does not exist (there are {nb} bogies, numbered from 0)"),
-                    );
+                Some(b) => usize::try_from(b).unwrap_or_else(|_| {
+                    s.bad(key, format!("must be a bogie index, numbered from 0 (got {b})"));
                     0
-                }
+                }),
             }
         };
         let magnets: Vec<Magnet> = v
@@ -784,21 +736,15 @@ impl Validator {
                 let k = |f: &str| format!("vehicle.magnets[{i}].{f}");
                 Magnet {
                     bogie: index(self, k("bogie"), m.bogie),
-                    x: {
-                        let x = self.required(&k("x"), m.x);
-                        self.finite(&k("x"), x)
-                    },
-                    y: self.finite(&k("y"), m.y.unwrap_or(0.0)),
-                    mass: self.req_pos(&k("mass"), m.mass),
-                    stiffness: self.req_pos(&k("stiffness"), m.stiffness),
-                    damping: self.non_negative(&k("damping"), m.damping.unwrap_or(0.0)),
-                    length: self.positive(&k("length"), m.length.unwrap_or(1.0)),
+                    x: self.required(&k("x"), m.x),
+                    y: m.y.unwrap_or(0.0),
+                    mass: self.required(&k("mass"), m.mass),
+                    stiffness: self.required(&k("stiffness"), m.stiffness),
+                    damping: m.damping.unwrap_or(0.0),
+                    length: m.length.unwrap_or(1.0),
                 }
             })
             .collect();
-        if magnets.is_empty() {
-            self.bad("vehicle.magnets", "must list at least one magnet");
-        }
         let springs: Vec<SecondarySpring> = v
             .springs
             .unwrap_or_default()
@@ -811,25 +757,19 @@ impl Validator {
                         self.bad(k("damping"), "give damping or damping_ratio, not both");
                         SpringDamping::Coefficient(0.0)
                     }
-                    (Some(c), None) => SpringDamping::Coefficient(self.non_negative(&k("damping"), c)),
-                    (None, Some(z)) => SpringDamping::Ratio(self.non_negative(&k("damping_ratio"), z)),
+                    (Some(c), None) => SpringDamping::Coefficient(c),
+                    (None, Some(z)) => SpringDamping::Ratio(z),
                     (None, None) => SpringDamping::Ratio(0.0),
                 };
                 SecondarySpring {
                     bogie: index(self, k("bogie"), s.bogie),
-                    x: {
-                        let x = self.required(&k("x"), s.x);
-                        self.finite(&k("x"), x)
-                    },
-                    y: self.finite(&k("y"), s.y.unwrap_or(0.0)),
-                    stiffness: self.req_pos(&k("stiffness"), s.stiffness),
+                    x: self.required(&k("x"), s.x),
+                    y: s.y.unwrap_or(0.0),
+                    stiffness: self.required(&k("stiffness"), s.stiffness),
                     damping,
                 }
             })
             .collect();
-        if springs.is_empty() {
-            self.bad("vehicle.springs", "must list at least one secondary spring");
-        }
         let force_law = match l.force_law.as_deref() {
             None => {
                 self.defaults.push("levitation.force_law = \"nonlinear\"".into());
@@ -849,50 +789,24 @@ impl Validator {
         let g0 = self.or_default("levitation.nominal_gap", l.nominal_gap, 0.00762);
         let lev = Levitation {
             force_law,
-            nominal_gap: self.positive("levitation.nominal_gap", g0),
-            magnet_constant: {
-                let c = self.or_default("levitation.magnet_constant", l.magnet_constant, 0.002168);
-                self.positive("levitation.magnet_constant", c)
-            },
-            proportional_gain: {
-                let c = self.or_default(
-                    "levitation.proportional_gain",
-                    l.proportional_gain,
-                    110.0 / 0.0254,
-                );
-                self.non_negative("levitation.proportional_gain", c)
-            },
-            derivative_gain: {
-                let c = self.or_default("levitation.derivative_gain", l.derivative_gain, 1.5 / 0.0254);
-                self.non_negative("levitation.derivative_gain", c)
-            },
+            nominal_gap: g0,
+            magnet_constant: self.or_default("levitation.magnet_constant", l.magnet_constant, 0.002168),
+            proportional_gain: self.or_default(
+                "levitation.proportional_gain",
+                l.proportional_gain,
+                110.0 / 0.0254,
+            ),
+            derivative_gain: self.or_default("levitation.derivative_gain", l.derivative_gain, 1.5 / 0.0254),
             spread_over_length: l.spread_over_length.unwrap_or(false),
-            max_gap: {
-                let c = self.or_default("levitation.max_gap", l.max_gap, 0.02);
-                self.positive("levitation.max_gap", c)
-            },
-            max_current: {
-                let c = self.or_default("levitation.max_current", l.max_current, 100.0);
-                self.positive("levitation.max_current", c)
-            },
+            max_gap: self.or_default("levitation.max_gap", l.max_gap, 0.02),
+            max_current: self.or_default("levitation.max_current", l.max_current, 100.0),
         };
-        if lev.max_gap <= lev.nominal_gap {
-            self.bad(
-                "levitation.max_gap",
-                format!("must exceed levitation.nominal_gap ({} m)", lev.nominal_gap),
-            );
-        }
         let veh = MaglevVehicle {
             body,
             bogies,
             magnets,
             springs,
         };
-        if self.problems.is_empty() {
-            for e in veh.validate() {
-                self.bad(e.field, e.reason);
-            }
-        }
         Some(Vehicle::Maglev(Box::new(veh), lev))
     }
 }

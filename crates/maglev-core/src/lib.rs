@@ -7,6 +7,7 @@ pub mod guideway;
 pub mod levitation;
 pub mod motion;
 pub mod paper;
+pub mod problem;
 pub mod ride;
 pub mod simulation;
 pub mod solver;

@@ -16,6 +16,14 @@ pub struct SpeedProfile {
 }
 
 impl SpeedProfile {
+    /// Check the profile, adding each problem to `c`.
+    pub fn validate(&self, c: &mut crate::problem::Checker) {
+        c.finite("motion.start", self.start);
+        c.non_negative("motion.speed", self.speed);
+        c.non_negative("motion.hold_time", self.hold_time);
+        c.non_negative("motion.ramp_time", self.ramp_time);
+    }
+
     /// Position of the reference point at time `t` (m).
     pub fn position(&self, t: f64) -> f64 {
         let t1 = t - self.hold_time;

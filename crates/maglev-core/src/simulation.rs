@@ -4,11 +4,12 @@
 //! currents, coupled system) -> [`Model::run`] (static equilibrium at t = 0, then Newmark steps)
 //! -> [`Record`] (named signals) -> [`Summary`] (post-processing).
 
-use crate::guideway::{Guideway, GuidewayError, GuidewaySpec, Location};
+use crate::guideway::{Guideway, GuidewaySpec, Location};
 use crate::levitation::{Levitation, MagnetLaw, OperatingPoint};
 use crate::motion::SpeedProfile;
+use crate::problem::{Checker, Problem};
 use crate::solver::{BlockSpec, ConnectorLaw, CoupledSystem, SpringDamper, StepError};
-use crate::vehicle::{MaglevVehicle, PointForce, Vehicle, VehicleError, G};
+use crate::vehicle::{MaglevVehicle, PointForce, Vehicle, G};
 
 /// Time stepping and output settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -36,23 +37,49 @@ pub struct Scenario {
     pub run: RunSettings,
 }
 
+impl RunSettings {
+    /// Check the settings, adding each problem to `c`.
+    pub fn validate(&self, c: &mut Checker) {
+        c.positive("run.duration", self.duration);
+        c.positive("run.time_step", self.time_step);
+        c.positive("run.output_interval", self.output_interval);
+        let (dt, oi) = (self.time_step, self.output_interval);
+        if dt.is_finite() && oi.is_finite() && dt > 0.0 && oi > 0.0 {
+            let ratio = oi / dt;
+            if ratio.round() < 1.0 || (ratio - ratio.round()).abs() > 1e-6 * ratio {
+                c.push(
+                    "run.output_interval",
+                    format!("must be a whole multiple of run.time_step ({dt} s)"),
+                );
+            }
+            if self.duration.is_finite() && self.duration / dt > 1e9 {
+                c.push(
+                    "run.time_step",
+                    "gives more than 1e9 steps for run.duration: use a larger step",
+                );
+            }
+        }
+    }
+}
+
+impl Scenario {
+    /// Every problem with the scenario's physical quantities, each naming its key.
+    pub fn validate(&self) -> Vec<Problem> {
+        let mut c = Checker::default();
+        self.guideway.validate(&mut c);
+        self.vehicle.validate(&mut c);
+        self.motion.validate(&mut c);
+        self.run.validate(&mut c);
+        c.problems
+    }
+}
+
 /// Why a model could not be built.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ModelError {
-    /// Bad guideway parameter.
+    /// A quantity that cannot describe a physical system, named by its scenario key.
     #[error(transparent)]
-    Guideway(#[from] GuidewayError),
-    /// Bad vehicle parameter.
-    #[error(transparent)]
-    Vehicle(#[from] VehicleError),
-    /// Any other inconsistent setting, named by its scenario key.
-    #[error("{key}: {reason}")]
-    Setting {
-        /// Scenario key.
-        key: String,
-        /// Why.
-        reason: String,
-    },
+    Invalid(#[from] Problem),
     /// No static equilibrium could be found at t = 0.
     #[error("no static equilibrium at t = 0: {0}")]
     Equilibrium(StepError),
@@ -184,48 +211,12 @@ pub struct Model {
 impl Model {
     /// Build the guideway, the vehicle and the coupled system.
     pub fn new(scenario: Scenario) -> Result<Self, ModelError> {
+        if let Some(p) = scenario.validate().into_iter().next() {
+            return Err(p.into());
+        }
         let run = scenario.run;
-        for (k, v) in [
-            ("run.duration", run.duration),
-            ("run.time_step", run.time_step),
-            ("run.output_interval", run.output_interval),
-        ] {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(ModelError::Setting {
-                    key: k.into(),
-                    reason: format!("must be a positive finite number (got {v})"),
-                });
-            }
-        }
-        let stride_f = run.output_interval / run.time_step;
-        let stride = stride_f.round();
-        if stride < 1.0 || (stride - stride_f).abs() > 1e-6 * stride_f {
-            return Err(ModelError::Setting {
-                key: "run.output_interval".into(),
-                reason: format!(
-                    "must be a whole multiple of run.time_step ({} s); got {} s",
-                    run.time_step, run.output_interval
-                ),
-            });
-        }
+        let stride = (run.output_interval / run.time_step).round();
         let n_steps = (run.duration / run.time_step - 1e-9).ceil().max(1.0) as u64;
-        let m = &scenario.motion;
-        for (k, v) in [
-            ("motion.start", m.start),
-            ("motion.speed", m.speed),
-            ("motion.hold_time", m.hold_time),
-            ("motion.ramp_time", m.ramp_time),
-        ] {
-            if !v.is_finite() || (k != "motion.start" && v < 0.0) {
-                return Err(ModelError::Setting {
-                    key: k.into(),
-                    reason: format!(
-                        "must be a finite number{} (got {v})",
-                        if k == "motion.start" { "" } else { " >= 0" }
-                    ),
-                });
-            }
-        }
         let guideway = Guideway::new(scenario.guideway.clone())?;
         let mut blocks: Vec<BlockSpec> = guideway
             .structures
@@ -242,32 +233,8 @@ impl Model {
         let mut magnet_laws = Vec::new();
         let mut magnet_points = Vec::new();
         match &scenario.vehicle {
-            Vehicle::MovingForce(forces) => {
-                for (i, f) in forces.iter().enumerate() {
-                    if !(f.offset.is_finite() && f.force.is_finite()) {
-                        return Err(ModelError::Setting {
-                            key: format!("vehicle.forces[{i}]"),
-                            reason: "offset and force must be finite".into(),
-                        });
-                    }
-                }
-            }
+            Vehicle::MovingForce(_) => {}
             Vehicle::SprungMass(s) => {
-                for (k, v, pos) in [
-                    ("vehicle.mass", s.mass, true),
-                    ("vehicle.stiffness", s.stiffness, true),
-                    ("vehicle.damping", s.damping, false),
-                ] {
-                    if !(v.is_finite() && (v > 0.0 || (!pos && v == 0.0))) {
-                        return Err(ModelError::Setting {
-                            key: k.into(),
-                            reason: format!(
-                                "must be a {} finite number (got {v})",
-                                if pos { "positive" } else { "non-negative" }
-                            ),
-                        });
-                    }
-                }
                 blocks.push(BlockSpec::Dense {
                     m: nalgebra::DMatrix::from_element(1, 1, s.mass),
                     c: nalgebra::DMatrix::zeros(1, 1),
@@ -281,9 +248,6 @@ impl Model {
                 }));
             }
             Vehicle::Maglev(v, lev) => {
-                if let Some((key, reason)) = lev.validate().into_iter().next() {
-                    return Err(ModelError::Setting { key, reason });
-                }
                 let mats = v.matrices()?;
                 let shares = static_shares(v, &mats)?;
                 for (j, &f0) in shares.iter().enumerate() {
@@ -721,7 +685,7 @@ pub fn static_shares(
     let nr = n - nm;
     let krr = mats.k.view((nm, nm), (nr, nr)).into_owned();
     let gr = nalgebra::DVector::from_iterator(nr, mats.gravity[nm..].iter().copied());
-    let ur = krr.lu().solve(&gr).ok_or_else(|| ModelError::Setting {
+    let ur = krr.lu().solve(&gr).ok_or_else(|| Problem {
         key: "vehicle".into(),
         reason: "the bogies and body are not held by the magnets and springs (singular stiffness): check that every bogie carries magnets that are not all on one line and that the springs support the body".into(),
     })?;
@@ -730,10 +694,10 @@ pub fn static_shares(
     let shares: Vec<f64> = (0..nm).map(|j| (kmr.row(j) * &ur)[0] - mats.gravity[j]).collect();
     for (j, &s) in shares.iter().enumerate() {
         if s.is_nan() || s <= 0.0 {
-            return Err(ModelError::Setting {
+            return Err(ModelError::Invalid(Problem {
                 key: format!("vehicle.magnets[{j}]"),
                 reason: format!("would have to push the vehicle away from the guideway (static share {s:.1} N): move it or the springs"),
-            });
+            }));
         }
     }
     Ok(shares)

@@ -18,6 +18,7 @@
 
 pub mod beam;
 
+use crate::problem::{Checker, Problem};
 use nalgebra::{DMatrix, DVector};
 use std::f64::consts::PI;
 
@@ -77,57 +78,29 @@ pub struct GuidewaySpec {
     pub max_mode_frequency: f64,
 }
 
-/// A guideway parameter that cannot describe a physical beam.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("{field} = {value}: {reason}")]
-pub struct GuidewayError {
-    /// The parameter, named as its scenario key (e.g. `guideway.spans[1]`).
-    pub field: String,
-    /// The offending value.
-    pub value: f64,
-    /// Why it is rejected.
-    pub reason: &'static str,
-}
-
 impl GuidewaySpec {
-    /// Check every physical quantity; returns all problems found.
-    pub fn validate(&self) -> Vec<GuidewayError> {
-        let mut errs = Vec::new();
-        let mut positive = |field: String, value: f64| {
-            if !(value.is_finite() && value > 0.0) {
-                errs.push(GuidewayError {
-                    field,
-                    value,
-                    reason: "must be a positive finite number",
-                });
-            }
-        };
+    /// Check every physical quantity, adding each problem to `c`.
+    pub fn validate(&self, c: &mut Checker) {
         if self.spans.is_empty() {
-            positive("guideway.spans".into(), 0.0);
+            c.push("guideway.spans", "must list at least one span");
         }
         for (i, &l) in self.spans.iter().enumerate() {
-            positive(format!("guideway.spans[{i}]"), l);
+            c.positive(format!("guideway.spans[{i}]"), l);
         }
-        positive("guideway.youngs_modulus".into(), self.section.youngs_modulus);
-        positive("guideway.density".into(), self.section.density);
-        positive("guideway.area".into(), self.section.area);
-        positive("guideway.second_moment".into(), self.section.second_moment);
-        positive("guideway.max_mode_frequency".into(), self.max_mode_frequency);
+        c.positive("guideway.youngs_modulus", self.section.youngs_modulus);
+        c.positive("guideway.density", self.section.density);
+        c.positive("guideway.area", self.section.area);
+        c.positive("guideway.second_moment", self.section.second_moment);
+        c.positive("guideway.max_mode_frequency", self.max_mode_frequency);
         if self.elements_per_span == 0 {
-            errs.push(GuidewayError {
-                field: "guideway.elements_per_span".into(),
-                value: 0.0,
-                reason: "must be at least 1",
-            });
+            c.push("guideway.elements_per_span", "must be at least 1");
         }
         if !(self.damping_ratio.is_finite() && (0.0..1.0).contains(&self.damping_ratio)) {
-            errs.push(GuidewayError {
-                field: "guideway.damping_ratio".into(),
-                value: self.damping_ratio,
-                reason: "must be in [0, 1) (modal damping ratio of an underdamped structure)",
-            });
+            c.push(
+                "guideway.damping_ratio",
+                format!("must be in [0, 1) (got {})", self.damping_ratio),
+            );
         }
-        errs
     }
 }
 
@@ -221,14 +194,14 @@ pub struct Guideway {
 }
 
 /// Result of building a guideway.
-pub type Result<T> = std::result::Result<T, GuidewayError>;
+pub type Result<T> = std::result::Result<T, Problem>;
 
 impl Guideway {
     /// Mesh the guideway, assemble every structure and compute its modes below the cutoff.
     pub fn new(spec: GuidewaySpec) -> Result<Self> {
-        if let Some(e) = spec.validate().into_iter().next() {
-            return Err(e);
-        }
+        let mut c = Checker::default();
+        spec.validate(&mut c);
+        c.first()?;
         let mut spans = Vec::with_capacity(spec.spans.len());
         let mut x = 0.0;
         let groups: Vec<std::ops::Range<usize>> = match spec.support {
@@ -469,16 +442,14 @@ fn build_structure(spec: &GuidewaySpec, lengths: &[f64]) -> Result<Structure> {
         }
     }
     // Generalised eigenproblem K phi = w^2 M phi via Cholesky M = L L^T.
-    let chol = m.clone().cholesky().ok_or(GuidewayError {
-        field: "guideway".into(),
-        value: f64::NAN,
-        reason: "mass matrix is not positive definite",
+    let chol = m.clone().cholesky().ok_or(Problem {
+        key: "guideway".into(),
+        reason: "mass matrix is not positive definite".into(),
     })?;
     let l = chol.l();
-    let linv = l.clone().try_inverse().ok_or(GuidewayError {
-        field: "guideway".into(),
-        value: f64::NAN,
-        reason: "mass matrix is singular",
+    let linv = l.clone().try_inverse().ok_or(Problem {
+        key: "guideway".into(),
+        reason: "mass matrix is singular".into(),
     })?;
     let mut a: DMatrix<f64> = &linv * &k * linv.transpose();
     a = (&a + a.transpose()) * 0.5;
@@ -508,10 +479,9 @@ fn build_structure(spec: &GuidewaySpec, lengths: &[f64]) -> Result<Structure> {
         shapes.push(phi);
     }
     if omega.is_empty() {
-        return Err(GuidewayError {
-            field: "guideway.max_mode_frequency".into(),
-            value: spec.max_mode_frequency,
-            reason: "is below the guideway's first natural frequency: no mode would be retained",
+        return Err(Problem {
+            key: "guideway.max_mode_frequency".into(),
+            reason: "is below the guideway's first natural frequency: no mode would be retained".into(),
         });
     }
     let nm = omega.len();
@@ -523,10 +493,9 @@ fn build_structure(spec: &GuidewaySpec, lengths: &[f64]) -> Result<Structure> {
             }
         }
     }
-    let stiffness_factor = k.clone().cholesky().ok_or(GuidewayError {
-        field: "guideway".into(),
-        value: f64::NAN,
-        reason: "stiffness matrix is not positive definite",
+    let stiffness_factor = k.clone().cholesky().ok_or(Problem {
+        key: "guideway".into(),
+        reason: "stiffness matrix is not positive definite".into(),
     })?;
     Ok(Structure {
         start: 0.0,

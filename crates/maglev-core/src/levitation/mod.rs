@@ -16,6 +16,7 @@
 //!   the errors, which loses it). Its linearisation about `g0` has zero stiffness and damping,
 //!   so small motions are held only by the higher-order terms.
 
+use crate::problem::Checker;
 use crate::solver::ConnectorLaw;
 
 /// Which magnet force law to use.
@@ -51,37 +52,20 @@ pub struct Levitation {
 }
 
 impl Levitation {
-    /// Check parameters; returns all problems as `(key, reason)`.
-    pub fn validate(&self) -> Vec<(String, String)> {
-        let mut errs = Vec::new();
-        for (k, v) in [
-            ("levitation.nominal_gap", self.nominal_gap),
-            ("levitation.magnet_constant", self.magnet_constant),
-            ("levitation.max_gap", self.max_gap),
-            ("levitation.max_current", self.max_current),
-        ] {
-            if !(v.is_finite() && v > 0.0) {
-                errs.push((
-                    k.to_string(),
-                    format!("must be a positive finite number (got {v})"),
-                ));
-            }
-        }
-        for (k, v) in [
-            ("levitation.proportional_gain", self.proportional_gain),
-            ("levitation.derivative_gain", self.derivative_gain),
-        ] {
-            if !(v.is_finite() && v >= 0.0) {
-                errs.push((k.to_string(), format!("must be a finite number >= 0 (got {v})")));
-            }
-        }
-        if self.max_gap.is_finite() && self.nominal_gap.is_finite() && self.max_gap <= self.nominal_gap {
-            errs.push((
-                "levitation.max_gap".to_string(),
+    /// Check parameters, adding each problem to `c`.
+    pub fn validate(&self, c: &mut Checker) {
+        c.positive("levitation.nominal_gap", self.nominal_gap);
+        c.positive("levitation.magnet_constant", self.magnet_constant);
+        c.non_negative("levitation.proportional_gain", self.proportional_gain);
+        c.non_negative("levitation.derivative_gain", self.derivative_gain);
+        c.positive("levitation.max_gap", self.max_gap);
+        c.positive("levitation.max_current", self.max_current);
+        if self.max_gap <= self.nominal_gap {
+            c.push(
+                "levitation.max_gap",
                 format!("must exceed levitation.nominal_gap ({} m)", self.nominal_gap),
-            ));
+            );
         }
-        errs
     }
 
     /// Operating point of a magnet carrying the static force `f0` (N) at the nominal gap.

@@ -10,6 +10,7 @@
 
 pub mod modes;
 
+use crate::problem::{Checker, Problem};
 use nalgebra::DMatrix;
 
 /// Standard gravity (m/s^2).
@@ -135,16 +136,6 @@ pub struct VehicleMatrices {
     pub spring_damping: Vec<f64>,
 }
 
-/// A maglev vehicle that cannot be built.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("{field}: {reason}")]
-pub struct VehicleError {
-    /// Scenario key of the offending value.
-    pub field: String,
-    /// Why.
-    pub reason: String,
-}
-
 impl MaglevVehicle {
     /// Number of degrees of freedom: one per magnet, three per bogie, three for the body.
     pub fn n_dofs(&self) -> usize {
@@ -170,107 +161,63 @@ impl MaglevVehicle {
         self.bogies[m.bogie].position + m.x
     }
 
-    /// Check every physical quantity; returns all problems.
-    pub fn validate(&self) -> Vec<VehicleError> {
-        let mut errs = Vec::new();
-        let mut pos = |field: String, v: f64| {
-            if !(v.is_finite() && v > 0.0) {
-                errs.push(VehicleError {
-                    field,
-                    reason: format!("must be a positive finite number (got {v})"),
-                });
-            }
-        };
-        pos("vehicle.body.mass".into(), self.body.mass);
-        pos("vehicle.body.pitch_inertia".into(), self.body.pitch_inertia);
-        pos("vehicle.body.roll_inertia".into(), self.body.roll_inertia);
-        for (i, b) in self.bogies.iter().enumerate() {
-            pos(format!("vehicle.bogies[{i}].mass"), b.mass);
-            pos(format!("vehicle.bogies[{i}].pitch_inertia"), b.pitch_inertia);
-            pos(format!("vehicle.bogies[{i}].roll_inertia"), b.roll_inertia);
-        }
-        for (i, m) in self.magnets.iter().enumerate() {
-            pos(format!("vehicle.magnets[{i}].mass"), m.mass);
-            pos(format!("vehicle.magnets[{i}].stiffness"), m.stiffness);
-            pos(format!("vehicle.magnets[{i}].length"), m.length);
-        }
-        for (i, s) in self.springs.iter().enumerate() {
-            pos(format!("vehicle.springs[{i}].stiffness"), s.stiffness);
-        }
-        let mut finite_nonneg = |field: String, v: f64| {
-            if !(v.is_finite() && v >= 0.0) {
-                errs.push(VehicleError {
-                    field,
-                    reason: format!("must be a finite number >= 0 (got {v})"),
-                });
-            }
-        };
-        for (i, m) in self.magnets.iter().enumerate() {
-            finite_nonneg(format!("vehicle.magnets[{i}].damping"), m.damping);
-        }
-        for (i, s) in self.springs.iter().enumerate() {
-            match s.damping {
-                SpringDamping::Coefficient(c) => finite_nonneg(format!("vehicle.springs[{i}].damping"), c),
-                SpringDamping::Ratio(z) => finite_nonneg(format!("vehicle.springs[{i}].damping_ratio"), z),
-            }
-        }
+    /// Check every physical quantity, adding each problem to `c`.
+    pub fn validate(&self, c: &mut Checker) {
+        c.positive("vehicle.body.mass", self.body.mass);
+        c.positive("vehicle.body.pitch_inertia", self.body.pitch_inertia);
+        c.positive("vehicle.body.roll_inertia", self.body.roll_inertia);
         let nb = self.bogies.len();
         if nb == 0 {
-            errs.push(VehicleError {
-                field: "vehicle.bogies".into(),
-                reason: "at least one bogie is needed".into(),
-            });
+            c.push("vehicle.bogies", "must list at least one bogie");
         }
+        for (i, b) in self.bogies.iter().enumerate() {
+            c.positive(format!("vehicle.bogies[{i}].mass"), b.mass);
+            c.positive(format!("vehicle.bogies[{i}].pitch_inertia"), b.pitch_inertia);
+            c.positive(format!("vehicle.bogies[{i}].roll_inertia"), b.roll_inertia);
+            c.finite(format!("vehicle.bogies[{i}].position"), b.position);
+        }
+        let bogie = |c: &mut Checker, key: String, b: usize| {
+            if b >= nb {
+                c.push(
+                    key,
+                    format!("bogie {b} does not exist (there are {nb} bogies, numbered from 0)"),
+                );
+            }
+        };
         if self.magnets.is_empty() {
-            errs.push(VehicleError {
-                field: "vehicle.magnets".into(),
-                reason: "at least one magnet is needed".into(),
-            });
-        }
-        if self.springs.is_empty() {
-            errs.push(VehicleError {
-                field: "vehicle.springs".into(),
-                reason: "at least one secondary spring is needed".into(),
-            });
+            c.push("vehicle.magnets", "must list at least one magnet");
         }
         for (i, m) in self.magnets.iter().enumerate() {
-            if m.bogie >= nb {
-                errs.push(VehicleError {
-                    field: format!("vehicle.magnets[{i}].bogie"),
-                    reason: format!(
-                        "bogie {} does not exist (there are {nb} bogies, numbered from 0)",
-                        m.bogie
-                    ),
-                });
-            }
-            for (f, v) in [("x", m.x), ("y", m.y)] {
-                if !v.is_finite() {
-                    errs.push(VehicleError {
-                        field: format!("vehicle.magnets[{i}].{f}"),
-                        reason: format!("must be finite (got {v})"),
-                    });
-                }
-            }
+            let k = |f: &str| format!("vehicle.magnets[{i}].{f}");
+            bogie(c, k("bogie"), m.bogie);
+            c.finite(k("x"), m.x);
+            c.finite(k("y"), m.y);
+            c.positive(k("mass"), m.mass);
+            c.positive(k("stiffness"), m.stiffness);
+            c.non_negative(k("damping"), m.damping);
+            c.positive(k("length"), m.length);
+        }
+        if self.springs.is_empty() {
+            c.push("vehicle.springs", "must list at least one secondary spring");
         }
         for (i, s) in self.springs.iter().enumerate() {
-            if s.bogie >= nb {
-                errs.push(VehicleError {
-                    field: format!("vehicle.springs[{i}].bogie"),
-                    reason: format!(
-                        "bogie {} does not exist (there are {nb} bogies, numbered from 0)",
-                        s.bogie
-                    ),
-                });
+            let k = |f: &str| format!("vehicle.springs[{i}].{f}");
+            bogie(c, k("bogie"), s.bogie);
+            c.finite(k("x"), s.x);
+            c.finite(k("y"), s.y);
+            c.positive(k("stiffness"), s.stiffness);
+            match s.damping {
+                SpringDamping::Coefficient(v) => c.non_negative(k("damping"), v),
+                SpringDamping::Ratio(z) => c.non_negative(k("damping_ratio"), z),
             }
         }
-        errs
     }
 
     /// Assemble mass, damping and stiffness matrices and the gravity load.
-    pub fn matrices(&self) -> Result<VehicleMatrices, VehicleError> {
-        if let Some(e) = self.validate().into_iter().next() {
-            return Err(e);
-        }
+    pub fn matrices(&self) -> Result<VehicleMatrices, Problem> {
+        let mut c = Checker::default();
+        self.validate(&mut c);
+        c.first()?;
         let n = self.n_dofs();
         let mut m = DMatrix::zeros(n, n);
         let mut c = DMatrix::zeros(n, n);
@@ -341,6 +288,36 @@ impl MaglevVehicle {
             gravity,
             spring_damping,
         })
+    }
+}
+
+impl Vehicle {
+    /// Check every physical quantity of the vehicle (and of its levitation), adding each
+    /// problem to `c`.
+    pub fn validate(&self, c: &mut Checker) {
+        match self {
+            Vehicle::MovingForce(forces) => {
+                if forces.is_empty() {
+                    c.push(
+                        "vehicle.forces",
+                        "must list at least one force: [{ offset = 0.0, force = 1e5 }]",
+                    );
+                }
+                for (i, f) in forces.iter().enumerate() {
+                    c.finite(format!("vehicle.forces[{i}].offset"), f.offset);
+                    c.finite(format!("vehicle.forces[{i}].force"), f.force);
+                }
+            }
+            Vehicle::SprungMass(s) => {
+                c.positive("vehicle.mass", s.mass);
+                c.positive("vehicle.stiffness", s.stiffness);
+                c.non_negative("vehicle.damping", s.damping);
+            }
+            Vehicle::Maglev(v, lev) => {
+                v.validate(c);
+                lev.validate(c);
+            }
+        }
     }
 }
 
