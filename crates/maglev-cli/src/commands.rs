@@ -91,7 +91,8 @@ pub fn run(
     })
 }
 
-fn summary_json(l: &Loaded, res: &RunOutput, ops: &[OperatingPoint]) -> Value {
+/// The `summary.json` object of a run (also the source of every scalar a sweep tabulates).
+pub fn summary_json(l: &Loaded, res: &RunOutput, ops: &[OperatingPoint]) -> Value {
     let s = &res.summary;
     let spans: Vec<Value> = s
         .spans
