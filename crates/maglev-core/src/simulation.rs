@@ -181,6 +181,9 @@ pub struct Progress {
 struct MagnetPoints {
     offsets: Vec<f64>,
     weight: f64,
+    /// An earlier magnet with the same points (side by side over the beam): its guideway
+    /// coefficients are shared instead of recomputed.
+    same_as: Option<usize>,
 }
 
 /// The assembled model, ready to run.
@@ -203,8 +206,6 @@ pub struct Model {
     point_offsets: Vec<f64>,
     /// Where each load point is this step (scratch).
     locations: Vec<Option<Location>>,
-    phi: Vec<f64>,
-    dphi: Vec<f64>,
     touched: Vec<bool>,
 }
 
@@ -256,7 +257,11 @@ impl Model {
                     laws.push(Box::new(law));
                     magnet_laws.push(law);
                     operating_points.push(op);
-                    magnet_points.push(magnet_points_of(v, j, lev));
+                    let mut p = magnet_points_of(v, j, lev);
+                    p.same_as = magnet_points.iter().position(|q: &MagnetPoints| {
+                        q.same_as.is_none() && q.offsets == p.offsets && q.weight == p.weight
+                    });
+                    magnet_points.push(p);
                 }
                 gravity = mats.gravity.clone();
                 blocks.push(BlockSpec::Dense {
@@ -303,8 +308,6 @@ impl Model {
             midspan,
             locations: vec![None; point_offsets.len()],
             point_offsets,
-            phi: vec![0.0; max_modes],
-            dphi: vec![0.0; max_modes],
             touched: vec![false; n_struct],
         };
         model.prepare(0.0);
@@ -363,17 +366,14 @@ impl Model {
             }
         }
         sys.connectors.clear();
-        let (phi, dphi) = (&mut self.phi, &mut self.dphi);
         let mut locs = self.locations.iter();
         match &self.scenario.vehicle {
             Vehicle::MovingForce(forces) => {
                 for (f, loc) in forces.iter().zip(locs) {
                     if let Some(l) = loc {
-                        g.mode_values(l, phi, None);
                         let o = sys.block_offset(l.structure);
-                        for m in 0..g.structures[l.structure].n_modes() {
-                            sys.f_ext[o + m] += f.force * phi[m];
-                        }
+                        let n = g.structures[l.structure].n_modes();
+                        g.add_mode_values(l, f.force, &mut sys.f_ext[o..o + n]);
                     }
                 }
             }
@@ -382,11 +382,10 @@ impl Model {
                 sys.connectors.begin(0.0, 0);
                 sys.connectors.term(self.vehicle_offset, 1.0);
                 if let Some(Some(l)) = locs.next() {
-                    g.mode_values(l, phi, Some(dphi));
                     let o = sys.block_offset(l.structure);
                     let n = g.structures[l.structure].n_modes();
-                    sys.connectors.terms(o, 1.0, &phi[..n]);
-                    sys.connectors.rate_terms(o, v, &dphi[..n]);
+                    let (val, rate) = sys.connectors.runs_mut(o, n);
+                    g.add_mode_values_and_slopes(l, 1.0, val, v, rate);
                 }
             }
             Vehicle::Maglev(..) => {
@@ -396,11 +395,14 @@ impl Model {
                     sys.connectors.begin(g0, j);
                     sys.connectors.term(self.vehicle_offset + j, -1.0);
                     for l in locs.by_ref().take(p.offsets.len()).flatten() {
-                        g.mode_values(l, phi, Some(dphi));
                         let o = sys.block_offset(l.structure);
                         let n = g.structures[l.structure].n_modes();
-                        sys.connectors.terms(o, -p.weight, &phi[..n]);
-                        sys.connectors.rate_terms(o, -p.weight * v, &dphi[..n]);
+                        if let Some(k) = p.same_as {
+                            sys.connectors.share(k, o, n);
+                        } else {
+                            let (val, rate) = sys.connectors.runs_mut(o, n);
+                            g.add_mode_values_and_slopes(l, -p.weight, val, -p.weight * v, rate);
+                        }
                     }
                 }
             }
@@ -709,6 +711,7 @@ fn magnet_points_of(v: &MaglevVehicle, j: usize, lev: &Levitation) -> MagnetPoin
         return MagnetPoints {
             offsets: vec![centre],
             weight: 1.0,
+            same_as: None,
         };
     }
     // Midpoint rule over the pole length: 8 equal segments.
@@ -720,5 +723,6 @@ fn magnet_points_of(v: &MaglevVehicle, j: usize, lev: &Levitation) -> MagnetPoin
     MagnetPoints {
         offsets,
         weight: 1.0 / n as f64,
+        same_as: None,
     }
 }

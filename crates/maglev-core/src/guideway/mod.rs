@@ -143,7 +143,8 @@ pub struct Structure {
     pub free_index: Vec<Option<usize>>,
     /// Natural circular frequencies of the retained modes, ascending (rad/s).
     pub omega: Vec<f64>,
-    /// Mass-normalised mode shapes restricted to each element: `[element][mode][4]`, flattened.
+    /// Mass-normalised mode shapes restricted to each element: `[element][local dof][mode]`,
+    /// flattened (modes innermost, so interpolation runs over contiguous memory).
     element_modes: Vec<f64>,
     /// Element lengths, by element index (m).
     element_length: Vec<f64>,
@@ -297,19 +298,63 @@ impl Guideway {
     /// Mode-shape values `phi_m(x)` (m per unit modal coordinate) of the structure at `loc`,
     /// written into `out[..n_modes]`; with `slope`, writes `dphi_m/dx` into `slope[..n_modes]`.
     pub fn mode_values(&self, loc: &Location, out: &mut [f64], slope: Option<&mut [f64]>) {
-        let st = &self.structures[loc.structure];
-        let n = beam::shape(loc.xi, loc.h);
-        let blk = st.element_block(loc.element);
-        for (m, o) in out[..st.n_modes()].iter_mut().enumerate() {
-            let c = &blk[4 * m..4 * m + 4];
-            *o = n[0] * c[0] + n[1] * c[1] + n[2] * c[2] + n[3] * c[3];
-        }
+        let nm = self.structures[loc.structure].n_modes();
+        out[..nm].iter_mut().for_each(|o| *o = 0.0);
+        self.add_mode_values(loc, 1.0, &mut out[..nm]);
         if let Some(slope) = slope {
-            let d = beam::shape_slope(loc.xi, loc.h);
-            for (m, o) in slope[..st.n_modes()].iter_mut().enumerate() {
-                let c = &blk[4 * m..4 * m + 4];
-                *o = d[0] * c[0] + d[1] * c[1] + d[2] * c[2] + d[3] * c[3];
-            }
+            slope[..nm].iter_mut().for_each(|o| *o = 0.0);
+            self.add_mode_slopes(loc, 1.0, &mut slope[..nm]);
+        }
+    }
+
+    /// Add `scale * phi_m(x)` to `out[m]` for every mode `m` of the structure at `loc`
+    /// (`out.len()` = its number of modes).
+    pub fn add_mode_values(&self, loc: &Location, scale: f64, out: &mut [f64]) {
+        let n = beam::shape(loc.xi, loc.h);
+        self.add_interpolated(loc, n.map(|v| scale * v), out);
+    }
+
+    /// Add `scale * dphi_m/dx` (1/m per unit modal coordinate) to `out[m]` for every mode `m` of
+    /// the structure at `loc`.
+    pub fn add_mode_slopes(&self, loc: &Location, scale: f64, out: &mut [f64]) {
+        let d = beam::shape_slope(loc.xi, loc.h);
+        self.add_interpolated(loc, d.map(|v| scale * v), out);
+    }
+
+    /// Both at once: add `scale * phi_m(x)` to `values[m]` and `slope_scale * dphi_m/dx` to
+    /// `slopes[m]`.
+    pub fn add_mode_values_and_slopes(
+        &self,
+        loc: &Location,
+        scale: f64,
+        values: &mut [f64],
+        slope_scale: f64,
+        slopes: &mut [f64],
+    ) {
+        let n = beam::shape(loc.xi, loc.h).map(|v| scale * v);
+        let d = beam::shape_slope(loc.xi, loc.h).map(|v| slope_scale * v);
+        let st = &self.structures[loc.structure];
+        let nm = st.n_modes();
+        let blk = st.element_block(loc.element);
+        let (c0, rest) = blk.split_at(nm);
+        let (c1, rest) = rest.split_at(nm);
+        let (c2, c3) = rest.split_at(nm);
+        let it = values[..nm].iter_mut().zip(&mut slopes[..nm]);
+        for (((((o, s), a), b), c), e) in it.zip(c0).zip(c1).zip(c2).zip(c3) {
+            *o += n[0] * a + n[1] * b + n[2] * c + n[3] * e;
+            *s += d[0] * a + d[1] * b + d[2] * c + d[3] * e;
+        }
+    }
+
+    fn add_interpolated(&self, loc: &Location, n: [f64; 4], out: &mut [f64]) {
+        let st = &self.structures[loc.structure];
+        let nm = st.n_modes();
+        let blk = st.element_block(loc.element);
+        let (c0, rest) = blk.split_at(nm);
+        let (c1, rest) = rest.split_at(nm);
+        let (c2, c3) = rest.split_at(nm);
+        for ((((o, a), b), c), d) in out[..nm].iter_mut().zip(c0).zip(c1).zip(c2).zip(c3) {
+            *o += n[0] * a + n[1] * b + n[2] * c + n[3] * d;
         }
     }
 
@@ -489,7 +534,7 @@ fn build_structure(spec: &GuidewaySpec, lengths: &[f64]) -> Result<Structure> {
     for e in 0..n_el {
         for (mi, phi) in shapes.iter().enumerate() {
             for a in 0..4 {
-                element_modes[(e * nm + mi) * 4 + a] = free_index[2 * e + a].map_or(0.0, |i| phi[i]);
+                element_modes[(e * 4 + a) * nm + mi] = free_index[2 * e + a].map_or(0.0, |i| phi[i]);
             }
         }
     }
@@ -560,7 +605,7 @@ mod tests {
             let blk = st.element_block(e);
             for a in 0..4 {
                 if let Some(i) = st.free_index[2 * e + a] {
-                    phi[i] = blk[4 * m + a];
+                    phi[i] = blk[a * st.n_modes() + m];
                 }
             }
         }

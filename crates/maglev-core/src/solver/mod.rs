@@ -134,6 +134,12 @@ enum Kind {
         k: Vec<f64>,
         /// S^{-1}, S = M + gamma dt C + beta dt^2 K, row-major.
         p: Vec<f64>,
+        /// S^{-1} C and S^{-1} K, row-major.
+        pc: Vec<f64>,
+        pk: Vec<f64>,
+        /// S^{-1} f for the force `f_seen` last applied to the block.
+        pf: Vec<f64>,
+        f_seen: Vec<f64>,
     },
 }
 
@@ -164,6 +170,8 @@ struct ConnectorEntry {
     segs: (usize, usize),
     rate_segs: (usize, usize),
     law: usize,
+    /// Arena offset of this connector's first own coefficient (runs below it are shared).
+    own: usize,
 }
 
 /// The connectors of the current step: rebuilt by the model before every step (no allocation
@@ -201,6 +209,7 @@ impl Connectors {
             segs: (s, s),
             rate_segs: (r, r),
             law,
+            own: self.coefs.len(),
         });
     }
     /// Add `coef * x[dof]` to the current connector's `r`.
@@ -217,27 +226,88 @@ impl Connectors {
     pub fn rate_terms(&mut self, start: usize, scale: f64, coefs: &[f64]) {
         self.push(true, start, scale, coefs);
     }
-    fn push(&mut self, rate: bool, start: usize, scale: f64, coefs: &[f64]) {
+    /// The current connector's runs of coefficients on `x[start..start + len]`, for `r` and
+    /// for the rate only (created as zeros if new), to be filled or added to in place; the DOFs
+    /// must lie in one block.
+    pub fn runs_mut(&mut self, start: usize, len: usize) -> (&mut [f64], &mut [f64]) {
+        let a = self.run_at(false, start, len);
+        let b = self.run_at(true, start, len);
+        if a < b {
+            let (lo, hi) = self.coefs.split_at_mut(b);
+            (&mut lo[a..a + len], &mut hi[..len])
+        } else {
+            let (lo, hi) = self.coefs.split_at_mut(a);
+            (&mut hi[..len], &mut lo[b..b + len])
+        }
+    }
+    /// Give the current connector connector `k`'s runs (for `r` and for the rate) on
+    /// `x[start..start + len]`, by reference: for connectors known to share coefficients (two
+    /// magnets side by side over the same beam). The integrator then treats them as one row.
+    pub fn share(&mut self, k: usize, start: usize, len: usize) {
+        for rate in [false, true] {
+            let (a, b) = if rate {
+                self.entries[k].rate_segs
+            } else {
+                self.entries[k].segs
+            };
+            let segs = if rate { &self.rate_segs } else { &self.segs };
+            let Some(sg) = segs[a..b]
+                .iter()
+                .find(|sg| sg.start == start && sg.len == len)
+                .copied()
+            else {
+                continue;
+            };
+            let e = self.entries.last_mut().expect("begin() first");
+            let (range, segs) = if rate {
+                (&mut e.rate_segs, &mut self.rate_segs)
+            } else {
+                (&mut e.segs, &mut self.segs)
+            };
+            if !segs[range.0..range.1]
+                .iter()
+                .any(|s| s.start == start && s.len == len)
+            {
+                segs.push(sg);
+                range.1 = segs.len();
+            }
+        }
+    }
+    /// Arena offset of the current connector's own run on `x[start..start + len]`, created as
+    /// zeros if new (a shared run is copied first).
+    fn run_at(&mut self, rate: bool, start: usize, len: usize) -> usize {
         let e = self.entries.last_mut().expect("begin() first");
+        let own = e.own;
         let (range, segs) = if rate {
             (&mut e.rate_segs, &mut self.rate_segs)
         } else {
             (&mut e.segs, &mut self.segs)
         };
-        let len = coefs.len();
-        if let Some(sg) = segs[range.0..range.1]
-            .iter()
+        match segs[range.0..range.1]
+            .iter_mut()
             .find(|sg| sg.start == start && sg.len == len)
         {
-            for (c, v) in self.coefs[sg.at..sg.at + len].iter_mut().zip(coefs) {
-                *c += scale * v;
+            Some(sg) if sg.at >= own => sg.at,
+            Some(sg) => {
+                let at = self.coefs.len();
+                self.coefs.extend_from_within(sg.at..sg.at + len);
+                sg.at = at;
+                at
             }
-            return;
+            None => {
+                let at = self.coefs.len();
+                self.coefs.resize(at + len, 0.0);
+                segs.push(Segment { start, len, at });
+                range.1 = segs.len();
+                at
+            }
         }
-        let at = self.coefs.len();
-        self.coefs.extend(coefs.iter().map(|v| scale * v));
-        segs.push(Segment { start, len, at });
-        range.1 = segs.len();
+    }
+    fn push(&mut self, rate: bool, start: usize, scale: f64, coefs: &[f64]) {
+        let at = self.run_at(rate, start, coefs.len());
+        for (c, v) in self.coefs[at..at + coefs.len()].iter_mut().zip(coefs) {
+            *c += scale * v;
+        }
     }
     fn segs_of(&self, j: usize) -> &[Segment] {
         let (a, b) = self.entries[j].segs;
@@ -358,7 +428,6 @@ struct Scratch {
     xt: Vec<f64>,
     vt: Vec<f64>,
     a0: Vec<f64>,
-    tmp: Vec<f64>,
     /// Columns y_k = S^{-1} a_k as runs: (start, len, offset into y_val), ranges per connector.
     y_seg: Vec<(usize, usize, usize)>,
     y_val: Vec<f64>,
@@ -369,10 +438,42 @@ struct Scratch {
     h: Vec<f64>,
     rhat: Vec<f64>,
     rdhat: Vec<f64>,
-    jac: Vec<f64>,
     res: Vec<f64>,
     kr: Vec<f64>,
     kv: Vec<f64>,
+    /// Connector layout: per connector (runs, rate runs), then each run's (start, len).
+    sig: Vec<(usize, usize)>,
+    sig_new: Vec<(usize, usize)>,
+    /// Modal DOF ranges the connectors act on.
+    touched: Vec<(usize, usize)>,
+    /// Indices (into `Connectors::segs` / `rate_segs`) of the runs on modal blocks, and each
+    /// connector's range in these lists.
+    modal_list: Vec<usize>,
+    modal_rate_list: Vec<usize>,
+    conn_modal: Vec<(usize, usize)>,
+    conn_modal_rate: Vec<(usize, usize)>,
+    /// Coefficients of the runs on dense blocks, as last seen (their Schur part is kept while
+    /// they stay the same).
+    dense_coefs: Vec<f64>,
+    dense_coefs_new: Vec<f64>,
+    /// Dense part of the Schur complement: `Gd_jk = ad_j . S^{-1} ad_k`, `Hd_jk = addot_j . S^{-1} ad_k`,
+    /// and the columns `S^{-1} ad_k` as runs (start, len, offset into `yd_val`) per connector.
+    gd: Vec<f64>,
+    hd: Vec<f64>,
+    dense_rate: bool,
+    yd_seg: Vec<(usize, usize, usize)>,
+    yd_val: Vec<f64>,
+    yd_range: Vec<(usize, usize)>,
+    /// `A^T lambda` and `z = S^{-1} A^T lambda` on the modal touched ranges.
+    w: Vec<f64>,
+    z: Vec<f64>,
+    /// LU factors (row-major, unit lower) and row pivots of the Newton matrix.
+    lu: Vec<f64>,
+    piv: Vec<usize>,
+    /// `lu` holds the factors of a Newton matrix for the current layout.
+    jac_valid: bool,
+    /// Connector forces of the step before the last.
+    lambda_prev: Vec<f64>,
 }
 
 impl CoupledSystem {
@@ -407,6 +508,10 @@ impl CoupledSystem {
                     let s = &m + &c * (GAMMA * dt) + &k * (BETA * dt * dt);
                     let p = s.try_inverse().unwrap_or_else(|| DMatrix::zeros(len, len));
                     Kind::Dense {
+                        pc: row_major(&(&p * &c)),
+                        pk: row_major(&(&p * &k)),
+                        pf: vec![0.0; len],
+                        f_seen: vec![f64::NAN; len],
                         m,
                         c: row_major(&c),
                         k: row_major(&k),
@@ -445,7 +550,6 @@ impl CoupledSystem {
             time: 0.0,
             last_iterations: 0,
             scratch: Scratch {
-                tmp: vec![0.0; n],
                 xp: vec![0.0; n],
                 vp: vec![0.0; n],
                 ..Default::default()
@@ -560,31 +664,32 @@ impl CoupledSystem {
                 sc.xt[i] = x[i] + dt * v[i] + (0.5 - BETA) * dt * dt * a[i];
                 sc.vt[i] = v[i] + (1.0 - GAMMA) * dt * a[i];
             }
-            match &blk.kind {
+            match &mut blk.kind {
                 Kind::Modal { c, k, s_inv, .. } => {
                     for (j, i) in r.enumerate() {
                         sc.a0[i] = (self.f_ext[i] - c[j] * sc.vt[i] - k[j] * sc.xt[i]) * s_inv[j];
                     }
                 }
-                Kind::Dense { c, k, p, .. } => {
-                    let len = blk.len;
-                    let o = blk.offset;
-                    for row in 0..len {
-                        let mut s = self.f_ext[o + row];
-                        let cr = &c[row * len..(row + 1) * len];
-                        let kr = &k[row * len..(row + 1) * len];
-                        for col in 0..len {
-                            s -= cr[col] * sc.vt[o + col] + kr[col] * sc.xt[o + col];
+                Kind::Dense {
+                    p,
+                    pc,
+                    pk,
+                    pf,
+                    f_seen,
+                    ..
+                } => {
+                    let (o, len) = (blk.offset, blk.len);
+                    let f = &self.f_ext[o..o + len];
+                    if f != &f_seen[..] {
+                        f_seen.copy_from_slice(f);
+                        for row in 0..len {
+                            pf[row] = dot(&p[row * len..(row + 1) * len], f);
                         }
-                        sc.tmp[o + row] = s;
                     }
+                    let (xt, vt) = (&sc.xt[o..o + len], &sc.vt[o..o + len]);
                     for row in 0..len {
-                        let pr = &p[row * len..(row + 1) * len];
-                        let mut s = 0.0;
-                        for col in 0..len {
-                            s += pr[col] * sc.tmp[o + col];
-                        }
-                        sc.a0[o + row] = s;
+                        let rr = row * len..(row + 1) * len;
+                        sc.a0[o + row] = pf[row] - dot(&pc[rr.clone()], vt) - dot(&pk[rr], xt);
                     }
                 }
             }
@@ -592,61 +697,37 @@ impl CoupledSystem {
         let bdt2 = BETA * dt * dt;
         let gdt = GAMMA * dt;
         if nc > 0 {
-            // y_k = S^{-1} a_k, as runs.
-            sc.y_seg.clear();
-            sc.y_val.clear();
-            sc.y_range.clear();
-            for k in 0..nc {
-                let first = sc.y_seg.len();
-                for sg in self.connectors.segs_of(k) {
-                    let blk = &self.blocks[self.block_of[sg.start]];
-                    let c = self.connectors.coefs(sg);
-                    let at = sc.y_val.len();
-                    match &blk.kind {
-                        Kind::Modal { s_inv, .. } => {
-                            let o = sg.start - blk.offset;
-                            sc.y_val
-                                .extend(c.iter().zip(&s_inv[o..o + sg.len]).map(|(c, s)| c * s));
-                            sc.y_seg.push((sg.start, sg.len, at));
-                        }
-                        Kind::Dense { p, .. } => {
-                            let len = blk.len;
-                            let o = sg.start - blk.offset;
-                            for row in 0..len {
-                                sc.y_val.push(dot(&p[row * len + o..row * len + o + sg.len], c));
-                            }
-                            sc.y_seg.push((blk.offset, len, at));
-                        }
-                    }
-                }
-                sc.y_range.push((first, sc.y_seg.len()));
-            }
-            // G_jk = a_j . y_k (symmetric), H_jk = adot_j . y_k.
-            sc.g.resize(nc * nc, 0.0);
-            sc.h.resize(nc * nc, 0.0);
             let conn = &self.connectors;
-            let ys = |k: usize| sc.y_seg[sc.y_range[k].0..sc.y_range[k].1].iter();
-            for k in 0..nc {
-                for j in 0..nc {
-                    if j < k {
-                        sc.g[j * nc + k] = sc.g[k * nc + j];
-                    } else {
-                        let mut g = 0.0;
-                        for sg in conn.segs_of(j) {
-                            for &(st, len, at) in ys(k) {
-                                g += overlap_dot(conn.coefs(sg), sg.start, &sc.y_val[at..at + len], st);
-                            }
-                        }
-                        sc.g[j * nc + k] = g;
-                    }
-                    let mut h = 0.0;
-                    for sg in conn.rate_segs_of(j) {
-                        for &(st, len, at) in ys(k) {
-                            h += overlap_dot(conn.coefs(sg), sg.start, &sc.y_val[at..at + len], st);
-                        }
-                    }
-                    sc.h[j * nc + k] = h;
+            // The Jacobian of the connector equations is kept from step to step while the
+            // connectors touch the same DOF runs; it only steers Newton's method (the residual
+            // is always exact), and is refreshed whenever convergence slows.
+            sc.sig_new.clear();
+            for j in 0..nc {
+                let (s, r) = (conn.segs_of(j), conn.rate_segs_of(j));
+                sc.sig_new.push((s.len(), r.len()));
+                sc.sig_new.extend(s.iter().chain(r).map(|sg| (sg.start, sg.len)));
+            }
+            if sc.sig_new != sc.sig {
+                std::mem::swap(&mut sc.sig, &mut sc.sig_new);
+                sc.jac_valid = false;
+                sc.dense_coefs.clear();
+                analyse_layout(&self.blocks, &self.block_of, conn, sc);
+            }
+            sc.dense_coefs_new.clear();
+            for (sg, rate) in conn
+                .segs
+                .iter()
+                .map(|s| (s, false))
+                .chain(conn.rate_segs.iter().map(|s| (s, true)))
+            {
+                if matches!(self.blocks[self.block_of[sg.start]].kind, Kind::Dense { .. }) {
+                    sc.dense_coefs_new.extend_from_slice(conn.coefs(sg));
+                    sc.dense_coefs_new.push(if rate { 1.0 } else { 0.0 });
                 }
+            }
+            if sc.dense_coefs_new != sc.dense_coefs || sc.gd.len() != nc * nc {
+                std::mem::swap(&mut sc.dense_coefs, &mut sc.dense_coefs_new);
+                dense_schur(&self.blocks, &self.block_of, conn, sc);
             }
             // Predicted r and r' with connector forces zero.
             for blk in self.blocks.iter().filter(|b| b.active) {
@@ -666,25 +747,36 @@ impl CoupledSystem {
             if self.lambda.len() != nc {
                 self.lambda = vec![0.0; nc];
             }
+            // Start from the forces extrapolated linearly from the last two steps.
+            if sc.lambda_prev.len() == nc {
+                for (l, p) in self.lambda.iter_mut().zip(sc.lambda_prev.iter_mut()) {
+                    let now = *l;
+                    *l = 2.0 * now - *p;
+                    *p = now;
+                }
+            } else {
+                sc.lambda_prev.clone_from(&self.lambda);
+            }
             self.r.resize(nc, 0.0);
             self.rdot.resize(nc, 0.0);
             sc.res.resize(nc, 0.0);
             sc.kr.resize(nc, 0.0);
             sc.kv.resize(nc, 0.0);
-            sc.jac.resize(nc * nc, 0.0);
+            sc.z.resize(n, 0.0);
+            sc.w.resize(n, 0.0);
             let mut it = 0;
+            let mut fresh = false;
             loop {
+                // z = S^{-1} A^T lambda: the accelerations the connector forces take away.
+                compliance(&self.blocks, &self.block_of, conn, &self.lambda, sc);
                 let mut worst = (0.0, 0);
                 for j in 0..nc {
-                    let mut r = sc.rhat[j];
-                    let mut rd = sc.rdhat[j];
-                    for k in 0..nc {
-                        r -= bdt2 * sc.g[j * nc + k] * self.lambda[k];
-                        rd -= (gdt * sc.g[j * nc + k] + bdt2 * sc.h[j * nc + k]) * self.lambda[k];
-                    }
+                    let (g, h) = linear_response(conn, &self.lambda, j, sc);
+                    let r = sc.rhat[j] - bdt2 * g;
+                    let rd = sc.rdhat[j] - gdt * g - bdt2 * h;
                     self.r[j] = r;
                     self.rdot[j] = rd;
-                    let (f, kr, kv) = self.laws[self.connectors.entries[j].law].force(r, rd);
+                    let (f, kr, kv) = self.laws[conn.entries[j].law].force(r, rd);
                     sc.res[j] = self.lambda[j] - f;
                     sc.kr[j] = kr;
                     sc.kv[j] = kv;
@@ -708,27 +800,30 @@ impl CoupledSystem {
                         connector: worst.1,
                     });
                 }
-                for j in 0..nc {
-                    for k in 0..nc {
-                        let djk = if j == k { 1.0 } else { 0.0 };
-                        sc.jac[j * nc + k] = djk
-                            + sc.kr[j] * bdt2 * sc.g[j * nc + k]
-                            + sc.kv[j] * (gdt * sc.g[j * nc + k] + bdt2 * sc.h[j * nc + k]);
+                if !sc.jac_valid || (it >= 2 && !fresh) {
+                    form_jacobian(&self.blocks, &self.block_of, conn, dt, sc);
+                    if !lu_factor(&mut sc.lu, &mut sc.piv, nc) {
+                        sc.jac_valid = false;
+                        return Err(StepError::Singular { time: t_new });
                     }
+                    sc.jac_valid = true;
+                    fresh = true;
                 }
-                if !lu_solve(&mut sc.jac, &mut sc.res, nc) {
-                    return Err(StepError::Singular { time: t_new });
-                }
+                lu_apply(&sc.lu, &sc.piv, &mut sc.res, nc);
                 for j in 0..nc {
                     self.lambda[j] -= sc.res[j];
                 }
                 it += 1;
             }
             self.last_iterations = it;
-            for k in 0..nc {
-                let l = self.lambda[k];
-                for &(st, len, at) in &sc.y_seg[sc.y_range[k].0..sc.y_range[k].1] {
-                    for (a, y) in sc.a0[st..st + len].iter_mut().zip(&sc.y_val[at..at + len]) {
+            for &(lo, hi) in &sc.touched {
+                for i in lo..hi {
+                    sc.a0[i] -= sc.z[i];
+                }
+            }
+            for (k, &l) in self.lambda.iter().enumerate() {
+                for &(st, len, at) in &sc.yd_seg[sc.yd_range[k].0..sc.yd_range[k].1] {
+                    for (a, y) in sc.a0[st..st + len].iter_mut().zip(&sc.yd_val[at..at + len]) {
                         *a -= y * l;
                     }
                 }
@@ -966,9 +1061,214 @@ fn mat_pow(t: &[[f64; 3]; 3], n: u64) -> [[f64; 3]; 3] {
     r
 }
 
-/// In-place LU with partial pivoting; solves `a x = b`, result in `b`. Returns false if
-/// singular.
-fn lu_solve(a: &mut [f64], b: &mut [f64], n: usize) -> bool {
+/// Sort the connectors' runs into modal and dense ones and find the modal DOF ranges touched.
+fn analyse_layout(blocks: &[Block], block_of: &[usize], conn: &Connectors, sc: &mut Scratch) {
+    let modal = |st: usize| matches!(blocks[block_of[st]].kind, Kind::Modal { .. });
+    sc.modal_list.clear();
+    sc.modal_rate_list.clear();
+    sc.conn_modal.clear();
+    sc.conn_modal_rate.clear();
+    for e in &conn.entries {
+        let first = sc.modal_list.len();
+        sc.modal_list
+            .extend((e.segs.0..e.segs.1).filter(|&i| modal(conn.segs[i].start)));
+        sc.conn_modal.push((first, sc.modal_list.len()));
+        let first = sc.modal_rate_list.len();
+        sc.modal_rate_list
+            .extend((e.rate_segs.0..e.rate_segs.1).filter(|&i| modal(conn.rate_segs[i].start)));
+        sc.conn_modal_rate.push((first, sc.modal_rate_list.len()));
+    }
+    sc.touched.clear();
+    for (b, blk) in blocks.iter().enumerate() {
+        if !matches!(blk.kind, Kind::Modal { .. }) {
+            continue;
+        }
+        let (lo, hi) = conn
+            .segs
+            .iter()
+            .chain(&conn.rate_segs)
+            .filter(|sg| block_of[sg.start] == b)
+            .fold((usize::MAX, 0), |(lo, hi), sg| {
+                (lo.min(sg.start), hi.max(sg.start + sg.len))
+            });
+        if lo < hi {
+            sc.touched.push((lo, hi));
+        }
+    }
+}
+
+/// The dense-block part of the Schur complement, `Gd`, `Hd`, and the columns `S^{-1} ad_k`.
+fn dense_schur(blocks: &[Block], block_of: &[usize], conn: &Connectors, sc: &mut Scratch) {
+    let nc = conn.len();
+    sc.yd_seg.clear();
+    sc.yd_val.clear();
+    sc.yd_range.clear();
+    for k in 0..nc {
+        let first = sc.yd_seg.len();
+        for sg in conn.segs_of(k) {
+            let blk = &blocks[block_of[sg.start]];
+            if let Kind::Dense { p, .. } = &blk.kind {
+                let (len, o) = (blk.len, sg.start - blk.offset);
+                let at = sc.yd_val.len();
+                for row in 0..len {
+                    sc.yd_val
+                        .push(dot(&p[row * len + o..row * len + o + sg.len], conn.coefs(sg)));
+                }
+                sc.yd_seg.push((blk.offset, len, at));
+            }
+        }
+        sc.yd_range.push((first, sc.yd_seg.len()));
+    }
+    sc.gd.resize(nc * nc, 0.0);
+    sc.hd.resize(nc * nc, 0.0);
+    sc.dense_rate = false;
+    let dense = |sg: &&Segment| matches!(blocks[block_of[sg.start]].kind, Kind::Dense { .. });
+    for j in 0..nc {
+        for k in 0..nc {
+            let runs = &sc.yd_seg[sc.yd_range[k].0..sc.yd_range[k].1];
+            let ydot = |segs: &[Segment]| {
+                let mut s = 0.0;
+                for sg in segs.iter().filter(dense) {
+                    for &(st, len, at) in runs {
+                        s += overlap_dot(conn.coefs(sg), sg.start, &sc.yd_val[at..at + len], st);
+                    }
+                }
+                s
+            };
+            sc.gd[j * nc + k] = ydot(conn.segs_of(j));
+            let h = ydot(conn.rate_segs_of(j));
+            sc.dense_rate |= h != 0.0;
+            sc.hd[j * nc + k] = h;
+        }
+    }
+}
+
+/// `w = A_m^T lambda` and `z = S^{-1} w` on the modal touched ranges (the dense blocks are
+/// handled through their Schur part).
+fn compliance(blocks: &[Block], block_of: &[usize], conn: &Connectors, lambda: &[f64], sc: &mut Scratch) {
+    for &(lo, hi) in &sc.touched {
+        sc.w[lo..hi].iter_mut().for_each(|w| *w = 0.0);
+    }
+    for (j, &l) in lambda.iter().enumerate() {
+        let (a, b) = sc.conn_modal[j];
+        for &si in &sc.modal_list[a..b] {
+            let sg = &conn.segs[si];
+            for (w, c) in sc.w[sg.start..sg.start + sg.len].iter_mut().zip(conn.coefs(sg)) {
+                *w += c * l;
+            }
+        }
+    }
+    for &(lo, hi) in &sc.touched {
+        let blk = &blocks[block_of[lo]];
+        if let Kind::Modal { s_inv, .. } = &blk.kind {
+            let o = blk.offset;
+            for ((z, w), s) in sc.z[lo..hi]
+                .iter_mut()
+                .zip(&sc.w[lo..hi])
+                .zip(&s_inv[lo - o..hi - o])
+            {
+                *z = s * w;
+            }
+        }
+    }
+}
+
+/// `(a_j . S^{-1} A^T lambda, adot_j . S^{-1} A^T lambda)`: the modal part from `sc.z`, the
+/// dense part from the Schur matrices.
+fn linear_response(conn: &Connectors, lambda: &[f64], j: usize, sc: &Scratch) -> (f64, f64) {
+    let nc = lambda.len();
+    let mut g = dot(&sc.gd[j * nc..(j + 1) * nc], lambda);
+    let mut h = if sc.dense_rate {
+        dot(&sc.hd[j * nc..(j + 1) * nc], lambda)
+    } else {
+        0.0
+    };
+    let (a, b) = sc.conn_modal[j];
+    for &si in &sc.modal_list[a..b] {
+        let sg = &conn.segs[si];
+        g += dot(conn.coefs(sg), &sc.z[sg.start..sg.start + sg.len]);
+    }
+    let (a, b) = sc.conn_modal_rate[j];
+    for &si in &sc.modal_rate_list[a..b] {
+        let sg = &conn.rate_segs[si];
+        h += dot(conn.coefs(sg), &sc.z[sg.start..sg.start + sg.len]);
+    }
+    (g, h)
+}
+
+/// Newton matrix `J = I + diag(kr) bdt2 G + diag(kv) (gdt G + bdt2 H)` into `sc.lu`, with
+/// `G_jk = a_j . S^{-1} a_k` and `H_jk = adot_j . S^{-1} a_k`, from the stiffness `kr` and
+/// damping `kv` of the connector laws at the current iterate.
+fn form_jacobian(blocks: &[Block], block_of: &[usize], conn: &Connectors, dt: f64, sc: &mut Scratch) {
+    let nc = conn.len();
+    let bdt2 = BETA * dt * dt;
+    let gdt = GAMMA * dt;
+    // y_k = S^{-1} a_k, as runs.
+    sc.y_seg.clear();
+    sc.y_val.clear();
+    sc.y_range.clear();
+    for k in 0..nc {
+        let first = sc.y_seg.len();
+        for sg in conn.segs_of(k) {
+            let blk = &blocks[block_of[sg.start]];
+            let c = conn.coefs(sg);
+            let at = sc.y_val.len();
+            match &blk.kind {
+                Kind::Modal { s_inv, .. } => {
+                    let o = sg.start - blk.offset;
+                    sc.y_val
+                        .extend(c.iter().zip(&s_inv[o..o + sg.len]).map(|(c, s)| c * s));
+                    sc.y_seg.push((sg.start, sg.len, at));
+                }
+                Kind::Dense { p, .. } => {
+                    let len = blk.len;
+                    let o = sg.start - blk.offset;
+                    for row in 0..len {
+                        sc.y_val.push(dot(&p[row * len + o..row * len + o + sg.len], c));
+                    }
+                    sc.y_seg.push((blk.offset, len, at));
+                }
+            }
+        }
+        sc.y_range.push((first, sc.y_seg.len()));
+    }
+    sc.g.resize(nc * nc, 0.0);
+    sc.h.resize(nc * nc, 0.0);
+    sc.lu.resize(nc * nc, 0.0);
+    sc.piv.resize(nc, 0);
+    let ys = |k: usize| sc.y_seg[sc.y_range[k].0..sc.y_range[k].1].iter();
+    let ydot = |segs: &[Segment], k: usize| {
+        let mut s = 0.0;
+        for sg in segs {
+            for &(st, len, at) in ys(k) {
+                s += overlap_dot(conn.coefs(sg), sg.start, &sc.y_val[at..at + len], st);
+            }
+        }
+        s
+    };
+    for k in 0..nc {
+        for j in 0..nc {
+            sc.g[j * nc + k] = if j < k {
+                sc.g[k * nc + j]
+            } else {
+                ydot(conn.segs_of(j), k)
+            };
+            sc.h[j * nc + k] = ydot(conn.rate_segs_of(j), k);
+        }
+    }
+    for j in 0..nc {
+        for k in 0..nc {
+            let djk = if j == k { 1.0 } else { 0.0 };
+            let (g, h) = (sc.g[j * nc + k], sc.h[j * nc + k]);
+            sc.lu[j * nc + k] = djk + sc.kr[j] * bdt2 * g + sc.kv[j] * (gdt * g + bdt2 * h);
+        }
+    }
+}
+
+/// In-place LU factorisation with partial pivoting of the row-major `n x n` matrix `a`
+/// (unit lower factor below the diagonal, upper on and above); row swaps in `piv`. Returns
+/// false if singular.
+fn lu_factor(a: &mut [f64], piv: &mut [usize], n: usize) -> bool {
     for c in 0..n {
         let mut p = c;
         let mut best = a[c * n + c].abs();
@@ -982,32 +1282,42 @@ fn lu_solve(a: &mut [f64], b: &mut [f64], n: usize) -> bool {
         if best == 0.0 || !best.is_finite() {
             return false;
         }
+        piv[c] = p;
         if p != c {
             for k in 0..n {
                 a.swap(c * n + k, p * n + k);
             }
-            b.swap(c, p);
         }
         let d = a[c * n + c];
         for r in c + 1..n {
             let f = a[r * n + c] / d;
+            a[r * n + c] = f;
             if f != 0.0 {
-                a[r * n + c] = f;
                 for k in c + 1..n {
                     a[r * n + k] -= f * a[c * n + k];
                 }
-                b[r] -= f * b[c];
             }
+        }
+    }
+    true
+}
+
+/// Solve `a x = b` in place with the factors of [`lu_factor`].
+fn lu_apply(lu: &[f64], piv: &[usize], b: &mut [f64], n: usize) {
+    for c in 0..n {
+        b.swap(c, piv[c]);
+        let bc = b[c];
+        for r in c + 1..n {
+            b[r] -= lu[r * n + c] * bc;
         }
     }
     for r in (0..n).rev() {
         let mut s = b[r];
         for k in r + 1..n {
-            s -= a[r * n + k] * b[k];
+            s -= lu[r * n + k] * b[k];
         }
-        b[r] = s / a[r * n + r];
+        b[r] = s / lu[r * n + r];
     }
-    true
 }
 
 #[cfg(test)]
