@@ -134,9 +134,10 @@ enum Kind {
         k: Vec<f64>,
         /// S^{-1}, S = M + gamma dt C + beta dt^2 K, row-major.
         p: Vec<f64>,
-        /// S^{-1} C and S^{-1} K, row-major.
-        pc: Vec<f64>,
-        pk: Vec<f64>,
+        /// `[S^{-1} C | S^{-1} K]`, row-major (`len x 2 len`).
+        pck: Vec<f64>,
+        /// Scratch `[v~ | x~]` (predicted velocities and displacements).
+        vx: Vec<f64>,
         /// S^{-1} f for the force `f_seen` last applied to the block.
         pf: Vec<f64>,
         f_seen: Vec<f64>,
@@ -374,6 +375,37 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
     s
 }
 
+/// `y += alpha x`.
+fn axpy(alpha: f64, x: &[f64], y: &mut [f64]) {
+    let n = x.len().min(y.len());
+    let (x, y) = (&x[..n], &mut y[..n]);
+    for i in 0..n {
+        y[i] += alpha * x[i];
+    }
+}
+
+/// `(a . x, a . y)` in one pass.
+fn dot2(a: &[f64], x: &[f64], y: &[f64]) -> (f64, f64) {
+    let n = a.len().min(x.len()).min(y.len());
+    let (a, x, y) = (&a[..n], &x[..n], &y[..n]);
+    let mut p = [0.0; 2];
+    let mut q = [0.0; 2];
+    let (ca, cx, cy) = (a.chunks_exact(2), x.chunks_exact(2), y.chunks_exact(2));
+    let (ra, rx, ry) = (ca.remainder(), cx.remainder(), cy.remainder());
+    for ((a, x), y) in ca.zip(cx).zip(cy) {
+        p[0] += a[0] * x[0];
+        p[1] += a[1] * x[1];
+        q[0] += a[0] * y[0];
+        q[1] += a[1] * y[1];
+    }
+    let (mut s, mut t) = (p[0] + p[1], q[0] + q[1]);
+    for ((a, x), y) in ra.iter().zip(rx).zip(ry) {
+        s += a * x;
+        t += a * y;
+    }
+    (s, t)
+}
+
 /// `sum coefs[i] * y[i]` over the overlap of a coefficient run and a y run.
 fn overlap_dot(c: &[f64], cs: usize, y: &[f64], ys: usize) -> f64 {
     let lo = cs.max(ys);
@@ -441,21 +473,39 @@ struct Scratch {
     res: Vec<f64>,
     kr: Vec<f64>,
     kv: Vec<f64>,
-    /// Connector layout: per connector (runs, rate runs), then each run's (start, len).
-    sig: Vec<(usize, usize)>,
-    sig_new: Vec<(usize, usize)>,
+    /// Connector layout of the last step (runs and each connector's range of them).
+    seen_segs: Vec<Segment>,
+    seen_rate_segs: Vec<Segment>,
+    seen_ranges: Vec<((usize, usize), (usize, usize))>,
     /// Modal DOF ranges the connectors act on.
     touched: Vec<(usize, usize)>,
-    /// Indices (into `Connectors::segs` / `rate_segs`) of the runs on modal blocks, and each
-    /// connector's range in these lists.
-    modal_list: Vec<usize>,
-    modal_rate_list: Vec<usize>,
-    conn_modal: Vec<(usize, usize)>,
-    conn_modal_rate: Vec<(usize, usize)>,
+    /// Distinct coefficient runs on modal blocks (start, len, arena offset), for `r` and for
+    /// the rate: connectors that share a run (see [`Connectors::share`]) use one row.
+    rows: Vec<(usize, usize, usize)>,
+    rate_rows: Vec<(usize, usize, usize)>,
+    /// Each connector's rows, as ranges into `row_list` / `rate_row_list`.
+    row_list: Vec<usize>,
+    rate_row_list: Vec<usize>,
+    conn_rows: Vec<(usize, usize)>,
+    conn_rate_rows: Vec<(usize, usize)>,
+    /// Each connector's runs on dense blocks (indices into `Connectors::segs` / `rate_segs`).
+    dense_list: Vec<usize>,
+    dense_rate_list: Vec<usize>,
+    conn_dense: Vec<(usize, usize)>,
+    conn_dense_rate: Vec<(usize, usize)>,
+    /// Per row: `c . xp`, `c . vp` (value rows), `c . xp` (rate rows) this step.
+    row_x: Vec<f64>,
+    row_v: Vec<f64>,
+    rate_row_x: Vec<f64>,
+    /// Per row: the summed force `mu` of its connectors, and `c . z`.
+    mu: Vec<f64>,
+    row_g: Vec<f64>,
+    rate_row_h: Vec<f64>,
     /// Coefficients of the runs on dense blocks, as last seen (their Schur part is kept while
     /// they stay the same).
     dense_coefs: Vec<f64>,
-    dense_coefs_new: Vec<f64>,
+    /// `gd`, `hd`, `yd_*` hold the dense Schur part of `dense_coefs` under the current layout.
+    dense_valid: bool,
     /// Dense part of the Schur complement: `Gd_jk = ad_j . S^{-1} ad_k`, `Hd_jk = addot_j . S^{-1} ad_k`,
     /// and the columns `S^{-1} ad_k` as runs (start, len, offset into `yd_val`) per connector.
     gd: Vec<f64>,
@@ -507,9 +557,16 @@ impl CoupledSystem {
                 BlockSpec::Dense { m, c, k } => {
                     let s = &m + &c * (GAMMA * dt) + &k * (BETA * dt * dt);
                     let p = s.try_inverse().unwrap_or_else(|| DMatrix::zeros(len, len));
+                    let pc = &p * &c;
+                    let pk = &p * &k;
+                    let mut pck = Vec::with_capacity(2 * len * len);
+                    for r in 0..len {
+                        pck.extend((0..len).map(|col| pc[(r, col)]));
+                        pck.extend((0..len).map(|col| pk[(r, col)]));
+                    }
                     Kind::Dense {
-                        pc: row_major(&(&p * &c)),
-                        pk: row_major(&(&p * &k)),
+                        pck,
+                        vx: vec![0.0; 2 * len],
                         pf: vec![0.0; len],
                         f_seen: vec![f64::NAN; len],
                         m,
@@ -644,10 +701,23 @@ impl CoupledSystem {
 
     /// Take one step of `dt`: `f_ext` and `connectors` must describe time `time + dt`.
     pub fn step(&mut self) -> Result<(), StepError> {
+        let t_new = self.time + self.dt;
+        self.predict();
+        if self.connectors.is_empty() {
+            self.lambda.clear();
+            self.r.clear();
+            self.rdot.clear();
+        } else {
+            self.solve_connectors(t_new)?;
+        }
+        self.correct(t_new)
+    }
+
+    /// Newmark predictors `x~`, `v~` of the active blocks and their accelerations `a0` with
+    /// the connector forces left out.
+    fn predict(&mut self) {
         let dt = self.dt;
-        let t_new = self.time + dt;
         let n = self.n_dofs();
-        let nc = self.connectors.len();
         let sc = &mut self.scratch;
         sc.xt.resize(n, 0.0);
         sc.vt.resize(n, 0.0);
@@ -659,193 +729,208 @@ impl CoupledSystem {
                 continue;
             }
             blk.at_rest = false;
-            let r = blk.offset..blk.offset + blk.len;
-            for i in r.clone() {
-                sc.xt[i] = x[i] + dt * v[i] + (0.5 - BETA) * dt * dt * a[i];
-                sc.vt[i] = v[i] + (1.0 - GAMMA) * dt * a[i];
+            let (o, len) = (blk.offset, blk.len);
+            let (xt, vt) = (&mut sc.xt[o..o + len], &mut sc.vt[o..o + len]);
+            let c1 = (0.5 - BETA) * dt * dt;
+            let c2 = (1.0 - GAMMA) * dt;
+            let (x, v, a) = (&x[o..o + len], &v[o..o + len], &a[o..o + len]);
+            for i in 0..len {
+                xt[i] = x[i] + dt * v[i] + c1 * a[i];
+                vt[i] = v[i] + c2 * a[i];
             }
+            let a0 = &mut sc.a0[o..o + len];
+            let f = &self.f_ext[o..o + len];
             match &mut blk.kind {
                 Kind::Modal { c, k, s_inv, .. } => {
-                    for (j, i) in r.enumerate() {
-                        sc.a0[i] = (self.f_ext[i] - c[j] * sc.vt[i] - k[j] * sc.xt[i]) * s_inv[j];
+                    let (c, k, s) = (&c[..len], &k[..len], &s_inv[..len]);
+                    for i in 0..len {
+                        a0[i] = (f[i] - c[i] * vt[i] - k[i] * xt[i]) * s[i];
                     }
                 }
                 Kind::Dense {
                     p,
-                    pc,
-                    pk,
+                    pck,
+                    vx,
                     pf,
                     f_seen,
                     ..
                 } => {
-                    let (o, len) = (blk.offset, blk.len);
-                    let f = &self.f_ext[o..o + len];
                     if f != &f_seen[..] {
                         f_seen.copy_from_slice(f);
-                        for row in 0..len {
-                            pf[row] = dot(&p[row * len..(row + 1) * len], f);
+                        for (pf, pr) in pf.iter_mut().zip(p.chunks_exact(len)) {
+                            *pf = dot(pr, f);
                         }
                     }
-                    let (xt, vt) = (&sc.xt[o..o + len], &sc.vt[o..o + len]);
-                    for row in 0..len {
-                        let rr = row * len..(row + 1) * len;
-                        sc.a0[o + row] = pf[row] - dot(&pc[rr.clone()], vt) - dot(&pk[rr], xt);
+                    vx[..len].copy_from_slice(vt);
+                    vx[len..].copy_from_slice(xt);
+                    for ((a0, pf), row) in a0.iter_mut().zip(pf.iter()).zip(pck.chunks_exact(2 * len)) {
+                        *a0 = pf - dot(row, vx);
                     }
                 }
             }
         }
+    }
+
+    /// Connector forces of the step by Newton's method, and `a0` corrected by them.
+    fn solve_connectors(&mut self, t_new: f64) -> Result<(), StepError> {
+        let dt = self.dt;
+        let n = self.n_dofs();
+        let nc = self.connectors.len();
+        let sc = &mut self.scratch;
         let bdt2 = BETA * dt * dt;
         let gdt = GAMMA * dt;
-        if nc > 0 {
-            let conn = &self.connectors;
-            // The Jacobian of the connector equations is kept from step to step while the
-            // connectors touch the same DOF runs; it only steers Newton's method (the residual
-            // is always exact), and is refreshed whenever convergence slows.
-            sc.sig_new.clear();
-            for j in 0..nc {
-                let (s, r) = (conn.segs_of(j), conn.rate_segs_of(j));
-                sc.sig_new.push((s.len(), r.len()));
-                sc.sig_new.extend(s.iter().chain(r).map(|sg| (sg.start, sg.len)));
-            }
-            if sc.sig_new != sc.sig {
-                std::mem::swap(&mut sc.sig, &mut sc.sig_new);
-                sc.jac_valid = false;
-                sc.dense_coefs.clear();
-                analyse_layout(&self.blocks, &self.block_of, conn, sc);
-            }
-            sc.dense_coefs_new.clear();
-            for (sg, rate) in conn
-                .segs
+        let conn = &self.connectors;
+        // The Jacobian of the connector equations is kept from step to step while the
+        // connectors touch the same DOF runs; it only steers Newton's method (the residual
+        // is always exact), and is refreshed whenever convergence slows.
+        let same_layout = conn.segs == sc.seen_segs
+            && conn.rate_segs == sc.seen_rate_segs
+            && conn.entries.len() == sc.seen_ranges.len()
+            && conn
+                .entries
                 .iter()
-                .map(|s| (s, false))
-                .chain(conn.rate_segs.iter().map(|s| (s, true)))
-            {
-                if matches!(self.blocks[self.block_of[sg.start]].kind, Kind::Dense { .. }) {
-                    sc.dense_coefs_new.extend_from_slice(conn.coefs(sg));
-                    sc.dense_coefs_new.push(if rate { 1.0 } else { 0.0 });
-                }
+                .zip(&sc.seen_ranges)
+                .all(|(e, r)| (e.segs, e.rate_segs) == *r);
+        if !same_layout {
+            sc.seen_segs.clone_from(&conn.segs);
+            sc.seen_rate_segs.clone_from(&conn.rate_segs);
+            sc.seen_ranges.clear();
+            sc.seen_ranges
+                .extend(conn.entries.iter().map(|e| (e.segs, e.rate_segs)));
+            sc.jac_valid = false;
+            analyse_layout(&self.blocks, &self.block_of, conn, sc);
+            sc.dense_valid = false;
+        }
+        // The dense part of the Schur complement is kept while its coefficients stay the same.
+        let dense_runs = || {
+            let v = sc.dense_list.iter().map(|&i| conn.coefs(&conn.segs[i]));
+            v.chain(sc.dense_rate_list.iter().map(|&i| conn.coefs(&conn.rate_segs[i])))
+                .flatten()
+        };
+        if !(sc.dense_valid && dense_runs().eq(sc.dense_coefs.iter())) {
+            let fresh: Vec<f64> = dense_runs().copied().collect();
+            sc.dense_coefs = fresh;
+            dense_schur(&self.blocks, &self.block_of, conn, sc);
+            sc.dense_valid = true;
+        }
+        // Predicted r and r' with connector forces zero.
+        for blk in self.blocks.iter().filter(|b| b.active) {
+            let r = blk.offset..blk.offset + blk.len;
+            let (xp, vp) = (&mut sc.xp[r.clone()], &mut sc.vp[r.clone()]);
+            let (xt, vt, a0) = (&sc.xt[r.clone()], &sc.vt[r.clone()], &sc.a0[r]);
+            for i in 0..xp.len() {
+                xp[i] = xt[i] + bdt2 * a0[i];
+                vp[i] = vt[i] + gdt * a0[i];
             }
-            if sc.dense_coefs_new != sc.dense_coefs || sc.gd.len() != nc * nc {
-                std::mem::swap(&mut sc.dense_coefs, &mut sc.dense_coefs_new);
-                dense_schur(&self.blocks, &self.block_of, conn, sc);
-            }
-            // Predicted r and r' with connector forces zero.
-            for blk in self.blocks.iter().filter(|b| b.active) {
-                for i in blk.offset..blk.offset + blk.len {
-                    sc.xp[i] = sc.xt[i] + bdt2 * sc.a0[i];
-                    sc.vp[i] = sc.vt[i] + gdt * sc.a0[i];
-                }
-            }
-            sc.rhat.resize(nc, 0.0);
-            sc.rdhat.resize(nc, 0.0);
-            for j in 0..nc {
-                let (r, rd) = conn.evaluate(j, &sc.xp, &sc.vp);
-                sc.rhat[j] = r;
-                sc.rdhat[j] = rd;
-            }
-            // Newton on lambda.
-            if self.lambda.len() != nc {
-                self.lambda = vec![0.0; nc];
-            }
-            // Start from the forces extrapolated linearly from the last two steps.
-            if sc.lambda_prev.len() == nc {
-                for (l, p) in self.lambda.iter_mut().zip(sc.lambda_prev.iter_mut()) {
-                    let now = *l;
-                    *l = 2.0 * now - *p;
-                    *p = now;
-                }
-            } else {
-                sc.lambda_prev.clone_from(&self.lambda);
-            }
-            self.r.resize(nc, 0.0);
-            self.rdot.resize(nc, 0.0);
-            sc.res.resize(nc, 0.0);
-            sc.kr.resize(nc, 0.0);
-            sc.kv.resize(nc, 0.0);
-            sc.z.resize(n, 0.0);
-            sc.w.resize(n, 0.0);
-            let mut it = 0;
-            let mut fresh = false;
-            loop {
-                // z = S^{-1} A^T lambda: the accelerations the connector forces take away.
-                compliance(&self.blocks, &self.block_of, conn, &self.lambda, sc);
-                let mut worst = (0.0, 0);
-                for j in 0..nc {
-                    let (g, h) = linear_response(conn, &self.lambda, j, sc);
-                    let r = sc.rhat[j] - bdt2 * g;
-                    let rd = sc.rdhat[j] - gdt * g - bdt2 * h;
-                    self.r[j] = r;
-                    self.rdot[j] = rd;
-                    let (f, kr, kv) = self.laws[conn.entries[j].law].force(r, rd);
-                    sc.res[j] = self.lambda[j] - f;
-                    sc.kr[j] = kr;
-                    sc.kv[j] = kv;
-                    let tol = 1e-10 * f.abs().max(self.lambda[j].abs()) + 1e-12;
-                    let ratio = sc.res[j].abs() / tol;
-                    if !ratio.is_finite() {
-                        return Err(StepError::NonFinite { time: t_new });
-                    }
-                    if ratio > worst.0 {
-                        worst = (ratio, j);
-                    }
-                }
-                if worst.0 <= 1.0 {
-                    break;
-                }
-                if it >= 30 {
-                    return Err(StepError::NotConverged {
-                        time: t_new,
-                        iterations: it,
-                        residual: sc.res[worst.1].abs(),
-                        connector: worst.1,
-                    });
-                }
-                if !sc.jac_valid || (it >= 2 && !fresh) {
-                    form_jacobian(&self.blocks, &self.block_of, conn, dt, sc);
-                    if !lu_factor(&mut sc.lu, &mut sc.piv, nc) {
-                        sc.jac_valid = false;
-                        return Err(StepError::Singular { time: t_new });
-                    }
-                    sc.jac_valid = true;
-                    fresh = true;
-                }
-                lu_apply(&sc.lu, &sc.piv, &mut sc.res, nc);
-                for j in 0..nc {
-                    self.lambda[j] -= sc.res[j];
-                }
-                it += 1;
-            }
-            self.last_iterations = it;
-            for &(lo, hi) in &sc.touched {
-                for i in lo..hi {
-                    sc.a0[i] -= sc.z[i];
-                }
-            }
-            for (k, &l) in self.lambda.iter().enumerate() {
-                for &(st, len, at) in &sc.yd_seg[sc.yd_range[k].0..sc.yd_range[k].1] {
-                    for (a, y) in sc.a0[st..st + len].iter_mut().zip(&sc.yd_val[at..at + len]) {
-                        *a -= y * l;
-                    }
-                }
+        }
+        predicted_gaps(conn, sc);
+        // Newton on lambda.
+        if self.lambda.len() != nc {
+            self.lambda = vec![0.0; nc];
+        }
+        // Start from the forces extrapolated linearly from the last two steps.
+        if sc.lambda_prev.len() == nc {
+            for (l, p) in self.lambda.iter_mut().zip(sc.lambda_prev.iter_mut()) {
+                let now = *l;
+                *l = 2.0 * now - *p;
+                *p = now;
             }
         } else {
-            self.lambda.clear();
-            self.r.clear();
-            self.rdot.clear();
+            sc.lambda_prev.clone_from(&self.lambda);
         }
+        self.r.resize(nc, 0.0);
+        self.rdot.resize(nc, 0.0);
+        sc.res.resize(nc, 0.0);
+        sc.kr.resize(nc, 0.0);
+        sc.kv.resize(nc, 0.0);
+        sc.z.resize(n, 0.0);
+        sc.w.resize(n, 0.0);
+        let mut it = 0;
+        let mut fresh = false;
+        loop {
+            // z = S^{-1} A^T lambda: the accelerations the connector forces take away.
+            compliance(&self.blocks, &self.block_of, conn, &self.lambda, sc);
+            let mut worst = (0.0, 0);
+            for j in 0..nc {
+                let (g, h) = linear_response(&self.lambda, j, sc);
+                let r = sc.rhat[j] - bdt2 * g;
+                let rd = sc.rdhat[j] - gdt * g - bdt2 * h;
+                self.r[j] = r;
+                self.rdot[j] = rd;
+                let (f, kr, kv) = self.laws[conn.entries[j].law].force(r, rd);
+                sc.res[j] = self.lambda[j] - f;
+                sc.kr[j] = kr;
+                sc.kv[j] = kv;
+                let tol = 1e-10 * f.abs().max(self.lambda[j].abs()) + 1e-12;
+                let ratio = sc.res[j].abs() / tol;
+                if !ratio.is_finite() {
+                    return Err(StepError::NonFinite { time: t_new });
+                }
+                if ratio > worst.0 {
+                    worst = (ratio, j);
+                }
+            }
+            if worst.0 <= 1.0 {
+                break;
+            }
+            if it >= 30 {
+                return Err(StepError::NotConverged {
+                    time: t_new,
+                    iterations: it,
+                    residual: sc.res[worst.1].abs(),
+                    connector: worst.1,
+                });
+            }
+            if !sc.jac_valid || (it >= 2 && !fresh) {
+                form_jacobian(&self.blocks, &self.block_of, conn, dt, sc);
+                if !lu_factor(&mut sc.lu, &mut sc.piv, nc) {
+                    sc.jac_valid = false;
+                    return Err(StepError::Singular { time: t_new });
+                }
+                sc.jac_valid = true;
+                fresh = true;
+            }
+            lu_apply(&sc.lu, &sc.piv, &mut sc.res, nc);
+            for j in 0..nc {
+                self.lambda[j] -= sc.res[j];
+            }
+            it += 1;
+        }
+        self.last_iterations = it;
+        for &(lo, hi) in &sc.touched {
+            axpy(-1.0, &sc.z[lo..hi], &mut sc.a0[lo..hi]);
+        }
+        for (k, &l) in self.lambda.iter().enumerate() {
+            for &(st, len, at) in &sc.yd_seg[sc.yd_range[k].0..sc.yd_range[k].1] {
+                axpy(-l, &sc.yd_val[at..at + len], &mut sc.a0[st..st + len]);
+            }
+        }
+        Ok(())
+    }
+
+    /// Newmark correctors: the new state of the active blocks from `a0`.
+    fn correct(&mut self, t_new: f64) -> Result<(), StepError> {
+        let bdt2 = BETA * self.dt * self.dt;
+        let gdt = GAMMA * self.dt;
+        let sc = &self.scratch;
         let st = &mut self.state;
         let mut finite = true;
         for blk in &self.blocks {
             if !blk.active {
                 continue;
             }
-            for i in blk.offset..blk.offset + blk.len {
-                let an = sc.a0[i];
-                st.a[i] = an;
-                st.x[i] = sc.xt[i] + bdt2 * an;
-                st.v[i] = sc.vt[i] + gdt * an;
-                finite &= st.x[i].is_finite() && st.v[i].is_finite();
+            let r = blk.offset..blk.offset + blk.len;
+            let (a0, xt, vt) = (&sc.a0[r.clone()], &sc.xt[r.clone()], &sc.vt[r.clone()]);
+            let (a, x, v) = (&mut st.a[r.clone()], &mut st.x[r.clone()], &mut st.v[r]);
+            let mut sum = 0.0;
+            for i in 0..a0.len() {
+                a[i] = a0[i];
+                x[i] = xt[i] + bdt2 * a0[i];
+                v[i] = vt[i] + gdt * a0[i];
+                sum += x[i] + v[i];
             }
+            // NaN or infinity anywhere makes the sum non-finite (no overflow at physical sizes).
+            finite &= sum.is_finite();
         }
         self.step += 1;
         self.time = t_new;
@@ -1061,39 +1146,134 @@ fn mat_pow(t: &[[f64; 3]; 3], n: u64) -> [[f64; 3]; 3] {
     r
 }
 
-/// Sort the connectors' runs into modal and dense ones and find the modal DOF ranges touched.
+/// Sort the connectors' runs into modal rows (distinct runs) and dense runs, and find the
+/// modal DOF ranges touched.
 fn analyse_layout(blocks: &[Block], block_of: &[usize], conn: &Connectors, sc: &mut Scratch) {
     let modal = |st: usize| matches!(blocks[block_of[st]].kind, Kind::Modal { .. });
-    sc.modal_list.clear();
-    sc.modal_rate_list.clear();
-    sc.conn_modal.clear();
-    sc.conn_modal_rate.clear();
+    fn row_of(rows: &mut Vec<(usize, usize, usize)>, sg: &Segment) -> usize {
+        let key = (sg.start, sg.len, sg.at);
+        rows.iter().position(|r| *r == key).unwrap_or_else(|| {
+            rows.push(key);
+            rows.len() - 1
+        })
+    }
+    for v in [&mut sc.rows, &mut sc.rate_rows] {
+        v.clear();
+    }
+    for v in [
+        &mut sc.row_list,
+        &mut sc.rate_row_list,
+        &mut sc.dense_list,
+        &mut sc.dense_rate_list,
+    ] {
+        v.clear();
+    }
+    for v in [
+        &mut sc.conn_rows,
+        &mut sc.conn_rate_rows,
+        &mut sc.conn_dense,
+        &mut sc.conn_dense_rate,
+    ] {
+        v.clear();
+    }
     for e in &conn.entries {
-        let first = sc.modal_list.len();
-        sc.modal_list
-            .extend((e.segs.0..e.segs.1).filter(|&i| modal(conn.segs[i].start)));
-        sc.conn_modal.push((first, sc.modal_list.len()));
-        let first = sc.modal_rate_list.len();
-        sc.modal_rate_list
-            .extend((e.rate_segs.0..e.rate_segs.1).filter(|&i| modal(conn.rate_segs[i].start)));
-        sc.conn_modal_rate.push((first, sc.modal_rate_list.len()));
+        let (r0, d0) = (sc.row_list.len(), sc.dense_list.len());
+        for i in e.segs.0..e.segs.1 {
+            let sg = &conn.segs[i];
+            if modal(sg.start) {
+                let r = row_of(&mut sc.rows, sg);
+                sc.row_list.push(r);
+            } else {
+                sc.dense_list.push(i);
+            }
+        }
+        sc.conn_rows.push((r0, sc.row_list.len()));
+        sc.conn_dense.push((d0, sc.dense_list.len()));
+        let (r0, d0) = (sc.rate_row_list.len(), sc.dense_rate_list.len());
+        for i in e.rate_segs.0..e.rate_segs.1 {
+            let sg = &conn.rate_segs[i];
+            if modal(sg.start) {
+                let r = row_of(&mut sc.rate_rows, sg);
+                sc.rate_row_list.push(r);
+            } else {
+                sc.dense_rate_list.push(i);
+            }
+        }
+        sc.conn_rate_rows.push((r0, sc.rate_row_list.len()));
+        sc.conn_dense_rate.push((d0, sc.dense_rate_list.len()));
+    }
+    for (v, n) in [
+        (&mut sc.row_x, sc.rows.len()),
+        (&mut sc.row_v, sc.rows.len()),
+        (&mut sc.mu, sc.rows.len()),
+        (&mut sc.row_g, sc.rows.len()),
+        (&mut sc.rate_row_x, sc.rate_rows.len()),
+        (&mut sc.rate_row_h, sc.rate_rows.len()),
+    ] {
+        v.resize(n, 0.0);
     }
     sc.touched.clear();
     for (b, blk) in blocks.iter().enumerate() {
         if !matches!(blk.kind, Kind::Modal { .. }) {
             continue;
         }
-        let (lo, hi) = conn
-            .segs
+        let (lo, hi) = sc
+            .rows
             .iter()
-            .chain(&conn.rate_segs)
-            .filter(|sg| block_of[sg.start] == b)
-            .fold((usize::MAX, 0), |(lo, hi), sg| {
-                (lo.min(sg.start), hi.max(sg.start + sg.len))
-            });
+            .chain(&sc.rate_rows)
+            .filter(|r| block_of[r.0] == b)
+            .fold((usize::MAX, 0), |(lo, hi), r| (lo.min(r.0), hi.max(r.0 + r.1)));
         if lo < hi {
             sc.touched.push((lo, hi));
         }
+    }
+}
+
+/// `rhat = r0 + a . xp` and `rdhat = a . vp + adot . xp`: the connector coordinates and rates
+/// with the connector forces of this step still zero.
+fn predicted_gaps(conn: &Connectors, sc: &mut Scratch) {
+    let nc = conn.len();
+    let c = &conn.coefs;
+    for (i, &(st, len, at)) in sc.rows.iter().enumerate() {
+        let (x, v) = dot2(&c[at..at + len], &sc.xp[st..st + len], &sc.vp[st..st + len]);
+        sc.row_x[i] = x;
+        sc.row_v[i] = v;
+    }
+    for (i, &(st, len, at)) in sc.rate_rows.iter().enumerate() {
+        sc.rate_row_x[i] = dot(&c[at..at + len], &sc.xp[st..st + len]);
+    }
+    sc.rhat.resize(nc, 0.0);
+    sc.rdhat.resize(nc, 0.0);
+    for j in 0..nc {
+        let mut r = conn.entries[j].r0;
+        let mut rd = 0.0;
+        let (a, b) = sc.conn_rows[j];
+        for &i in &sc.row_list[a..b] {
+            r += sc.row_x[i];
+            rd += sc.row_v[i];
+        }
+        let (a, b) = sc.conn_rate_rows[j];
+        for &i in &sc.rate_row_list[a..b] {
+            rd += sc.rate_row_x[i];
+        }
+        let (a, b) = sc.conn_dense[j];
+        for &i in &sc.dense_list[a..b] {
+            let sg = &conn.segs[i];
+            let (x, v) = dot2(
+                conn.coefs(sg),
+                &sc.xp[sg.start..sg.start + sg.len],
+                &sc.vp[sg.start..sg.start + sg.len],
+            );
+            r += x;
+            rd += v;
+        }
+        let (a, b) = sc.conn_dense_rate[j];
+        for &i in &sc.dense_rate_list[a..b] {
+            let sg = &conn.rate_segs[i];
+            rd += dot(conn.coefs(sg), &sc.xp[sg.start..sg.start + sg.len]);
+        }
+        sc.rhat[j] = r;
+        sc.rdhat[j] = rd;
     }
 }
 
@@ -1144,38 +1324,43 @@ fn dense_schur(blocks: &[Block], block_of: &[usize], conn: &Connectors, sc: &mut
 }
 
 /// `w = A_m^T lambda` and `z = S^{-1} w` on the modal touched ranges (the dense blocks are
-/// handled through their Schur part).
+/// handled through their Schur part), then `c . z` for every row.
 fn compliance(blocks: &[Block], block_of: &[usize], conn: &Connectors, lambda: &[f64], sc: &mut Scratch) {
     for &(lo, hi) in &sc.touched {
         sc.w[lo..hi].iter_mut().for_each(|w| *w = 0.0);
     }
+    sc.mu.iter_mut().for_each(|m| *m = 0.0);
     for (j, &l) in lambda.iter().enumerate() {
-        let (a, b) = sc.conn_modal[j];
-        for &si in &sc.modal_list[a..b] {
-            let sg = &conn.segs[si];
-            for (w, c) in sc.w[sg.start..sg.start + sg.len].iter_mut().zip(conn.coefs(sg)) {
-                *w += c * l;
-            }
+        let (a, b) = sc.conn_rows[j];
+        for &i in &sc.row_list[a..b] {
+            sc.mu[i] += l;
         }
+    }
+    let c = &conn.coefs;
+    for (&(st, len, at), &m) in sc.rows.iter().zip(&sc.mu) {
+        axpy(m, &c[at..at + len], &mut sc.w[st..st + len]);
     }
     for &(lo, hi) in &sc.touched {
         let blk = &blocks[block_of[lo]];
         if let Kind::Modal { s_inv, .. } = &blk.kind {
             let o = blk.offset;
-            for ((z, w), s) in sc.z[lo..hi]
-                .iter_mut()
-                .zip(&sc.w[lo..hi])
-                .zip(&s_inv[lo - o..hi - o])
-            {
-                *z = s * w;
+            let (z, w, s) = (&mut sc.z[lo..hi], &sc.w[lo..hi], &s_inv[lo - o..hi - o]);
+            for i in 0..z.len() {
+                z[i] = s[i] * w[i];
             }
         }
     }
+    for (g, &(st, len, at)) in sc.row_g.iter_mut().zip(&sc.rows) {
+        *g = dot(&c[at..at + len], &sc.z[st..st + len]);
+    }
+    for (h, &(st, len, at)) in sc.rate_row_h.iter_mut().zip(&sc.rate_rows) {
+        *h = dot(&c[at..at + len], &sc.z[st..st + len]);
+    }
 }
 
-/// `(a_j . S^{-1} A^T lambda, adot_j . S^{-1} A^T lambda)`: the modal part from `sc.z`, the
+/// `(a_j . S^{-1} A^T lambda, adot_j . S^{-1} A^T lambda)`: the modal part from the rows, the
 /// dense part from the Schur matrices.
-fn linear_response(conn: &Connectors, lambda: &[f64], j: usize, sc: &Scratch) -> (f64, f64) {
+fn linear_response(lambda: &[f64], j: usize, sc: &Scratch) -> (f64, f64) {
     let nc = lambda.len();
     let mut g = dot(&sc.gd[j * nc..(j + 1) * nc], lambda);
     let mut h = if sc.dense_rate {
@@ -1183,15 +1368,13 @@ fn linear_response(conn: &Connectors, lambda: &[f64], j: usize, sc: &Scratch) ->
     } else {
         0.0
     };
-    let (a, b) = sc.conn_modal[j];
-    for &si in &sc.modal_list[a..b] {
-        let sg = &conn.segs[si];
-        g += dot(conn.coefs(sg), &sc.z[sg.start..sg.start + sg.len]);
+    let (a, b) = sc.conn_rows[j];
+    for &i in &sc.row_list[a..b] {
+        g += sc.row_g[i];
     }
-    let (a, b) = sc.conn_modal_rate[j];
-    for &si in &sc.modal_rate_list[a..b] {
-        let sg = &conn.rate_segs[si];
-        h += dot(conn.coefs(sg), &sc.z[sg.start..sg.start + sg.len]);
+    let (a, b) = sc.conn_rate_rows[j];
+    for &i in &sc.rate_row_list[a..b] {
+        h += sc.rate_row_h[i];
     }
     (g, h)
 }
