@@ -1,6 +1,9 @@
 //! The subcommands: thin wrappers that load a scenario, call the library and write results.
 
 use crate::output::{num, write_csv, write_json, Staging};
+use crate::parquet_file::write_parquet;
+use crate::progress::RunProgress;
+use crate::ride_cmd::RunRide;
 use crate::scenario::{self, Loaded};
 use crate::ScenarioArgs;
 use anyhow::{anyhow, Result};
@@ -19,6 +22,20 @@ pub enum Outcome {
     Ok,
     /// The simulation ran but failed physically.
     PhysicalFailure,
+    /// `maglev ride --fail-on-criterion`: a ride criterion failed.
+    CriterionFailed,
+}
+
+/// Which time-series files `maglev run` writes.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+pub enum Format {
+    /// `timeseries.csv` only.
+    #[default]
+    Csv,
+    /// `timeseries.parquet` only.
+    Parquet,
+    /// Both.
+    Both,
 }
 
 fn load(args: &ScenarioArgs) -> Result<Loaded> {
@@ -45,6 +62,7 @@ pub fn run(
     force: bool,
     allow_unstable: bool,
     quiet: bool,
+    format: Format,
 ) -> Result<Outcome> {
     let loaded = load(args)?;
     let model = build(&loaded)?;
@@ -60,28 +78,32 @@ pub fn run(
     let target = out.unwrap_or_else(|| PathBuf::from(&loaded.scenario.name));
     let staging = Staging::new(&target, force)?;
     let ops = model.operating_points.clone();
-    let show = !quiet && std::io::IsTerminal::is_terminal(&std::io::stderr());
+    let modes = modes_json(&loaded, &model);
     let started = std::time::Instant::now();
-    let mut last = 0;
-    let res = model.run_with(|p| {
-        if show {
-            let pct = (100.0 * p.time / p.duration) as usize;
-            if pct != last {
-                last = pct;
-                eprint!(
-                    "\r  t = {:7.3} s of {:.3} s   v = {:5.2} m/s  {:3}%",
-                    p.time, p.duration, p.speed, pct
-                );
-            }
-        }
-    });
-    if show {
-        eprintln!();
-    }
+    let progress = RunProgress::new(loaded.scenario.run.duration, quiet);
+    let res = model.run_with(|p| progress.update(p));
+    progress.finish();
     let wall = started.elapsed().as_secs_f64();
-    write_csv(&staging.path("timeseries.csv"), &res.record)?;
-    let summary = summary_json(&loaded, &res, &ops);
+    if format != Format::Parquet {
+        write_csv(&staging.path("timeseries.csv"), &res.record)?;
+    }
+    if format != Format::Csv {
+        write_parquet(
+            &staging.path("timeseries.parquet"),
+            &res.record,
+            &[
+                ("scenario", &loaded.scenario.name),
+                ("software_version", env!("CARGO_PKG_VERSION")),
+            ],
+        )?;
+    }
+    let ride = RunRide::of(&loaded, &res.record);
+    if let RunRide::Error(why) = &ride {
+        eprintln!("warning: ride quality not assessed: {why}");
+    }
+    let summary = summary_with_ride(&loaded, &res, &ops, &ride);
     write_json(&staging.path("summary.json"), &summary)?;
+    crate::report::write_run_extras(&staging, &loaded, &res, &summary, &ride, &modes, format)?;
     let dir = staging.commit()?;
     print_summary(&loaded, &res, wall, &dir);
     Ok(if res.failure.is_some() {
@@ -93,6 +115,11 @@ pub fn run(
 
 /// The `summary.json` object of a run (also the source of every scalar a sweep tabulates).
 pub fn summary_json(l: &Loaded, res: &RunOutput, ops: &[OperatingPoint]) -> Value {
+    summary_with_ride(l, res, ops, &RunRide::of(l, &res.record))
+}
+
+/// [`summary_json`] with the ride assessment already made.
+fn summary_with_ride(l: &Loaded, res: &RunOutput, ops: &[OperatingPoint], ride: &RunRide) -> Value {
     let s = &res.summary;
     let spans: Vec<Value> = s
         .spans
@@ -137,6 +164,7 @@ pub fn summary_json(l: &Loaded, res: &RunOutput, ops: &[OperatingPoint]) -> Valu
             .map(|(j, op)| json!({"magnet": j + 1, "static_force": num(op.static_force), "bias_current": num(op.bias_current)}))
             .collect();
     }
+    v["ride"] = ride.json(l);
     v
 }
 
@@ -208,6 +236,10 @@ pub fn modes(args: &ScenarioArgs, as_json: bool, shapes: Option<PathBuf>) -> Res
         }
         write_csv(path, &maglev_core::simulation::Record { channels, data })?;
     }
+    if as_json {
+        println!("{}", serde_json::to_string_pretty(&modes_json(&loaded, &model))?);
+        return Ok(Outcome::Ok);
+    }
     let sec = &loaded.scenario.guideway.section;
     let span0 = loaded.scenario.guideway.spans[0];
     let closed: Vec<f64> = (1..=3)
@@ -215,38 +247,6 @@ pub fn modes(args: &ScenarioArgs, as_json: bool, shapes: Option<PathBuf>) -> Res
         .collect();
     let vm = maglev_modes(&model);
     let ops = &model.operating_points;
-    if as_json {
-        let mut v = json!({
-            "guideway": {
-                "frequencies_hz": freqs,
-                "support": match loaded.scenario.guideway.support { Support::Continuous => "continuous", Support::SimplySupported => "simply_supported" },
-                "max_mode_frequency": loaded.scenario.guideway.max_mode_frequency,
-                "simply_supported_closed_form_hz": closed,
-                "paper_table2": {"euler_bernoulli_hz": paper::TABLE2_EULER_BERNOULLI_HZ, "experiment_hz": paper::TABLE2_EXPERIMENT_HZ, "nastran_hz": paper::TABLE2_NASTRAN_HZ},
-            }
-        });
-        if let Some(vm) = &vm {
-            v["vehicle"] = json!({
-                "modes": vm.modes.iter().map(|m| json!({"frequency_hz": m.frequency_hz, "label": m.label})).collect::<Vec<_>>(),
-                "stable": vm.stable,
-                "max_real_part": vm.max_real_part,
-                "paper_madymo_hz": {"heave": paper::MADYMO_BODY_HZ[0], "pitch": paper::MADYMO_BODY_HZ[1], "roll": paper::MADYMO_BODY_HZ[2]},
-                "paper_nastran_hz": {"heave": paper::NASTRAN_BODY_HZ[0], "pitch": paper::NASTRAN_BODY_HZ[1], "roll": paper::NASTRAN_BODY_HZ[2]},
-                "levitation": ops.iter().enumerate().map(|(j, op)| json!({
-                    "magnet": j + 1,
-                    "static_force": op.static_force,
-                    "bias_current": op.bias_current,
-                    "negative_stiffness": op.negative_stiffness,
-                    "control_stiffness": op.control_stiffness,
-                    "control_damping": op.control_damping,
-                    "net_stiffness": op.stiffness,
-                    "damping": op.damping,
-                })).collect::<Vec<_>>(),
-            });
-        }
-        println!("{}", serde_json::to_string_pretty(&v)?);
-        return Ok(Outcome::Ok);
-    }
     println!("scenario {} ({})", loaded.scenario.name, loaded.source);
     println!(
         "guideway: {} spans, {:?}, {} elements per span; {} modes below {} Hz",
@@ -319,4 +319,47 @@ pub fn modes(args: &ScenarioArgs, as_json: bool, shapes: Option<PathBuf>) -> Res
         );
     }
     Ok(Outcome::Ok)
+}
+
+/// The modal tables of `maglev modes --json` (also shown in the run report): guideway
+/// frequencies with the closed form and the paper's Table 2, and for a maglev the vehicle
+/// modes, their stability and the linearised levitation figures per magnet.
+pub fn modes_json(loaded: &Loaded, model: &Model) -> Value {
+    let freqs = model.guideway.frequencies_hz();
+    let sec = &loaded.scenario.guideway.section;
+    let span0 = loaded.scenario.guideway.spans[0];
+    let closed: Vec<f64> = (1..=3)
+        .map(|n| sec.simply_supported_frequency(span0, n))
+        .collect();
+    let vm = maglev_modes(model);
+    let ops = &model.operating_points;
+    let mut v = json!({
+        "guideway": {
+            "frequencies_hz": freqs,
+            "support": match loaded.scenario.guideway.support { Support::Continuous => "continuous", Support::SimplySupported => "simply_supported" },
+            "max_mode_frequency": loaded.scenario.guideway.max_mode_frequency,
+            "simply_supported_closed_form_hz": closed,
+            "paper_table2": {"euler_bernoulli_hz": paper::TABLE2_EULER_BERNOULLI_HZ, "experiment_hz": paper::TABLE2_EXPERIMENT_HZ, "nastran_hz": paper::TABLE2_NASTRAN_HZ},
+        }
+    });
+    if let Some(vm) = &vm {
+        v["vehicle"] = json!({
+            "modes": vm.modes.iter().map(|m| json!({"frequency_hz": m.frequency_hz, "label": m.label})).collect::<Vec<_>>(),
+            "stable": vm.stable,
+            "max_real_part": vm.max_real_part,
+            "paper_madymo_hz": {"heave": paper::MADYMO_BODY_HZ[0], "pitch": paper::MADYMO_BODY_HZ[1], "roll": paper::MADYMO_BODY_HZ[2]},
+            "paper_nastran_hz": {"heave": paper::NASTRAN_BODY_HZ[0], "pitch": paper::NASTRAN_BODY_HZ[1], "roll": paper::NASTRAN_BODY_HZ[2]},
+            "levitation": ops.iter().enumerate().map(|(j, op)| json!({
+                "magnet": j + 1,
+                "static_force": op.static_force,
+                "bias_current": op.bias_current,
+                "negative_stiffness": op.negative_stiffness,
+                "control_stiffness": op.control_stiffness,
+                "control_damping": op.control_damping,
+                "net_stiffness": op.stiffness,
+                "damping": op.damping,
+            })).collect::<Vec<_>>(),
+        });
+    }
+    v
 }

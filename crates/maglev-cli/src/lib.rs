@@ -3,6 +3,11 @@
 
 pub mod commands;
 pub mod output;
+pub mod parquet_file;
+pub mod plots;
+pub mod progress;
+pub mod report;
+pub mod ride_cmd;
 pub mod scenario;
 
 use std::path::PathBuf;

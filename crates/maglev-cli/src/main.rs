@@ -1,15 +1,16 @@
 //! `maglev`: maglev vehicle / flexible guideway dynamic interaction.
 //!
 //! Exit codes: 0 success; 1 the simulation ran but failed physically (gap closed, levitation
-//! lost, current limit, divergence); 2 bad input or usage.
+//! lost, current limit, divergence); 2 bad input or usage; 3 `maglev ride --fail-on-criterion`
+//! and a ride criterion failed.
 
-use maglev_cli::{commands, scenario, ScenarioArgs};
+use maglev_cli::{commands, ride_cmd, scenario, ScenarioArgs};
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-const EXIT_CODES: &str = "Exit codes: 0 success; 1 the simulation ran but failed physically (gap closed, levitation lost, current limit, divergence); 2 bad input or usage.";
+const EXIT_CODES: &str = "Exit codes: 0 success; 1 the simulation ran but failed physically (gap closed, levitation lost, current limit, divergence); 2 bad input or usage; 3 `maglev ride --fail-on-criterion` and the 0.05 g peak or a PSD criterion failed.";
 
 #[derive(Parser)]
 #[command(name = "maglev", version, about = "Maglev vehicle / flexible guideway dynamic interaction simulator", after_help = EXIT_CODES)]
@@ -20,7 +21,8 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Simulate the scenario; write timeseries.csv and summary.json into --out.
+    /// Simulate the scenario; write the time series, summary.json, psd.csv, figures (SVG, PNG)
+    /// and report.html into --out.
     #[command(after_help = EXIT_CODES)]
     Run {
         #[command(flatten)]
@@ -34,10 +36,17 @@ enum Command {
         /// Run even if the linearised levitation loop is unstable (for instability studies).
         #[arg(long)]
         allow_unstable: bool,
-        /// No progress output.
+        /// No progress bar (it is shown only when stderr is a terminal).
         #[arg(long)]
         quiet: bool,
+        /// Time-series file format: timeseries.csv, timeseries.parquet or both.
+        #[arg(long, value_enum, default_value = "csv")]
+        format: commands::Format,
     },
+    /// Ride quality of an acceleration record (m/s2) in a CSV file: peak against 0.05 g, RMS,
+    /// Welch PSD, ISO 2631-1 weighted RMS, Sperling index, PSD limit curves.
+    #[command(after_help = EXIT_CODES)]
+    Ride(ride_cmd::RideArgs),
     /// Natural frequencies of the guideway (and of the vehicle, for a maglev).
     #[command(after_help = EXIT_CODES)]
     Modes {
@@ -70,7 +79,9 @@ fn main() -> ExitCode {
             force,
             allow_unstable,
             quiet,
-        } => commands::run(&scenario, out, force, allow_unstable, quiet),
+            format,
+        } => commands::run(&scenario, out, force, allow_unstable, quiet, format),
+        Command::Ride(args) => ride_cmd::ride(&args),
         Command::Modes {
             scenario,
             json,
@@ -84,6 +95,7 @@ fn main() -> ExitCode {
     match result {
         Ok(commands::Outcome::Ok) => ExitCode::SUCCESS,
         Ok(commands::Outcome::PhysicalFailure) => ExitCode::from(1),
+        Ok(commands::Outcome::CriterionFailed) => ExitCode::from(ride_cmd::EXIT_CRITERION_FAILED),
         Err(e) => {
             let msg = format!("{e:#}");
             eprintln!("error: {}", msg.trim_end());

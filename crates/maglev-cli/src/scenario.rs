@@ -14,6 +14,9 @@ use maglev_core::vehicle::{
 };
 use serde::{Deserialize, Serialize};
 
+use crate::ride_cmd::{self, Criterion, RideOptions, RideSettings};
+use maglev_core::ride::{LimitCurve, RideError};
+
 /// The built-in ODU scenario, shipped as `scenarios/odu.toml`.
 pub const ODU_TOML: &str = include_str!("../../../scenarios/odu.toml");
 
@@ -86,6 +89,12 @@ pub const KEYS: &[KeyDoc] = keys! {
     "run.duration", "s", "required", "Simulated time.";
     "run.time_step", "s", "0.0005", "Integration time step (Newmark average acceleration).";
     "run.output_interval", "s", "0.002", "Interval between output rows; a whole multiple of run.time_step.";
+    "ride.window", "-", "\"hann\"", "Welch window of the body-acceleration PSD: `\"hann\"`, `\"hamming\"` or `\"rectangular\"`.";
+    "ride.segment", "s", "8 s or less", "Welch segment duration; default 8 s (0.125 Hz bins), shortened so that at least 2 segments fit the record.";
+    "ride.overlap", "-", "0.5", "Overlap of consecutive Welch segments, a fraction in [0, 1).";
+    "ride.criteria[].file", "-", "-", "PSD limit-curve CSV (`frequency_hz,limit_g2_per_hz`, optional `# name:` line), relative to the scenario's folder.";
+    "ride.criteria[].name", "-", "file's name", "Name of the limit curve (a name containing UTACV marks the UTACV criterion).";
+    "ride.criteria[].vertices", "Hz, g2/Hz", "-", "Inline limit curve instead of a file: `[[f, G], ...]`, f strictly increasing, all positive; log-log interpolation.";
 };
 
 #[derive(Debug, Default, Deserialize, Serialize)]
@@ -97,6 +106,7 @@ struct RawScenario {
     levitation: Option<RawLevitation>,
     motion: Option<RawMotion>,
     run: Option<RawRun>,
+    ride: Option<RawRide>,
 }
 
 #[derive(Debug, Deserialize, Serialize)]
@@ -211,6 +221,23 @@ struct RawRun {
     output_interval: Option<f64>,
 }
 
+#[derive(Debug, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+struct RawRide {
+    window: Option<String>,
+    segment: Option<f64>,
+    overlap: Option<f64>,
+    criteria: Option<Vec<RawCriterion>>,
+}
+
+#[derive(Debug, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+struct RawCriterion {
+    file: Option<String>,
+    name: Option<String>,
+    vertices: Option<Vec<Vec<f64>>>,
+}
+
 /// A scenario with the defaults that were filled in.
 pub struct Loaded {
     /// The model input.
@@ -219,6 +246,8 @@ pub struct Loaded {
     pub defaults_used: Vec<String>,
     /// Where the scenario came from (file path or "built-in ODU scenario").
     pub source: String,
+    /// Ride-quality analysis settings (`[ride]`).
+    pub ride: RideSettings,
 }
 
 /// Problems with a scenario: every one names its key.
@@ -259,11 +288,26 @@ pub fn load(path: Option<&std::path::Path>, sets: &[String]) -> Result<Loaded> {
             "odu".to_string(),
         ),
     };
-    parse(&text, &source, &stem, sets)
+    let base = path
+        .and_then(|p| p.parent())
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(std::path::Path::new("."));
+    parse_in(&text, &source, &stem, sets, base)
 }
 
-/// Parse scenario text with overrides.
+/// Parse scenario text with overrides; criterion files are found relative to the current folder.
 pub fn parse(text: &str, source: &str, stem: &str, sets: &[String]) -> Result<Loaded> {
+    parse_in(text, source, stem, sets, std::path::Path::new("."))
+}
+
+/// As [`parse`], with criterion files (`ride.criteria[].file`) relative to `base`.
+pub fn parse_in(
+    text: &str,
+    source: &str,
+    stem: &str,
+    sets: &[String],
+    base: &std::path::Path,
+) -> Result<Loaded> {
     let mut doc: toml::Table =
         toml::from_str(text).map_err(|e| anyhow!("{source}: {}", e.to_string().trim_end()))?;
     for s in sets {
@@ -278,7 +322,7 @@ pub fn parse(text: &str, source: &str, stem: &str, sets: &[String]) -> Result<Lo
         }
         .into());
     }
-    let raw: RawScenario = toml::Value::Table(doc)
+    let mut raw: RawScenario = toml::Value::Table(doc)
         .try_into()
         .map_err(|e: toml::de::Error| anyhow!("{source}: {}", e.to_string().trim_end()))?;
     let mut v = Validator {
@@ -286,6 +330,7 @@ pub fn parse(text: &str, source: &str, stem: &str, sets: &[String]) -> Result<Lo
         defaults: Vec::new(),
         span_keys: Vec::new(),
     };
+    let ride = v.ride(raw.ride.take(), base);
     let scenario = v.scenario(raw, stem);
     if !v.problems.is_empty() {
         return Err(ScenarioErrors {
@@ -298,6 +343,7 @@ pub fn parse(text: &str, source: &str, stem: &str, sets: &[String]) -> Result<Lo
         scenario: scenario.expect("no problems"),
         defaults_used: v.defaults,
         source: source.into(),
+        ride,
     })
 }
 
@@ -581,6 +627,92 @@ impl Validator {
             motion,
             run,
         })
+    }
+
+    fn ride(&mut self, raw: Option<RawRide>, base: &std::path::Path) -> RideSettings {
+        let r = raw.unwrap_or_default();
+        let mut options = RideOptions::default();
+        if let Some(w) = r.window {
+            match ride_cmd::parse_window(&w) {
+                Some(w) => options.window = w,
+                None => self.bad(
+                    "ride.window",
+                    format!("`{w}` is not a window; choose \"hann\", \"hamming\" or \"rectangular\""),
+                ),
+            }
+        }
+        if let Some(s) = r.segment {
+            if s.is_finite() && s > 0.0 {
+                options.segment_s = Some(s);
+            } else {
+                self.bad(
+                    "ride.segment",
+                    format!("must be a positive finite number of seconds (got {s})"),
+                );
+            }
+        }
+        if let Some(o) = r.overlap {
+            if o.is_finite() && (0.0..1.0).contains(&o) {
+                options.overlap = o;
+            } else {
+                self.bad("ride.overlap", format!("must be a fraction in [0, 1) (got {o})"));
+            }
+        }
+        let mut criteria = Vec::new();
+        for (i, c) in r.criteria.unwrap_or_default().into_iter().enumerate() {
+            let key = format!("ride.criteria[{i}]");
+            match (c.file, c.vertices) {
+                (Some(_), Some(_)) => self.bad(&key, "give file or vertices, not both"),
+                (None, None) => self.bad(&key, "needs file = \"curve.csv\" or vertices = [[f, G], ...]"),
+                (Some(f), None) => match ride_cmd::load_criterion_file(&base.join(&f)) {
+                    Ok(mut crit) => {
+                        if let Some(n) = c.name {
+                            crit.curve = LimitCurve::new(n, crit.curve.vertices().to_vec())
+                                .expect("vertices already checked");
+                        }
+                        criteria.push(crit);
+                    }
+                    Err(e) => self.bad(format!("{key}.file"), format!("{e:#}")),
+                },
+                (None, Some(vs)) => {
+                    let Some(name) = c.name else {
+                        self.bad(format!("{key}.name"), "is required for an inline curve");
+                        continue;
+                    };
+                    let mut pairs = Vec::new();
+                    for (k, v) in vs.iter().enumerate() {
+                        match v.as_slice() {
+                            [f, g] => pairs.push((*f, *g)),
+                            _ => self.bad(
+                                format!("{key}.vertices[{k}]"),
+                                "must be a pair [frequency_hz, limit_g2_per_hz]",
+                            ),
+                        }
+                    }
+                    if pairs.len() != vs.len() {
+                        continue;
+                    }
+                    match LimitCurve::new(name, pairs) {
+                        Ok(curve) => criteria.push(Criterion {
+                            curve,
+                            source: format!("scenario {key}"),
+                        }),
+                        Err(e) => {
+                            let at = match &e {
+                                RideError::NonPositiveFrequency { index, .. }
+                                | RideError::NonPositiveLimit { index, .. }
+                                | RideError::UnsortedVertex { index, .. } => {
+                                    format!("{key}.vertices[{index}]")
+                                }
+                                _ => format!("{key}.vertices"),
+                            };
+                            self.bad(at, e.to_string());
+                        }
+                    }
+                }
+            }
+        }
+        RideSettings { options, criteria }
     }
 
     fn spans(&mut self, raw: Option<Vec<RawSpan>>) -> Vec<f64> {
@@ -951,6 +1083,16 @@ duration = 1.0
                 duration: Some(1.0),
                 time_step: Some(1.0),
                 output_interval: Some(1.0),
+            }),
+            ride: Some(RawRide {
+                window: Some("x".into()),
+                segment: Some(1.0),
+                overlap: Some(0.5),
+                criteria: Some(vec![RawCriterion {
+                    file: Some("x".into()),
+                    name: Some("x".into()),
+                    vertices: Some(vec![vec![1.0, 1.0]]),
+                }]),
             }),
         };
         let v = toml::Value::try_from(&full).unwrap();
