@@ -673,7 +673,7 @@ pub struct RideArgs {
     #[arg(long, value_name = "NAME")]
     pub column: String,
     /// Sample rate (Hz) of evenly sampled data; without it the `time` column (s) is used.
-    #[arg(long, value_name = "HZ")]
+    #[arg(long, value_name = "HZ", allow_negative_numbers = true)]
     pub rate: Option<f64>,
     /// Direction of the acceleration.
     #[arg(long, value_enum, default_value = "vertical")]
@@ -688,10 +688,15 @@ pub struct RideArgs {
     #[arg(long, value_enum, default_value = "hann")]
     pub window: WindowArg,
     /// Welch segment duration (s) [default: 8 s, shortened to leave at least 2 segments].
-    #[arg(long, value_name = "SECONDS")]
+    #[arg(long, value_name = "SECONDS", allow_negative_numbers = true)]
     pub segment: Option<f64>,
     /// Overlap of Welch segments, a fraction in [0, 1).
-    #[arg(long, value_name = "FRACTION", default_value_t = 0.5)]
+    #[arg(
+        long,
+        value_name = "FRACTION",
+        default_value_t = 0.5,
+        allow_negative_numbers = true
+    )]
     pub overlap: f64,
     /// Exit with code 3 when the 0.05 g peak or a PSD criterion fails.
     #[arg(long)]
