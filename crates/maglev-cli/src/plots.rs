@@ -424,12 +424,21 @@ fn tick(v: f64, decimals: usize) -> String {
     }
 }
 
-/// Tick label of a log axis: 1e-6, 0.01, 1, 100 ...
+/// Tick label of a log axis, 3 significant digits: 1e-6, 2.5e-5, 0.01, 1, 100 ...
 fn log_tick(v: f64) -> String {
-    if (1e-3..1e4).contains(&v.abs()) {
-        format!("{}", (v * 1e6).round() / 1e6)
+    if !(v.is_finite() && v > 0.0) {
+        return format!("{v}");
+    }
+    let mut e = v.log10().floor() as i32;
+    let mut m = (v / 10f64.powi(e) * 100.0).round() / 100.0;
+    if m >= 10.0 {
+        m /= 10.0;
+        e += 1;
+    }
+    if (-3..=3).contains(&e) {
+        format!("{}", (m * 10f64.powi(e) * 1e6).round() / 1e6)
     } else {
-        format!("{v:e}")
+        format!("{m}e{e}")
     }
 }
 
@@ -559,6 +568,9 @@ mod tests {
         assert_eq!(tick(-0.25, 2), "-0.25");
         assert_eq!(log_tick(1e-6), "1e-6");
         assert_eq!(log_tick(10.0), "10");
+        assert_eq!(log_tick(9.99999998e-5), "1e-4");
+        assert_eq!(log_tick(2.5e-7), "2.5e-7");
+        assert_eq!(log_tick(0.0099999999), "0.01");
         assert_eq!(decimals(0.0, 5.5), 1);
         assert_eq!(decimals(0.0, 90.0), 0);
         assert_eq!(decimals(-0.5, 0.5), 1);

@@ -153,6 +153,15 @@ fn f(v: Option<f64>, d: usize) -> String {
     v.map_or("n/a".into(), |x| format!("{x:.d$}"))
 }
 
+/// A ratio with 4 significant digits, in scientific notation when very large or small.
+fn ratio_text(r: f64) -> String {
+    if r != 0.0 && !(1e-3..1e4).contains(&r.abs()) {
+        format!("{r:.3e}")
+    } else {
+        format!("{r:.4}")
+    }
+}
+
 fn verdict(ok: bool) -> &'static str {
     if ok {
         "<td class=\"pass\">PASS</td>"
@@ -209,7 +218,7 @@ pub fn render(r: &Report) -> String {
     verdicts(&mut h, r.ride, &l.ride.criteria);
     key_figures(&mut h, sc, s);
     assumptions(&mut h, &l.defaults_used);
-    figures(&mut h, r.figures);
+    figures(&mut h, r.figures, l.ride.criteria.is_empty());
     modal_tables(&mut h, r.modes);
     h.push_str("<h2>Files</h2>\n<p>In the folder of this page: ");
     h.push_str(
@@ -255,7 +264,8 @@ fn verdicts(h: &mut String, ride: &RunRide, criteria: &[Criterion]) {
         let (lo, hi) = c.curve.frequency_range();
         let value = match (res.worst_ratio, res.worst_frequency_hz) {
             (Some(ratio), Some(fr)) => format!(
-                "worst PSD / limit = {ratio:.3} at {fr:.3} Hz ({} bins compared)",
+                "worst PSD / limit = {} at {fr:.3} Hz ({} bins compared)",
+                ratio_text(ratio),
                 res.bins_compared
             ),
             _ => "no PSD bin in the curve's range: nothing compared".into(),
@@ -437,16 +447,24 @@ fn assumptions(h: &mut String, defaults: &[String]) {
     h.push_str("<p class=\"note\">Values given in the scenario file may themselves be assumptions (see the comments in the file); deflections are positive downward, accelerations upward with gravity removed.</p>\n");
 }
 
-fn figures(h: &mut String, figs: &[FigureOutcome]) {
+fn figures(h: &mut String, figs: &[FigureOutcome], no_curves: bool) {
     h.push_str("<h2>Figures</h2>\n");
     for fig in figs {
+        let caption = if fig.name == "fig14_psd" && no_curves {
+            format!(
+                "{} No PSD limit curve was loaded (no UTACV curve was supplied).",
+                fig.caption
+            )
+        } else {
+            fig.caption.clone()
+        };
         match &fig.svg {
             Ok(svg) => {
                 let _ = writeln!(
                     h,
                     "<figure id=\"{0}\"><img alt=\"{1}\" src=\"data:image/svg+xml;base64,{2}\"><figcaption>{1} Files: <code>{0}.svg</code>{3}.</figcaption></figure>",
                     fig.name,
-                    esc(&fig.caption),
+                    esc(&caption),
                     base64(svg.as_bytes()),
                     match &fig.png {
                         Ok(()) => format!(", <code>{}.png</code>", fig.name),
@@ -459,7 +477,7 @@ fn figures(h: &mut String, figs: &[FigureOutcome]) {
                     h,
                     "<figure id=\"{}\" class=\"missing\"><p><b>Figure not drawn:</b> {} &mdash; {}.</p></figure>",
                     fig.name,
-                    esc(&fig.caption),
+                    esc(&caption),
                     esc(why)
                 );
             }
@@ -468,7 +486,7 @@ fn figures(h: &mut String, figs: &[FigureOutcome]) {
 }
 
 fn modal_tables(h: &mut String, m: &Value) {
-    h.push_str("<h2>Modal tables (<code>maglev modes</code>)</h2>\n");
+    h.push_str("<h2 id=\"modes\">Modal tables (<code>maglev modes</code>)</h2>\n");
     let g = &m["guideway"];
     let freqs: Vec<f64> = g["frequencies_hz"]
         .as_array()
