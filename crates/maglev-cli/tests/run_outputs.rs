@@ -107,6 +107,24 @@ fn odu_run_writes_ride_figures_and_report_deterministically() {
     }
     assert_eq!(r["utacv_supplied"], false);
 
+    // `maglev ride` on the run's own CSV gives the same assessment as the run.
+    let o = maglev(
+        &["ride", "a/timeseries.csv", "--column", "body_accel", "--json"],
+        &d,
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let standalone: Value = serde_json::from_slice(&o.stdout).unwrap();
+    for k in [
+        "max_abs_accel",
+        "rms_accel",
+        "weighted_rms_wk",
+        "sperling_vertical",
+        "resolution_hz",
+    ] {
+        let (x, y) = (r[k].as_f64().unwrap(), standalone[k].as_f64().unwrap());
+        assert!((x - y).abs() <= 1e-9 * x.abs(), "{k}: run {x}, ride {y}");
+    }
+
     // psd.csv: bins 1 / segment duration apart, from 0 to Nyquist, g^2/Hz = (m/s^2)^2/Hz / g^2.
     let f = column(&d.join("a/psd.csv"), "frequency_hz");
     let g = column(&d.join("a/psd.csv"), "psd_m2_s4_per_hz");
