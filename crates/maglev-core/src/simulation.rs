@@ -204,6 +204,8 @@ pub struct Model {
     /// Offsets of every load point from the reference point, in the order `prepare` uses them:
     /// the forces, the sprung mass's contact, or each magnet's points magnet by magnet.
     point_offsets: Vec<f64>,
+    /// For each load point, an earlier point at the same offset (located once for both).
+    point_same_as: Vec<Option<usize>>,
     /// Where each load point is this step (scratch).
     locations: Vec<Option<Location>>,
     touched: Vec<bool>,
@@ -307,6 +309,9 @@ impl Model {
             magnet_points,
             midspan,
             locations: vec![None; point_offsets.len()],
+            point_same_as: (0..point_offsets.len())
+                .map(|i| point_offsets[..i].iter().position(|&o| o == point_offsets[i]))
+                .collect(),
             point_offsets,
             touched: vec![false; n_struct],
         };
@@ -351,11 +356,15 @@ impl Model {
         let sys = &mut self.system;
         // Locate every load point once; a structure is active while a point is on it.
         self.touched.iter_mut().for_each(|t| *t = false);
-        for (loc, off) in self.locations.iter_mut().zip(&self.point_offsets) {
-            *loc = g.locate(x_ref + off);
-            if let Some(l) = loc {
+        for i in 0..self.locations.len() {
+            let loc = match self.point_same_as[i] {
+                Some(k) => self.locations[k],
+                None => g.locate(x_ref + self.point_offsets[i]),
+            };
+            if let Some(l) = &loc {
                 self.touched[l.structure] = true;
             }
+            self.locations[i] = loc;
         }
         for (s, &on) in self.touched.iter().enumerate() {
             sys.set_active(s, on);

@@ -19,7 +19,7 @@
 //! relative period error about `(omega dt)^2 / 12`. All blocks and connectors are advanced
 //! together, implicitly: each step reduces the coupled equations to the connector forces
 //! (a Schur complement of size = number of connectors), solved by Newton's method to a
-//! relative tolerance of 1e-10. A linear connector law converges in one iteration.
+//! relative tolerance of 1e-9. A linear connector law converges in one iteration.
 //!
 //! Blocks without load or connector ("inactive", such as a simply supported span that the
 //! vehicle has left) are not stepped: they are brought up to date in free vibration with the
@@ -368,7 +368,7 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
         acc[2] += x[2] * y[2];
         acc[3] += x[3] * y[3];
     }
-    let mut s = (acc[0] + acc[1]) + (acc[2] + acc[3]);
+    let mut s = (acc[0] + acc[2]) + (acc[1] + acc[3]);
     for (x, y) in ra.iter().zip(rb) {
         s += x * y;
     }
@@ -520,6 +520,8 @@ struct Scratch {
     /// LU factors (row-major, unit lower) and row pivots of the Newton matrix.
     lu: Vec<f64>,
     piv: Vec<usize>,
+    /// The inverse of the Newton matrix, row-major.
+    jinv: Vec<f64>,
     /// `lu` holds the factors of a Newton matrix for the current layout.
     jac_valid: bool,
     /// Connector forces of the step before the last.
@@ -861,7 +863,7 @@ impl CoupledSystem {
                 sc.res[j] = self.lambda[j] - f;
                 sc.kr[j] = kr;
                 sc.kv[j] = kv;
-                let tol = 1e-10 * f.abs().max(self.lambda[j].abs()) + 1e-12;
+                let tol = 1e-9 * f.abs().max(self.lambda[j].abs()) + 1e-12;
                 let ratio = sc.res[j].abs() / tol;
                 if !ratio.is_finite() {
                     return Err(StepError::NonFinite { time: t_new });
@@ -887,12 +889,22 @@ impl CoupledSystem {
                     sc.jac_valid = false;
                     return Err(StepError::Singular { time: t_new });
                 }
+                // Keep J^{-1} itself: a Newton update is then one small matrix-vector product.
+                sc.jinv.clear();
+                sc.jinv.resize(nc * nc, 0.0);
+                let mut col = vec![0.0; nc];
+                for k in 0..nc {
+                    col.iter_mut().enumerate().for_each(|(i, c)| *c = if i == k { 1.0 } else { 0.0 });
+                    lu_apply(&sc.lu, &sc.piv, &mut col, nc);
+                    for i in 0..nc {
+                        sc.jinv[i * nc + k] = col[i];
+                    }
+                }
                 sc.jac_valid = true;
                 fresh = true;
             }
-            lu_apply(&sc.lu, &sc.piv, &mut sc.res, nc);
-            for j in 0..nc {
-                self.lambda[j] -= sc.res[j];
+            for (l, row) in self.lambda.iter_mut().zip(sc.jinv.chunks_exact(nc)) {
+                *l -= dot(row, &sc.res);
             }
             it += 1;
         }
