@@ -30,7 +30,7 @@ fn build(l: &Loaded) -> Result<Model> {
 }
 
 /// Vehicle modes and stability of a maglev model.
-fn maglev_modes(model: &Model) -> Option<VehicleModes> {
+pub(crate) fn maglev_modes(model: &Model) -> Option<VehicleModes> {
     let Vehicle::Maglev(v, _) = &model.scenario.vehicle else {
         return None;
     };

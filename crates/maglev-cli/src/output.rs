@@ -14,6 +14,9 @@ pub struct Staging {
 /// Name of the file whose presence marks a folder as a maglev result.
 pub const MARKER: &str = "summary.json";
 
+/// Name of the file whose presence marks a folder as a `maglev sweep` result.
+pub const SWEEP_MARKER: &str = "sweep.json";
+
 impl Staging {
     /// Prepare to write `target`; refuses to replace a non-empty folder that is not a previous
     /// result unless `force`.
@@ -28,7 +31,7 @@ impl Staging {
             let empty = std::fs::read_dir(target)
                 .map(|mut d| d.next().is_none())
                 .unwrap_or(false);
-            if !empty && !target.join(MARKER).exists() && !force {
+            if !empty && !target.join(MARKER).exists() && !target.join(SWEEP_MARKER).exists() && !force {
                 return Err(anyhow!(
                     "output folder {} exists and does not hold a previous maglev result; choose another --out or pass --force to replace it",
                     target.display()

@@ -243,7 +243,14 @@ impl std::error::Error for ScenarioErrors {}
 
 /// Read a scenario: file text (or the built-in ODU scenario), then `--set` overrides.
 pub fn load(path: Option<&std::path::Path>, sets: &[String]) -> Result<Loaded> {
-    let (text, source, stem) = match path {
+    let (text, source, stem) = read_source(path)?;
+    parse(&text, &source, &stem, sets)
+}
+
+/// The text of a scenario file (or of the built-in ODU scenario), how to name its source in
+/// messages, and its file stem (the default scenario name): `(text, source, stem)`.
+pub fn read_source(path: Option<&std::path::Path>) -> Result<(String, String, String)> {
+    Ok(match path {
         Some(p) => {
             let t = std::fs::read_to_string(p)
                 .map_err(|e| anyhow!("cannot read scenario {}: {e}", p.display()))?;
@@ -258,12 +265,23 @@ pub fn load(path: Option<&std::path::Path>, sets: &[String]) -> Result<Loaded> {
             "built-in ODU scenario (scenarios/odu.toml)".to_string(),
             "odu".to_string(),
         ),
-    };
-    parse(&text, &source, &stem, sets)
+    })
 }
 
 /// Parse scenario text with overrides.
 pub fn parse(text: &str, source: &str, stem: &str, sets: &[String]) -> Result<Loaded> {
+    let raw = parse_raw(text, source, sets)?;
+    validate_raw(raw, source, stem)
+}
+
+/// The checks of [`parse`] that do not depend on the values: TOML syntax, `--set` overrides, key
+/// names and value types. A sweep uses it to reject a malformed `--vary` before running anything.
+pub fn check_structure(text: &str, source: &str, sets: &[String]) -> Result<()> {
+    parse_raw(text, source, sets).map(|_| ())
+}
+
+/// Stage 1: TOML text and overrides to the raw mirror.
+fn parse_raw(text: &str, source: &str, sets: &[String]) -> Result<RawScenario> {
     let mut doc: toml::Table =
         toml::from_str(text).map_err(|e| anyhow!("{source}: {}", e.to_string().trim_end()))?;
     for s in sets {
@@ -278,9 +296,13 @@ pub fn parse(text: &str, source: &str, stem: &str, sets: &[String]) -> Result<Lo
         }
         .into());
     }
-    let raw: RawScenario = toml::Value::Table(doc)
+    toml::Value::Table(doc)
         .try_into()
-        .map_err(|e: toml::de::Error| anyhow!("{source}: {}", e.to_string().trim_end()))?;
+        .map_err(|e: toml::de::Error| anyhow!("{source}: {}", e.to_string().trim_end()))
+}
+
+/// Stage 2: values, defaults and cross-field rules.
+fn validate_raw(raw: RawScenario, source: &str, stem: &str) -> Result<Loaded> {
     let mut v = Validator {
         problems: Vec::new(),
         defaults: Vec::new(),
