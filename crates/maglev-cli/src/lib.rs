@@ -4,6 +4,7 @@
 pub mod commands;
 pub mod output;
 pub mod scenario;
+pub mod sweep;
 
 use std::path::PathBuf;
 

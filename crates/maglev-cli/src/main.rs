@@ -3,7 +3,7 @@
 //! Exit codes: 0 success; 1 the simulation ran but failed physically (gap closed, levitation
 //! lost, current limit, divergence); 2 bad input or usage.
 
-use maglev_cli::{commands, scenario, ScenarioArgs};
+use maglev_cli::{commands, scenario, sweep, ScenarioArgs};
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -50,6 +50,19 @@ enum Command {
         #[arg(long, value_name = "FILE")]
         shapes: Option<PathBuf>,
     },
+    /// Run a grid of scenarios (--vary KEY=SPEC ...) in parallel; write sweep.csv, plots,
+    /// sweep.html and sweep.json into --out. `maglev sweep merge DIR...` joins --shard tables.
+    #[command(
+        after_help = EXIT_CODES,
+        args_conflicts_with_subcommands = true,
+        subcommand_negates_reqs = true
+    )]
+    Sweep {
+        #[command(subcommand)]
+        action: Option<sweep::SweepAction>,
+        #[command(flatten)]
+        args: sweep::SweepArgs,
+    },
     /// Print the scenario key reference (Markdown).
     Keys,
 }
@@ -76,6 +89,10 @@ fn main() -> ExitCode {
             json,
             shapes,
         } => commands::modes(&scenario, json, shapes),
+        Command::Sweep { action, args } => match action {
+            Some(sweep::SweepAction::Merge(m)) => sweep::merge(&m),
+            None => sweep::sweep(&args),
+        },
         Command::Keys => {
             print!("{}", scenario::keys_markdown());
             Ok(commands::Outcome::Ok)
