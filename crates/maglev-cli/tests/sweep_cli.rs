@@ -622,3 +622,54 @@ fn bad_input_is_rejected_before_anything_runs() {
     );
     only(&d.join("mine"), &["notes.txt"]);
 }
+
+/// The 1.6 km ODU route (60 simply supported 27 m spans, given as `{ count = 60, length = 27.0 }`)
+/// runs end to end in a sweep, and every span, identical and starting at rest, responds alike.
+#[test]
+fn the_sixty_span_route_runs_end_to_end() {
+    let d = tmp("route");
+    let sc = scenario("odu_route.toml");
+    ok(&maglev(
+        &[
+            "sweep",
+            "--quiet",
+            "--scenario",
+            &sc,
+            "--vary",
+            "motion.speed=20,25",
+            "--out",
+            "r",
+        ],
+        &d,
+    ));
+    let (header, rows) = read_csv(&d.join("r/sweep.csv"));
+    assert!(header.iter().any(|h| h == "spans.60.dynamic_amplification"));
+    assert!(!header.iter().any(|h| h == "spans.61.dynamic_amplification"));
+    for row in &rows {
+        let row = row_map(&header, row);
+        assert_eq!(row["status"], "ok", "{}", row["reason"]);
+        assert_eq!(row["simulated_time"], "82.0");
+        let col = |name: &str| -> Vec<f64> {
+            (1..=60)
+                .map(|k| row[&format!("spans.{k}.{name}")].parse().unwrap())
+                .collect()
+        };
+        for name in [
+            "dynamic_amplification",
+            "static_midspan_deflection",
+            "midspan_max_deflection",
+        ] {
+            let v = col(name);
+            let (lo, hi) = v.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+                (a.min(x), b.max(x))
+            });
+            assert!(
+                hi > 0.0 && (hi - lo) <= 1e-9 * hi,
+                "{name} at {} m/s: {lo} .. {hi}",
+                row["motion.speed"]
+            );
+        }
+        let daf = col("dynamic_amplification")[0];
+        assert!(daf > 1.0 && daf < 1.2, "DAF {daf}");
+    }
+}

@@ -697,7 +697,7 @@ fn svg_plot(
                 _ => merged.push((r.speed, r.excitation, label)),
             }
         }
-        for (speed, excitation, label) in merged {
+        for (i, (speed, excitation, label)) in merged.into_iter().enumerate() {
             let color = if excitation == "span_passing" {
                 RGBColor(200, 30, 30)
             } else {
@@ -714,7 +714,8 @@ fn svg_plot(
             chart
                 .draw_series(std::iter::once(Text::new(
                     label,
-                    (speed, y1),
+                    // Staggered so that labels of neighbouring marks do not overlap.
+                    (speed, y1 - (i % 3) as f64 * 0.04 * (y1 - y0)),
                     ("sans-serif", 11).into_font().color(&color),
                 )))
                 .map_err(|e| err(&e))?;
