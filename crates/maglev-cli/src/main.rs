@@ -9,6 +9,7 @@ use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+const SWEEP_EXIT_CODES: &str = "Exit codes: 0 the table is complete (runs that failed physically or were invalid are rows with their status and reason); 2 bad input or usage.";
 const EXIT_CODES: &str = "Exit codes: 0 success; 1 the simulation ran but failed physically (gap closed, levitation lost, current limit, divergence); 2 bad input or usage.";
 
 #[derive(Parser)]
@@ -53,7 +54,7 @@ enum Command {
     /// Run a grid of scenarios (--vary KEY=SPEC ...) in parallel; write sweep.csv, plots,
     /// sweep.html and sweep.json into --out. `maglev sweep merge DIR...` joins --shard tables.
     #[command(
-        after_help = EXIT_CODES,
+        after_help = SWEEP_EXIT_CODES,
         args_conflicts_with_subcommands = true,
         subcommand_negates_reqs = true
     )]

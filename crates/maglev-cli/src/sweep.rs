@@ -44,13 +44,14 @@ pub enum Format {
     Csv,
     /// `sweep.parquet` (typed columns: numbers as doubles or 64-bit integers, booleans, text).
     Parquet,
-    /// Both.
+    /// `sweep.csv` and `sweep.parquet`.
     Both,
 }
 
 /// Options of `maglev sweep`.
 #[derive(clap::Args, Clone)]
 pub struct SweepArgs {
+    /// The scenario and its fixed overrides.
     #[command(flatten)]
     pub scenario: ScenarioArgs,
     /// Vary a scenario key (any key --set accepts): KEY=SPEC with SPEC a list of TOML values
@@ -91,6 +92,9 @@ pub struct SweepArgs {
 pub enum SweepAction {
     /// Join the partial tables of `maglev sweep --shard I/N` into the table one machine would
     /// have written; checks that every run is there once and that all come from one grid.
+    #[command(
+        after_help = "Exit codes: 0 merged; 2 bad input (inputs from different scenarios or grids, missing or duplicated runs)."
+    )]
     Merge(MergeArgs),
 }
 
@@ -603,8 +607,7 @@ fn finish(
         error: counts[Status::Error as usize],
     });
     let report = if meta.complete {
-        let speed_axis = meta.grid.axes.first().is_some_and(|a| a.key == "motion.speed");
-        let report = study.report(meta.resonance_basis.as_ref(), speed_axis);
+        let report = study.report(meta.resonance_basis.as_ref());
         let plots = study.plots(&report)?;
         if !plots.is_empty() {
             std::fs::create_dir_all(staging.path("plots"))?;

@@ -30,6 +30,8 @@ use std::fmt::Write as _;
 pub const MODES: usize = 6;
 /// Harmonics k used for resonance speeds.
 pub const HARMONICS: usize = 4;
+/// The key of speed studies.
+const SPEED: &str = "motion.speed";
 /// At most this many `ride.*` columns are plotted.
 const MAX_RIDE_PLOTS: usize = 12;
 
@@ -83,9 +85,10 @@ impl Basis {
         Some(Self {
             frequencies_hz,
             span_lengths: distinct(s.guideway.spans.clone()),
+            // Rounded to the nanometre: 3.03 - 1.53 is 1.5, not 1.4999999999999996.
             load_pitch: distinct(offsets)
                 .windows(2)
-                .map(|w| w[1] - w[0])
+                .map(|w| ((w[1] - w[0]) * 1e9).round() / 1e9)
                 .min_by(f64::total_cmp),
         })
     }
@@ -200,10 +203,10 @@ pub struct Worst {
 /// What the report says beyond the table.
 pub struct Report {
     worst: Option<Worst>,
-    speed_axis: bool,
+    /// `motion.speed` is a varied key.
+    speed_varied: bool,
     basis: Option<Basis>,
     resonances: Vec<Resonance>,
-    axes: Vec<String>,
 }
 
 impl Report {
@@ -217,7 +220,7 @@ impl Report {
                 "run": w.run,
                 "point": w.point.iter().map(|(k, v)| json!({"key": k, "value": v})).collect::<Vec<_>>(),
             })),
-            "resonance_speeds": self.speed_axis.then(|| json!({
+            "resonance_speeds": self.speed_varied.then(|| json!({
                 "formula": "span passing v = f_n L / k; load spacing v = f_n d / k",
                 "in_swept_range": self.resonances,
             })),
@@ -227,7 +230,7 @@ impl Report {
     /// Print the worst point and the resonance speeds.
     pub fn print(&self) {
         if let Some(w) = &self.worst {
-            let what = if self.axes.iter().any(|a| a == "motion.speed") {
+            let what = if self.speed_varied {
                 "worst speed"
             } else {
                 "worst point"
@@ -241,7 +244,7 @@ impl Report {
                 significant(w.value)
             );
         }
-        if self.speed_axis {
+        if self.speed_varied {
             if self.resonances.is_empty() {
                 println!("no resonance speed (v = f_n L / k, v = f_n d / k) in the swept range");
             } else {
@@ -354,7 +357,7 @@ impl Study {
 
     /// The worst point (largest peak body acceleration, or else largest dynamic amplification,
     /// among the runs that ended `ok`) and the resonance speeds in the swept range.
-    pub fn report(&self, basis: Option<&Basis>, speed_axis: bool) -> Report {
+    pub fn report(&self, basis: Option<&Basis>) -> Report {
         let pick = ["max_abs_body_accel", "max_dynamic_amplification"]
             .iter()
             .find_map(|name| {
@@ -377,12 +380,13 @@ impl Study {
             run: p.run,
             point: self.axes.iter().cloned().zip(p.axes.iter().cloned()).collect(),
         });
-        let resonances = match (basis, speed_axis) {
-            (Some(b), true) => {
+        let speed = self.axes.iter().position(|a| a == SPEED);
+        let resonances = match (basis, speed) {
+            (Some(b), Some(i)) => {
                 let xs: Vec<f64> = self
                     .points
                     .iter()
-                    .filter_map(|p| p.axes[0].parse().ok())
+                    .filter_map(|p| p.axes[i].parse().ok())
                     .collect();
                 let lo = xs.iter().copied().fold(f64::INFINITY, f64::min);
                 let hi = xs.iter().copied().fold(f64::NEG_INFINITY, f64::max);
@@ -392,10 +396,9 @@ impl Study {
         };
         Report {
             worst,
-            speed_axis,
+            speed_varied: speed.is_some(),
             basis: basis.cloned(),
             resonances,
-            axes: self.axes.clone(),
         }
     }
 
@@ -454,7 +457,7 @@ impl Study {
                 &x_label,
                 &metric.label,
                 &lines,
-                &report.resonances,
+                if x_key == SPEED { &report.resonances } else { &[] },
                 &categories,
             )?;
             out.push(Plot {
@@ -505,19 +508,15 @@ impl Study {
             let _ = writeln!(
                 h,
                 "<p><b>Worst {}:</b> {} (run {}): {} {}</p>",
-                if report.axes.iter().any(|a| a == "motion.speed") {
-                    "speed"
-                } else {
-                    "point"
-                },
+                if report.speed_varied { "speed" } else { "point" },
                 at.join(", "),
                 w.run,
                 e(&w.label),
                 significant(w.value)
             );
         }
-        if report.speed_axis {
-            let _ = writeln!(h, "<h2>Resonance speeds</h2>\n<p>Span passing v = f<sub>n</sub> L / k, load spacing v = f<sub>n</sub> d / k, for the {MODES} lowest distinct guideway frequencies and k = 1..{HARMONICS}, within the swept range (dashed lines in the plots: red span passing, blue load spacing).</p>");
+        if report.speed_varied {
+            let _ = writeln!(h, "<h2>Resonance speeds</h2>\n<p>Span passing v = f<sub>n</sub> L / k, load spacing v = f<sub>n</sub> d / k, for the {MODES} lowest distinct guideway frequencies and k = 1..{HARMONICS}, within the swept range (dashed lines in the plots against <code>motion.speed</code>: red span passing, blue load spacing).</p>");
             if let Some(b) = &report.basis {
                 let _ = writeln!(
                     h,
