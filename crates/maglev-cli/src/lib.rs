@@ -9,6 +9,7 @@ pub mod progress;
 pub mod report;
 pub mod ride_cmd;
 pub mod scenario;
+pub mod sweep;
 
 use std::path::PathBuf;
 

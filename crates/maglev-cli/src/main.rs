@@ -4,12 +4,13 @@
 //! lost, current limit, divergence); 2 bad input or usage; 3 `maglev ride --fail-on-criterion`
 //! and a ride criterion failed.
 
-use maglev_cli::{commands, ride_cmd, scenario, ScenarioArgs};
+use maglev_cli::{commands, ride_cmd, scenario, sweep, ScenarioArgs};
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+const SWEEP_EXIT_CODES: &str = "Exit codes: 0 the table is complete (runs that failed physically or were invalid are rows with their status and reason); 2 bad input or usage.";
 const EXIT_CODES: &str = "Exit codes: 0 success; 1 the simulation ran but failed physically (gap closed, levitation lost, current limit, divergence); 2 bad input or usage; 3 `maglev ride --fail-on-criterion` and the 0.05 g peak or a PSD criterion failed.";
 
 #[derive(Parser)]
@@ -59,6 +60,19 @@ enum Command {
         #[arg(long, value_name = "FILE")]
         shapes: Option<PathBuf>,
     },
+    /// Run a grid of scenarios (--vary KEY=SPEC ...) in parallel; write sweep.csv, plots,
+    /// sweep.html and sweep.json into --out. `maglev sweep merge DIR...` joins --shard tables.
+    #[command(
+        after_help = SWEEP_EXIT_CODES,
+        args_conflicts_with_subcommands = true,
+        subcommand_negates_reqs = true
+    )]
+    Sweep {
+        #[command(subcommand)]
+        action: Option<sweep::SweepAction>,
+        #[command(flatten)]
+        args: sweep::SweepArgs,
+    },
     /// Print the scenario key reference (Markdown).
     Keys,
 }
@@ -87,6 +101,10 @@ fn main() -> ExitCode {
             json,
             shapes,
         } => commands::modes(&scenario, json, shapes),
+        Command::Sweep { action, args } => match action {
+            Some(sweep::SweepAction::Merge(m)) => sweep::merge(&m),
+            None => sweep::sweep(&args),
+        },
         Command::Keys => {
             print!("{}", scenario::keys_markdown());
             Ok(commands::Outcome::Ok)
