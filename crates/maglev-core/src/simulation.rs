@@ -209,6 +209,9 @@ pub struct Model {
     /// Where each load point is this step (scratch).
     locations: Vec<Option<Location>>,
     touched: Vec<bool>,
+    /// Structures active in the last step (all of them before the first), and a spare list.
+    active_structures: Vec<usize>,
+    spare_structures: Vec<usize>,
 }
 
 impl Model {
@@ -314,6 +317,8 @@ impl Model {
                 .collect(),
             point_offsets,
             touched: vec![false; n_struct],
+            active_structures: (0..n_struct).collect(),
+            spare_structures: Vec::new(),
         };
         model.prepare(0.0);
         model.system.solve_static().map_err(ModelError::Equilibrium)?;
@@ -354,26 +359,36 @@ impl Model {
         let v = motion.speed_at(t);
         let g = &self.guideway;
         let sys = &mut self.system;
-        // Locate every load point once; a structure is active while a point is on it.
-        self.touched.iter_mut().for_each(|t| *t = false);
+        // Locate every load point once; a structure is active while a point is on it. Only the
+        // structures active last step or touched now are visited (long routes).
+        let mut now = std::mem::take(&mut self.spare_structures);
+        now.clear();
         for i in 0..self.locations.len() {
             let loc = match self.point_same_as[i] {
                 Some(k) => self.locations[k],
                 None => g.locate(x_ref + self.point_offsets[i]),
             };
             if let Some(l) = &loc {
-                self.touched[l.structure] = true;
+                if !self.touched[l.structure] {
+                    self.touched[l.structure] = true;
+                    now.push(l.structure);
+                }
             }
             self.locations[i] = loc;
         }
-        for (s, &on) in self.touched.iter().enumerate() {
-            sys.set_active(s, on);
-            if on {
-                let o = sys.block_offset(s);
-                let n = g.structures[s].n_modes();
-                sys.f_ext[o..o + n].iter_mut().for_each(|f| *f = 0.0);
+        for &s in &self.active_structures {
+            if !self.touched[s] {
+                sys.set_active(s, false);
             }
         }
+        for &s in &now {
+            sys.set_active(s, true);
+            let o = sys.block_offset(s);
+            let n = g.structures[s].n_modes();
+            sys.f_ext[o..o + n].iter_mut().for_each(|f| *f = 0.0);
+            self.touched[s] = false;
+        }
+        self.spare_structures = std::mem::replace(&mut self.active_structures, now);
         sys.connectors.clear();
         let mut locs = self.locations.iter();
         match &self.scenario.vehicle {

@@ -894,7 +894,9 @@ impl CoupledSystem {
                 sc.jinv.resize(nc * nc, 0.0);
                 let mut col = vec![0.0; nc];
                 for k in 0..nc {
-                    col.iter_mut().enumerate().for_each(|(i, c)| *c = if i == k { 1.0 } else { 0.0 });
+                    col.iter_mut()
+                        .enumerate()
+                        .for_each(|(i, c)| *c = if i == k { 1.0 } else { 0.0 });
                     lu_apply(&sc.lu, &sc.piv, &mut col, nc);
                     for i in 0..nc {
                         sc.jinv[i * nc + k] = col[i];
