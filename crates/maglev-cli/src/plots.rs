@@ -82,7 +82,8 @@ pub const FIGURES: [(&str, &str); 5] = [
     ("position", "Position of the vehicle's reference point on the guideway against time, with the supports."),
 ];
 
-fn register_font() {
+/// Register the compiled-in font under "sans-serif" (once): plotters draws no text without it.
+pub fn register_font() {
     static ONCE: std::sync::Once = std::sync::Once::new();
     ONCE.call_once(|| {
         // The font is compiled in; a failure would show as missing figures, not a crash.

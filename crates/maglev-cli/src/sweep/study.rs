@@ -404,6 +404,7 @@ impl Study {
 
     /// One SVG per metric that has a value in some `ok` run, against the first varied key.
     pub fn plots(&self, report: &Report) -> Result<Vec<Plot>> {
+        crate::plots::register_font();
         let ok: Vec<&Point> = self.points.iter().filter(|p| p.status == Status::Ok).collect();
         let numeric = ok.iter().all(|p| p.axes[0].parse::<f64>().is_ok());
         let mut categories: Vec<String> = Vec::new();
