@@ -4,6 +4,7 @@ use crate::output::{num, write_csv, write_json, Staging};
 use crate::scenario::{self, Loaded};
 use crate::ScenarioArgs;
 use anyhow::{anyhow, Result};
+use maglev_core::diagnostics;
 use maglev_core::guideway::Support;
 use maglev_core::levitation::OperatingPoint;
 use maglev_core::paper;
@@ -21,7 +22,7 @@ pub enum Outcome {
     PhysicalFailure,
 }
 
-fn load(args: &ScenarioArgs) -> Result<Loaded> {
+pub(crate) fn load(args: &ScenarioArgs) -> Result<Loaded> {
     scenario::load(args.scenario.as_deref(), &args.set)
 }
 
@@ -38,6 +39,62 @@ fn maglev_modes(model: &Model) -> Option<VehicleModes> {
     Some(vehicle_modes(v, &mats, &model.operating_points))
 }
 
+/// The refusal of an unstable levitation loop (a run or check without `--allow-unstable`).
+pub(crate) fn instability(vm: &VehicleModes, source: &str) -> Option<anyhow::Error> {
+    (!vm.stable && vm.max_real_part > 0.0).then(|| anyhow!(
+        "invalid scenario {source}:\n  levitation.proportional_gain / levitation.derivative_gain: the linearised levitation loop is unstable (largest eigenvalue real part {} 1/s); check the gains against the open-loop negative stiffness (`maglev modes`), or pass --allow-unstable to study the instability",
+        if vm.max_real_part < 1e6 { format!("{:+.3}", vm.max_real_part) } else { format!("{:+.3e}", vm.max_real_part) }
+    ))
+}
+
+/// Closed-loop verdict in words.
+pub(crate) fn stability_words(vm: &VehicleModes) -> &'static str {
+    if vm.stable {
+        "stable"
+    } else if vm.max_real_part > 0.0 {
+        "UNSTABLE"
+    } else {
+        "marginally stable (zero linear stiffness or damping)"
+    }
+}
+
+/// Per-magnet levitation figures as JSON (`maglev modes --json`, `maglev check --json`).
+pub(crate) fn levitation_json(ops: &[OperatingPoint]) -> Vec<Value> {
+    ops.iter()
+        .enumerate()
+        .map(|(j, op)| {
+            json!({
+                "magnet": j + 1,
+                "static_force": op.static_force,
+                "bias_current": op.bias_current,
+                "negative_stiffness": op.negative_stiffness,
+                "control_stiffness": op.control_stiffness,
+                "control_damping": op.control_damping,
+                "net_stiffness": op.stiffness,
+                "damping": op.damping,
+            })
+        })
+        .collect()
+}
+
+/// Per-magnet levitation figures as a text table.
+pub(crate) fn print_levitation(ops: &[OperatingPoint]) {
+    println!("levitation per magnet (linearised at the nominal gap):");
+    println!("  magnet  static force (N)  bias current (A)  negative stiffness (N/m)  control stiffness (N/m)  control damping (N s/m)  net stiffness (N/m)");
+    for (j, op) in ops.iter().enumerate() {
+        println!(
+            "  {:>6}  {:>16.1}  {:>16.3}  {:>24.4e}  {:>23.4e}  {:>23.4e}  {:>19.4e}",
+            j + 1,
+            op.static_force,
+            op.bias_current,
+            op.negative_stiffness,
+            op.control_stiffness,
+            op.control_damping,
+            op.stiffness
+        );
+    }
+}
+
 /// `maglev run`.
 pub fn run(
     args: &ScenarioArgs,
@@ -48,14 +105,14 @@ pub fn run(
 ) -> Result<Outcome> {
     let loaded = load(args)?;
     let model = build(&loaded)?;
-    if let Some(vm) = maglev_modes(&model) {
-        if !vm.stable && !allow_unstable && vm.max_real_part > 0.0 {
-            return Err(anyhow!(
-                "invalid scenario {}:\n  levitation.proportional_gain / levitation.derivative_gain: the linearised levitation loop is unstable (largest eigenvalue real part {:+.3} 1/s); check the gains against the open-loop negative stiffness (`maglev modes`), or pass --allow-unstable to study the instability",
-                loaded.source,
-                vm.max_real_part
-            ));
+    if let Some(e) = maglev_modes(&model).and_then(|vm| instability(&vm, &loaded.source)) {
+        if !allow_unstable {
+            return Err(e);
         }
+    }
+    let derived = diagnostics::Derived::of(&model);
+    for w in diagnostics::warnings(&model, &derived, &Default::default()) {
+        eprintln!("warning: {w}");
     }
     let target = out.unwrap_or_else(|| PathBuf::from(&loaded.scenario.name));
     let staging = Staging::new(&target, force)?;
@@ -84,6 +141,9 @@ pub fn run(
     write_json(&staging.path("summary.json"), &summary)?;
     let dir = staging.commit()?;
     print_summary(&loaded, &res, wall, &dir);
+    if let Some(f) = &res.failure {
+        eprintln!("error: the simulation failed {f}");
+    }
     Ok(if res.failure.is_some() {
         Outcome::PhysicalFailure
     } else {
@@ -110,7 +170,7 @@ pub fn summary_json(l: &Loaded, res: &RunOutput, ops: &[OperatingPoint]) -> Valu
         .collect();
     let mut v = json!({
         "status": if res.failure.is_some() { "failed" } else { "ok" },
-        "failure": res.failure.as_ref().map(|f| json!({"time": num(f.time), "position": num(f.position), "reason": f.reason})),
+        "failure": res.failure.as_ref().map(|f| json!({"time": num(f.time), "position": num(f.position), "magnet": f.magnet, "quantity": f.quantity, "value": num(f.value), "reason": f.reason})),
         "scenario": l.scenario.name,
         "source": l.source,
         "software_version": env!("CARGO_PKG_VERSION"),
@@ -122,6 +182,7 @@ pub fn summary_json(l: &Loaded, res: &RunOutput, ops: &[OperatingPoint]) -> Valu
         "static_midspan_deflection": s.spans.iter().map(|x| num(x.static_midspan_deflection)).collect::<Vec<_>>(),
         "dynamic_amplification": s.spans.iter().map(|x| num(x.dynamic_amplification)).collect::<Vec<_>>(),
         "defaults_used": l.defaults_used,
+        "warnings": s.warnings.iter().map(|w| json!({"key": w.key, "message": w.message})).collect::<Vec<_>>(),
     });
     if let Some(a) = s.max_abs_body_accel {
         v["max_abs_body_accel"] = num(a);
@@ -232,16 +293,7 @@ pub fn modes(args: &ScenarioArgs, as_json: bool, shapes: Option<PathBuf>) -> Res
                 "max_real_part": vm.max_real_part,
                 "paper_madymo_hz": {"heave": paper::MADYMO_BODY_HZ[0], "pitch": paper::MADYMO_BODY_HZ[1], "roll": paper::MADYMO_BODY_HZ[2]},
                 "paper_nastran_hz": {"heave": paper::NASTRAN_BODY_HZ[0], "pitch": paper::NASTRAN_BODY_HZ[1], "roll": paper::NASTRAN_BODY_HZ[2]},
-                "levitation": ops.iter().enumerate().map(|(j, op)| json!({
-                    "magnet": j + 1,
-                    "static_force": op.static_force,
-                    "bias_current": op.bias_current,
-                    "negative_stiffness": op.negative_stiffness,
-                    "control_stiffness": op.control_stiffness,
-                    "control_damping": op.control_damping,
-                    "net_stiffness": op.stiffness,
-                    "damping": op.damping,
-                })).collect::<Vec<_>>(),
+                "levitation": levitation_json(ops),
             });
         }
         println!("{}", serde_json::to_string_pretty(&v)?);
@@ -292,29 +344,10 @@ pub fn modes(args: &ScenarioArgs, as_json: bool, shapes: Option<PathBuf>) -> Res
                 paper::NASTRAN_BODY_HZ[q]
             );
         }
-        println!("levitation per magnet (linearised at the nominal gap):");
-        println!("  magnet  static force (N)  bias current (A)  negative stiffness (N/m)  control stiffness (N/m)  control damping (N s/m)  net stiffness (N/m)");
-        for (j, op) in ops.iter().enumerate() {
-            println!(
-                "  {:>6}  {:>16.1}  {:>16.3}  {:>24.4e}  {:>23.4e}  {:>23.4e}  {:>19.4e}",
-                j + 1,
-                op.static_force,
-                op.bias_current,
-                op.negative_stiffness,
-                op.control_stiffness,
-                op.control_damping,
-                op.stiffness
-            );
-        }
+        print_levitation(ops);
         println!(
             "closed loop: {} (largest eigenvalue real part {:+.4} 1/s)",
-            if vm.stable {
-                "stable"
-            } else if vm.max_real_part > 0.0 {
-                "UNSTABLE"
-            } else {
-                "marginally stable (zero linear stiffness or damping)"
-            },
+            stability_words(vm),
             vm.max_real_part
         );
     }

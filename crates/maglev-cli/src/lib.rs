@@ -1,6 +1,7 @@
 //! File formats and commands of the `maglev` CLI: scenario TOML, output files, subcommands.
 //! The physics is in `maglev-core`; this crate only reads, writes and prints.
 
+pub mod check;
 pub mod commands;
 pub mod output;
 pub mod scenario;

@@ -3,7 +3,7 @@
 //! Exit codes: 0 success; 1 the simulation ran but failed physically (gap closed, levitation
 //! lost, current limit, divergence); 2 bad input or usage.
 
-use maglev_cli::{commands, scenario, ScenarioArgs};
+use maglev_cli::{check, commands, scenario, ScenarioArgs};
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -50,6 +50,20 @@ enum Command {
         #[arg(long, value_name = "FILE")]
         shapes: Option<PathBuf>,
     },
+    /// Validate a scenario without running it; print the derived figures (masses, static loads,
+    /// levitation stiffness and damping, natural frequencies, time step against them, stability),
+    /// the defaults filled in and the warnings. Exit 0 if valid (even with warnings), 2 if not.
+    #[command(after_help = EXIT_CODES)]
+    Check {
+        #[command(flatten)]
+        scenario: ScenarioArgs,
+        /// Print JSON instead of text (also for an invalid scenario: `"valid": false`).
+        #[arg(long)]
+        json: bool,
+        /// Accept an unstable linearised levitation loop (as `run --allow-unstable` does).
+        #[arg(long)]
+        allow_unstable: bool,
+    },
     /// Print the scenario key reference (Markdown).
     Keys,
 }
@@ -76,6 +90,11 @@ fn main() -> ExitCode {
             json,
             shapes,
         } => commands::modes(&scenario, json, shapes),
+        Command::Check {
+            scenario,
+            json,
+            allow_unstable,
+        } => check::check(&scenario, json, allow_unstable),
         Command::Keys => {
             print!("{}", scenario::keys_markdown());
             Ok(commands::Outcome::Ok)

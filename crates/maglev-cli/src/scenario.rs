@@ -100,10 +100,37 @@ struct RawScenario {
 }
 
 #[derive(Debug, Deserialize, Serialize)]
-#[serde(untagged)]
+#[serde(untagged, try_from = "toml::Value")]
 enum RawSpan {
     Length(f64),
     Repeat { count: i64, length: f64 },
+}
+
+impl TryFrom<toml::Value> for RawSpan {
+    type Error = String;
+    fn try_from(v: toml::Value) -> std::result::Result<Self, String> {
+        let number = |v: &toml::Value| match v {
+            toml::Value::Float(x) => Some(*x),
+            toml::Value::Integer(i) => Some(*i as f64),
+            _ => None,
+        };
+        if let Some(l) = number(&v) {
+            return Ok(RawSpan::Length(l));
+        }
+        if let toml::Value::Table(t) = &v {
+            if let (Some(toml::Value::Integer(count)), Some(length), 2) =
+                (t.get("count"), t.get("length").and_then(number), t.len())
+            {
+                return Ok(RawSpan::Repeat {
+                    count: *count,
+                    length,
+                });
+            }
+        }
+        Err(format!(
+            "must be a span length in m (e.g. 27.0) or {{ count = N, length = L }} with N a whole number (got {v})"
+        ))
+    }
 }
 
 #[derive(Debug, Default, Deserialize, Serialize)]
@@ -278,9 +305,12 @@ pub fn parse(text: &str, source: &str, stem: &str, sets: &[String]) -> Result<Lo
         }
         .into());
     }
-    let raw: RawScenario = toml::Value::Table(doc)
+    let raw: RawScenario = toml::Value::Table(doc.clone())
         .try_into()
-        .map_err(|e: toml::de::Error| anyhow!("{source}: {}", e.to_string().trim_end()))?;
+        .map_err(|e: toml::de::Error| ScenarioErrors {
+            source: source.into(),
+            problems: vec![type_problem(&doc, &e)],
+        })?;
     let mut v = Validator {
         problems: Vec::new(),
         defaults: Vec::new(),
@@ -368,6 +398,76 @@ fn apply_set(doc: &mut toml::Table, s: &str) -> Result<()> {
     Ok(())
 }
 
+/// The message of a deserialisation error (`invalid type: ..., expected f64`) and the key path
+/// it names (`in \`a.b\``), if any.
+fn split_de_error(e: &toml::de::Error) -> (String, Option<String>) {
+    let text = e.to_string();
+    let mut reason = Vec::new();
+    let mut path = None;
+    for line in text.lines() {
+        match line.strip_prefix("in `").and_then(|r| r.strip_suffix('`')) {
+            Some(p) => path = Some(p.to_string()),
+            None if !line.trim().is_empty() => reason.push(line.trim()),
+            None => {}
+        }
+    }
+    // Say what the user writes, not the Rust type.
+    let mut reason = reason
+        .join("; ")
+        .replace("expected f64", "expected a number")
+        .replace("expected i64", "expected a whole number");
+    while let Some(i) = reason.find("struct Raw") {
+        let end = reason[i + 10..]
+            .find(|c: char| !c.is_alphanumeric())
+            .map_or(reason.len(), |e| i + 10 + e);
+        reason.replace_range(i..end, "a table");
+    }
+    (reason, path)
+}
+
+/// The key and reason of a value of the wrong type. Serde's path has no array indices
+/// (`vehicle.magnets.mass`), so each entry of the array it goes through is tried alone to
+/// find the one at fault (`vehicle.magnets[3].mass`).
+fn type_problem(doc: &toml::Table, e: &toml::de::Error) -> (String, String) {
+    fn first_bad<T: serde::de::DeserializeOwned>(items: &[toml::Value]) -> Option<(usize, toml::de::Error)> {
+        items
+            .iter()
+            .enumerate()
+            .find_map(|(i, v)| v.clone().try_into::<T>().err().map(|e| (i, e)))
+    }
+    let (reason, path) = split_de_error(e);
+    let Some(path) = path else {
+        return ("(scenario)".into(), reason);
+    };
+    type FindBad = fn(&[toml::Value]) -> Option<(usize, toml::de::Error)>;
+    let arrays: [(&str, FindBad); 5] = [
+        ("guideway.spans", first_bad::<RawSpan>),
+        ("vehicle.forces", first_bad::<RawForce>),
+        ("vehicle.bogies", first_bad::<RawBogie>),
+        ("vehicle.magnets", first_bad::<RawMagnet>),
+        ("vehicle.springs", first_bad::<RawSpring>),
+    ];
+    for (array, find) in arrays {
+        if path != array && !path.starts_with(&format!("{array}.")) {
+            continue;
+        }
+        let (table, name) = array.split_once('.').expect("dotted");
+        let items = doc
+            .get(table)
+            .and_then(|t| t.get(name))
+            .and_then(|a| a.as_array());
+        if let Some((i, e)) = items.and_then(|a| find(a)) {
+            let (reason, inner) = split_de_error(&e);
+            let key = match inner {
+                Some(field) => format!("{array}[{i}].{field}"),
+                None => format!("{array}[{i}]"),
+            };
+            return (key, reason);
+        }
+    }
+    (path, reason)
+}
+
 /// Report keys not in [`KEYS`], suggesting the closest known key.
 fn check_keys(v: &toml::Value, prefix: &str, problems: &mut Vec<(String, String)>) {
     let toml::Value::Table(t) = v else { return };
@@ -398,25 +498,30 @@ fn check_keys(v: &toml::Value, prefix: &str, problems: &mut Vec<(String, String)
         if is_leaf {
             continue;
         }
+        let is_array = KEYS.iter().any(|d| d.key.starts_with(&format!("{generic}[].")));
         match val {
-            toml::Value::Table(_) => check_keys(val, &generic, problems),
-            toml::Value::Array(items) => {
+            toml::Value::Table(_) if !is_array => check_keys(val, &generic, problems),
+            toml::Value::Array(items) if is_array => {
                 for (i, item) in items.iter().enumerate() {
-                    if let toml::Value::Table(tt) = item {
-                        for kk in tt.keys() {
-                            let p = format!("{generic}[].{kk}");
-                            if !KEYS.iter().any(|d| d.key == p) {
-                                let s = closest(&p)
-                                    .map(|s| {
-                                        format!(" (did you mean `{}`?)", s.replace("[]", &format!("[{i}]")))
-                                    })
-                                    .unwrap_or_default();
-                                problems.push((format!("{generic}[{i}].{kk}"), format!("unknown key{s}")));
-                            }
+                    let toml::Value::Table(tt) = item else {
+                        problems.push((format!("{generic}[{i}]"), "expected a table".into()));
+                        continue;
+                    };
+                    for kk in tt.keys() {
+                        let p = format!("{generic}[].{kk}");
+                        if !KEYS.iter().any(|d| d.key == p) {
+                            let s = closest(&p)
+                                .map(|s| format!(" (did you mean `{}`?)", s.replace("[]", &format!("[{i}]"))))
+                                .unwrap_or_default();
+                            problems.push((format!("{generic}[{i}].{kk}"), format!("unknown key{s}")));
                         }
                     }
                 }
             }
+            _ if is_array => problems.push((
+                path,
+                format!("expected an array of tables ([[{generic}]] sections)"),
+            )),
             _ => problems.push((path, "expected a table".into())),
         }
     }
@@ -737,11 +842,11 @@ impl Validator {
                 Magnet {
                     bogie: index(self, k("bogie"), m.bogie),
                     x: self.required(&k("x"), m.x),
-                    y: m.y.unwrap_or(0.0),
+                    y: self.or_default(&k("y"), m.y, 0.0),
                     mass: self.required(&k("mass"), m.mass),
                     stiffness: self.required(&k("stiffness"), m.stiffness),
-                    damping: m.damping.unwrap_or(0.0),
-                    length: m.length.unwrap_or(1.0),
+                    damping: self.or_default(&k("damping"), m.damping, 0.0),
+                    length: self.or_default(&k("length"), m.length, 1.0),
                 }
             })
             .collect();
@@ -759,12 +864,15 @@ impl Validator {
                     }
                     (Some(c), None) => SpringDamping::Coefficient(c),
                     (None, Some(z)) => SpringDamping::Ratio(z),
-                    (None, None) => SpringDamping::Ratio(0.0),
+                    (None, None) => {
+                        self.defaults.push(format!("{} = 0", k("damping_ratio")));
+                        SpringDamping::Ratio(0.0)
+                    }
                 };
                 SecondarySpring {
                     bogie: index(self, k("bogie"), s.bogie),
                     x: self.required(&k("x"), s.x),
-                    y: s.y.unwrap_or(0.0),
+                    y: self.or_default(&k("y"), s.y, 0.0),
                     stiffness: self.required(&k("stiffness"), s.stiffness),
                     damping,
                 }
@@ -797,7 +905,10 @@ impl Validator {
                 110.0 / 0.0254,
             ),
             derivative_gain: self.or_default("levitation.derivative_gain", l.derivative_gain, 1.5 / 0.0254),
-            spread_over_length: l.spread_over_length.unwrap_or(false),
+            spread_over_length: l.spread_over_length.unwrap_or_else(|| {
+                self.defaults.push("levitation.spread_over_length = false".into());
+                false
+            }),
             max_gap: self.or_default("levitation.max_gap", l.max_gap, 0.02),
             max_current: self.or_default("levitation.max_current", l.max_current, 100.0),
         };

@@ -3,6 +3,7 @@
 // Numerical kernels index several arrays in step; index loops read better there.
 #![allow(clippy::needless_range_loop)]
 
+pub mod diagnostics;
 pub mod guideway;
 pub mod levitation;
 pub mod motion;

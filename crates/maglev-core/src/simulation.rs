@@ -4,12 +4,16 @@
 //! currents, coupled system) -> [`Model::run`] (static equilibrium at t = 0, then Newmark steps)
 //! -> [`Record`] (named signals) -> [`Summary`] (post-processing).
 
+use crate::diagnostics::{self, Derived, PsdRequest, Warning};
 use crate::guideway::{Guideway, GuidewaySpec, Location};
 use crate::levitation::{Levitation, MagnetLaw, OperatingPoint};
 use crate::motion::SpeedProfile;
 use crate::problem::{Checker, Problem};
 use crate::solver::{BlockSpec, ConnectorLaw, CoupledSystem, SpringDamper, StepError};
 use crate::vehicle::{MaglevVehicle, PointForce, Vehicle, G};
+
+mod failure;
+pub use failure::Failure;
 
 /// Time stepping and output settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -81,19 +85,8 @@ pub enum ModelError {
     #[error(transparent)]
     Invalid(#[from] Problem),
     /// No static equilibrium could be found at t = 0.
-    #[error("no static equilibrium at t = 0: {0}")]
+    #[error("no static equilibrium at t = 0 ({0}): look for extreme values among guideway.*, vehicle.* and levitation.*")]
     Equilibrium(StepError),
-}
-
-/// A physical failure that ends a run early.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Failure {
-    /// Simulated time (s).
-    pub time: f64,
-    /// Reference-point position (m).
-    pub position: f64,
-    /// What happened, naming the magnet and quantity.
-    pub reason: String,
 }
 
 /// Recorded signals: one row per output instant, columns named by [`Record::channels`].
@@ -152,6 +145,8 @@ pub struct Summary {
     pub gap_range: Option<(f64, f64)>,
     /// Number of time steps taken.
     pub steps: u64,
+    /// Settings that make the results suspect ([`diagnostics::warnings`]).
+    pub warnings: Vec<Warning>,
 }
 
 /// Result of a run: the signals, the summary, and the failure if the run stopped early.
@@ -427,17 +422,7 @@ impl Model {
             let t_new = (step + 1) as f64 * dt;
             self.prepare(t_new);
             if let Err(e) = self.system.step() {
-                let reason = match (&e, &self.scenario.vehicle) {
-                    (StepError::NotConverged { connector, .. }, Vehicle::Maglev(..)) => {
-                        format!("magnet {}: levitation force diverged ({e})", connector + 1)
-                    }
-                    _ => e.to_string(),
-                };
-                failure = Some(Failure {
-                    time: t_new,
-                    position: self.scenario.motion.position(t_new),
-                    reason,
-                });
+                failure = Some(self.step_failure(&e, t_new));
                 break;
             }
             // Keep time an exact multiple of dt (no drift from repeated addition).
@@ -465,53 +450,6 @@ impl Model {
             summary,
             failure,
         }
-    }
-
-    fn check_failure(&self) -> Option<Failure> {
-        let Vehicle::Maglev(_, lev) = &self.scenario.vehicle else {
-            return None;
-        };
-        let t = self.system.time;
-        let pos = self.scenario.motion.position(t);
-        let fail = |reason: String| {
-            Some(Failure {
-                time: t,
-                position: pos,
-                reason,
-            })
-        };
-        for (j, law) in self.laws.iter().enumerate() {
-            let gap = self.system.r[j];
-            let rate = self.system.rdot[j];
-            if !gap.is_finite() {
-                return fail(format!("magnet {}: non-finite air gap", j + 1));
-            }
-            if gap <= 0.0 {
-                return fail(format!(
-                    "magnet {}: air gap closed (gap = {:.3} mm): the magnet strikes the guideway",
-                    j + 1,
-                    gap * 1e3
-                ));
-            }
-            if gap > lev.max_gap {
-                return fail(format!(
-                    "magnet {}: lost levitation (gap = {:.3} mm exceeds levitation.max_gap = {:.3} mm)",
-                    j + 1,
-                    gap * 1e3,
-                    lev.max_gap * 1e3
-                ));
-            }
-            let i = law.current(gap, rate);
-            if i > lev.max_current {
-                return fail(format!(
-                    "magnet {}: current {:.1} A exceeds levitation.max_current = {:.1} A",
-                    j + 1,
-                    i,
-                    lev.max_current
-                ));
-            }
-        }
-        None
     }
 
     fn n_spans(&self) -> usize {
@@ -670,6 +608,7 @@ impl Model {
             max_abs_body_accel,
             gap_range,
             steps: self.system.steps(),
+            warnings: diagnostics::warnings(self, &Derived::of(self), &PsdRequest::default()),
         }
     }
 }

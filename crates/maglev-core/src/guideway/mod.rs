@@ -61,6 +61,10 @@ impl Section {
     }
 }
 
+/// Most beam elements in one independent beam: its modes come from a dense eigenproblem,
+/// O(n^3) in time and O(n^2) in memory (about 30 s for 1000 elements on one core).
+pub const MAX_ELEMENTS_PER_BEAM: usize = 4000;
+
 /// Everything that defines a guideway.
 #[derive(Debug, Clone, PartialEq)]
 pub struct GuidewaySpec {
@@ -94,6 +98,19 @@ impl GuidewaySpec {
         c.positive("guideway.max_mode_frequency", self.max_mode_frequency);
         if self.elements_per_span == 0 {
             c.push("guideway.elements_per_span", "must be at least 1");
+        }
+        let per_beam = match self.support {
+            Support::Continuous => self.spans.len(),
+            Support::SimplySupported => 1,
+        }
+        .saturating_mul(self.elements_per_span);
+        if per_beam > MAX_ELEMENTS_PER_BEAM {
+            c.push(
+                "guideway.elements_per_span",
+                format!(
+                    "gives {per_beam} elements in one beam (spans x elements per span for a continuous guideway), more than {MAX_ELEMENTS_PER_BEAM}: its modes come from a dense eigenproblem (hours and GBs at that size); use fewer elements per span or guideway.support = \"simply_supported\""
+                ),
+            );
         }
         if !(self.damping_ratio.is_finite() && (0.0..1.0).contains(&self.damping_ratio)) {
             c.push(

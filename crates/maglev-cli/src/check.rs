@@ -1,0 +1,229 @@
+//! `maglev check`: validate a scenario without running it, and print what a run would use:
+//! masses, static loads, levitation linearisation, natural frequencies, the time step against
+//! them, the closed-loop verdict, every default filled in, and the warnings.
+
+use crate::commands::{self, Outcome};
+use crate::output::num;
+use crate::scenario::ScenarioErrors;
+use crate::ScenarioArgs;
+use anyhow::{anyhow, Result};
+use maglev_core::diagnostics::{self, Derived, Warning, MIN_STEPS_PER_PERIOD};
+use maglev_core::simulation::{Model, ModelError};
+use maglev_core::vehicle::{Vehicle, G};
+use serde_json::{json, Value};
+
+/// `maglev check`: exit 0 when the scenario is valid (whatever the warnings), 2 when not.
+pub fn check(args: &ScenarioArgs, as_json: bool, allow_unstable: bool) -> Result<Outcome> {
+    let (loaded, model) = match load_and_build(args) {
+        Ok(x) => x,
+        Err(e) => {
+            if as_json {
+                println!("{}", serde_json::to_string_pretty(&invalid_json(&e))?);
+            }
+            return Err(e);
+        }
+    };
+    let d = Derived::of(&model);
+    if let Some(vm) = &d.vehicle_modes {
+        if let Some(e) = commands::instability(vm, &loaded.source).filter(|_| !allow_unstable) {
+            if as_json {
+                println!("{}", serde_json::to_string_pretty(&invalid_json(&e))?);
+            }
+            return Err(e);
+        }
+    }
+    let warnings = diagnostics::warnings(&model, &d, &Default::default());
+    if as_json {
+        let v = report_json(&loaded, &model, &d, &warnings);
+        println!("{}", serde_json::to_string_pretty(&v)?);
+    } else {
+        print_report(&loaded, &model, &d, &warnings);
+    }
+    Ok(Outcome::Ok)
+}
+
+fn load_and_build(args: &ScenarioArgs) -> Result<(crate::scenario::Loaded, Model)> {
+    let loaded = commands::load(args)?;
+    let model = Model::new(loaded.scenario.clone()).map_err(|e| match e {
+        ModelError::Invalid(p) => anyhow::Error::new(ScenarioErrors {
+            source: loaded.source.clone(),
+            problems: vec![(p.key, p.reason)],
+        }),
+        e => anyhow!("invalid scenario {}:\n  {e}", loaded.source),
+    })?;
+    Ok((loaded, model))
+}
+
+/// `{"valid": false, "problems": [{"key", "reason"}]}`; a problem without a key (a TOML
+/// syntax error, an unreadable file) has `"key": null` and the whole message as its reason.
+fn invalid_json(e: &anyhow::Error) -> Value {
+    let problems: Vec<Value> = match e.downcast_ref::<ScenarioErrors>() {
+        Some(se) => se
+            .problems
+            .iter()
+            .map(|(k, r)| json!({"key": k, "reason": r}))
+            .collect(),
+        None => vec![json!({"key": null, "reason": format!("{e:#}").trim_end()})],
+    };
+    json!({"valid": false, "problems": problems})
+}
+
+fn report_json(l: &crate::scenario::Loaded, model: &Model, d: &Derived, warnings: &[Warning]) -> Value {
+    let run = &l.scenario.run;
+    let m = &d.masses;
+    let mut v = json!({
+        "valid": true,
+        "scenario": l.scenario.name,
+        "source": l.source,
+        "masses": {"total": num(m.total), "sprung": num(m.sprung), "bogies": num(m.bogies), "magnets": num(m.magnets)},
+        "static_loads": d.static_loads.iter().map(|&f| num(f)).collect::<Vec<_>>(),
+        "guideway": {
+            "modes_retained": d.guideway_hz.len(),
+            "max_mode_frequency": num(l.scenario.guideway.max_mode_frequency),
+            "lowest_hz": d.guideway_hz.first().map(|&f| num(f)),
+            "highest_hz": d.guideway_hz.last().map(|&f| num(f)),
+        },
+        "time_step": {
+            "time_step": num(run.time_step),
+            "highest_frequency_hz": num(d.highest_hz),
+            "dt_times_f_max": num(run.time_step * d.highest_hz),
+            "steps_per_period": num(d.steps_per_period()),
+            "period_error": num(d.period_error()),
+            "min_steps_per_period": MIN_STEPS_PER_PERIOD,
+        },
+        "output": {
+            "output_interval": num(run.output_interval),
+            "nyquist_hz": num(0.5 / run.output_interval),
+            "rows": rows(model),
+        },
+        "defaults_used": l.defaults_used,
+        "warnings": warnings.iter().map(|w| json!({"key": w.key, "message": w.message})).collect::<Vec<_>>(),
+    });
+    if !d.vehicle_hz.is_empty() {
+        v["vehicle"] = json!({
+            "lowest_hz": num(d.vehicle_hz[0]),
+            "highest_hz": num(d.vehicle_max_hz()),
+        });
+    }
+    if let Some(vm) = &d.vehicle_modes {
+        v["vehicle"]["modes"] = vm
+            .modes
+            .iter()
+            .map(|m| json!({"frequency_hz": num(m.frequency_hz), "label": m.label}))
+            .collect();
+        v["vehicle"]["stable"] = json!(vm.stable);
+        v["vehicle"]["max_real_part"] = num(vm.max_real_part);
+        v["vehicle"]["verdict"] = json!(commands::stability_words(vm));
+        v["levitation"] = json!(commands::levitation_json(&d.magnets));
+    }
+    v
+}
+
+/// Rows `maglev run` would write (t = 0 included).
+fn rows(model: &Model) -> u64 {
+    let r = &model.scenario.run;
+    let steps = (r.duration / r.time_step - 1e-9).ceil().max(1.0);
+    (steps / (r.output_interval / r.time_step).round()).floor() as u64 + 1
+}
+
+fn print_report(l: &crate::scenario::Loaded, model: &Model, d: &Derived, warnings: &[Warning]) {
+    let sc = &l.scenario;
+    println!("scenario {} ({}): valid", sc.name, l.source);
+    let m = &d.masses;
+    match &sc.vehicle {
+        Vehicle::MovingForce(_) => println!(
+            "vehicle: {} moving force(s), total {:.1} N ({:.1} kg equivalent)",
+            d.static_loads.len(),
+            m.total * G,
+            m.total
+        ),
+        Vehicle::SprungMass(_) => println!(
+            "vehicle: sprung mass {:.1} kg, static load {:.1} N",
+            m.sprung, d.static_loads[0]
+        ),
+        Vehicle::Maglev(v, _) => println!(
+            "masses: total {:.1} kg = body (on the secondary springs) {:.1} + {} bogies {:.1} + {} magnets {:.1}",
+            m.total,
+            m.sprung,
+            v.bogies.len(),
+            m.bogies,
+            v.magnets.len(),
+            m.magnets
+        ),
+    }
+    if !d.magnets.is_empty() {
+        let sum: f64 = d.static_loads.iter().sum();
+        println!(
+            "static magnet loads: {:.1} .. {:.1} N, sum {:.1} N = {:.6} x total weight",
+            d.static_loads.iter().copied().fold(f64::INFINITY, f64::min),
+            d.static_loads.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+            sum,
+            sum / (m.total * G)
+        );
+        commands::print_levitation(&d.magnets);
+    }
+    if let Some(vm) = &d.vehicle_modes {
+        println!(
+            "closed loop: {} (largest eigenvalue real part {:+.4} 1/s)",
+            commands::stability_words(vm),
+            vm.max_real_part
+        );
+    }
+    let gw = &d.guideway_hz;
+    match (gw.first(), gw.last()) {
+        (Some(lo), Some(hi)) => println!(
+            "guideway: {} modes retained below {} Hz: lowest {lo:.4} Hz, highest {hi:.4} Hz",
+            gw.len(),
+            sc.guideway.max_mode_frequency
+        ),
+        _ => println!(
+            "guideway: no mode retained below {} Hz",
+            sc.guideway.max_mode_frequency
+        ),
+    }
+    if let Some(vm) = &d.vehicle_modes {
+        let (lo, hi) = (&vm.modes[0], &vm.modes[vm.modes.len() - 1]);
+        println!(
+            "vehicle: {} modes (rigid guideway, closed-loop levitation): lowest {:.4} Hz ({}), highest {:.4} Hz ({})",
+            vm.modes.len(),
+            lo.frequency_hz,
+            lo.label,
+            hi.frequency_hz,
+            hi.label
+        );
+    } else if let Some(f) = d.vehicle_hz.first() {
+        println!("vehicle: natural frequency {f:.4} Hz (rigid guideway)");
+    }
+    let run = &sc.run;
+    println!(
+        "time step: {} s; highest retained frequency {:.4} Hz: dt * f_max = {:.4}, {:.1} steps per period (Newmark average acceleration: unconditionally stable; period error (omega dt)^2/12 = {:.3} %; accuracy wants >= {MIN_STEPS_PER_PERIOD:.0} steps)",
+        run.time_step,
+        d.highest_hz,
+        run.time_step * d.highest_hz,
+        d.steps_per_period(),
+        100.0 * d.period_error()
+    );
+    println!(
+        "output: every {} s (Nyquist {:.4} Hz), {} rows over {} s",
+        run.output_interval,
+        0.5 / run.output_interval,
+        rows(model),
+        run.duration
+    );
+    if l.defaults_used.is_empty() {
+        println!("defaults filled in: none");
+    } else {
+        println!("defaults filled in ({}):", l.defaults_used.len());
+        for k in &l.defaults_used {
+            println!("  {k}");
+        }
+    }
+    if warnings.is_empty() {
+        println!("warnings: none");
+    } else {
+        println!("warnings ({}):", warnings.len());
+        for w in warnings {
+            println!("  {w}");
+        }
+    }
+}

@@ -1,0 +1,279 @@
+//! Figures derived from a built model without running it (masses, static loads, levitation
+//! linearisation, natural frequencies, time step against them) and warnings about settings
+//! that make results suspect without making them invalid.
+//!
+//! Everything here is computed from a [`Model`]; nothing is integrated in time.
+
+use crate::levitation::OperatingPoint;
+use crate::ride::{ISO_F_HI_HZ, ISO_F_LO_HZ};
+use crate::simulation::Model;
+use crate::vehicle::modes::{vehicle_modes, VehicleModes};
+use crate::vehicle::{Vehicle, G};
+use std::f64::consts::PI;
+
+/// Fewest time steps per period of the highest retained frequency for an accurate result.
+/// Newmark average acceleration is unconditionally stable, but its period error is about
+/// `(omega dt)^2 / 12`: 20 steps per period keep it below 1 %.
+pub const MIN_STEPS_PER_PERIOD: f64 = 20.0;
+
+/// A setting that makes a result suspect, naming the scenario key to change.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Warning {
+    /// Scenario key, e.g. `run.output_interval`.
+    pub key: String,
+    /// What is suspect and what to do.
+    pub message: String,
+}
+
+impl std::fmt::Display for Warning {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}: {}", self.key, self.message)
+    }
+}
+
+/// What the ride-quality evaluation of the body acceleration will ask of the record.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PsdRequest {
+    /// Frequency resolution wanted (Hz).
+    pub resolution_hz: f64,
+    /// Welch segment overlap fraction in [0, 1).
+    pub overlap: f64,
+    /// Highest frequency the PSD must reach (Hz).
+    pub f_max_hz: f64,
+}
+
+impl Default for PsdRequest {
+    /// The ISO 2631-1 band 0.5-80 Hz: a bin at its lower edge (0.5 Hz resolution) and the
+    /// Nyquist frequency at or above its upper edge, with the ride module's default 50 % overlap.
+    fn default() -> Self {
+        Self {
+            resolution_hz: ISO_F_LO_HZ,
+            overlap: 0.5,
+            f_max_hz: ISO_F_HI_HZ,
+        }
+    }
+}
+
+/// Masses of the vehicle (kg).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Masses {
+    /// Everything the guideway carries (kg); for moving forces, their total over g.
+    pub total: f64,
+    /// Mass on the secondary suspension: the car body, or the sprung mass (kg).
+    pub sprung: f64,
+    /// All bogies (kg); 0 unless a maglev.
+    pub bogies: f64,
+    /// All magnets (kg); 0 unless a maglev.
+    pub magnets: f64,
+}
+
+/// Figures derived from a built model.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Derived {
+    /// Vehicle masses.
+    pub masses: Masses,
+    /// Static force on the guideway of every load point or magnet, positive down (N).
+    pub static_loads: Vec<f64>,
+    /// Levitation linearisation of every magnet (maglev only).
+    pub magnets: Vec<OperatingPoint>,
+    /// Retained guideway frequencies, ascending (Hz).
+    pub guideway_hz: Vec<f64>,
+    /// Natural frequencies of the vehicle on a rigid guideway, ascending (Hz); for a maglev
+    /// with each magnet on its closed-loop levitation stiffness, for a sprung mass its
+    /// spring-mass frequency; empty for moving forces.
+    pub vehicle_hz: Vec<f64>,
+    /// Maglev: modes, labels and the closed-loop stability verdict.
+    pub vehicle_modes: Option<VehicleModes>,
+    /// Integration time step (s).
+    pub time_step: f64,
+    /// Highest frequency in the time integration, guideway or vehicle (Hz).
+    pub highest_hz: f64,
+}
+
+impl Derived {
+    /// Figures of `model`.
+    pub fn of(model: &Model) -> Self {
+        let sc = &model.scenario;
+        let static_loads: Vec<f64>;
+        let mut vehicle_hz = Vec::new();
+        let mut vehicle_modes_ = None;
+        let masses = match &sc.vehicle {
+            Vehicle::MovingForce(f) => {
+                static_loads = f.iter().map(|f| f.force).collect();
+                let total = static_loads.iter().sum::<f64>() / G;
+                Masses {
+                    total,
+                    sprung: 0.0,
+                    bogies: 0.0,
+                    magnets: 0.0,
+                }
+            }
+            Vehicle::SprungMass(s) => {
+                static_loads = vec![s.mass * G];
+                vehicle_hz.push((s.stiffness / s.mass).sqrt() / (2.0 * PI));
+                Masses {
+                    total: s.mass,
+                    sprung: s.mass,
+                    bogies: 0.0,
+                    magnets: 0.0,
+                }
+            }
+            Vehicle::Maglev(v, _) => {
+                static_loads = model.operating_points.iter().map(|op| op.static_force).collect();
+                if let Ok(mats) = v.matrices() {
+                    let vm = vehicle_modes(v, &mats, &model.operating_points);
+                    vehicle_hz = vm.modes.iter().map(|m| m.frequency_hz).collect();
+                    vehicle_modes_ = Some(vm);
+                }
+                Masses {
+                    total: v.total_mass(),
+                    sprung: v.body.mass,
+                    bogies: v.bogies.iter().map(|b| b.mass).sum(),
+                    magnets: v.magnets.iter().map(|m| m.mass).sum(),
+                }
+            }
+        };
+        let guideway_hz = model.guideway.frequencies_hz();
+        let highest_hz = guideway_hz.iter().chain(&vehicle_hz).copied().fold(0.0, f64::max);
+        Self {
+            masses,
+            static_loads,
+            magnets: model.operating_points.clone(),
+            guideway_hz,
+            vehicle_hz,
+            vehicle_modes: vehicle_modes_,
+            time_step: sc.run.time_step,
+            highest_hz,
+        }
+    }
+
+    /// Time steps per period of the highest retained frequency (infinite with none).
+    pub fn steps_per_period(&self) -> f64 {
+        1.0 / (self.time_step * self.highest_hz)
+    }
+
+    /// Newmark average-acceleration period error at the highest retained frequency,
+    /// `(omega dt)^2 / 12` (fraction).
+    pub fn period_error(&self) -> f64 {
+        let wdt = 2.0 * PI * self.highest_hz * self.time_step;
+        wdt * wdt / 12.0
+    }
+
+    /// Highest vehicle frequency (Hz), 0 for moving forces.
+    pub fn vehicle_max_hz(&self) -> f64 {
+        self.vehicle_hz.iter().copied().fold(0.0, f64::max)
+    }
+}
+
+/// Warnings about `model` (with figures `d` from [`Derived::of`]) for results that would be
+/// suspect: recording too coarse for the PSD or the vehicle's modes, a record too short for
+/// the PSD resolution, guideway modes cut off below the vehicle's frequencies, too few steps
+/// per period, a levitation that cannot hold statically within its current limit, or an
+/// unstable levitation loop.
+pub fn warnings(model: &Model, d: &Derived, psd: &PsdRequest) -> Vec<Warning> {
+    let sc = &model.scenario;
+    let mut w = Vec::new();
+    let mut warn = |key: &str, message: String| {
+        w.push(Warning {
+            key: key.into(),
+            message,
+        })
+    };
+    let run = &sc.run;
+    let nyquist = 0.5 / run.output_interval;
+    let has_body = !matches!(sc.vehicle, Vehicle::MovingForce(_));
+    if has_body && nyquist < psd.f_max_hz {
+        warn(
+            "run.output_interval",
+            format!(
+                "{} s gives a Nyquist frequency of {nyquist:.4} Hz, below the {:.4} Hz the body-acceleration PSD must reach (ISO 2631-1 band top): use run.output_interval <= {} s",
+                run.output_interval,
+                psd.f_max_hz,
+                0.5 / psd.f_max_hz
+            ),
+        );
+    }
+    let fv = d.vehicle_max_hz();
+    if nyquist < fv {
+        warn(
+            "run.output_interval",
+            format!(
+                "{} s gives a Nyquist frequency of {nyquist:.4} Hz, below the vehicle's highest natural frequency ({fv:.4} Hz): the recorded signals alias it; use run.output_interval <= {:.3e} s",
+                run.output_interval,
+                0.5 / fv
+            ),
+        );
+    }
+    // Welch with the default rule keeps at least two overlapping segments: a segment of
+    // 1 / resolution needs a record of (2 - overlap) / resolution.
+    let needed = (2.0 - psd.overlap) / psd.resolution_hz;
+    if has_body && run.duration < needed {
+        warn(
+            "run.duration",
+            format!(
+                "a {} s record is too short for a {} Hz PSD resolution (two overlapping Welch segments need {needed:.4} s): the lowest PSD bins are unresolved",
+                run.duration, psd.resolution_hz
+            ),
+        );
+    }
+    let cutoff = sc.guideway.max_mode_frequency;
+    if d.guideway_hz.is_empty() {
+        warn(
+            "guideway.max_mode_frequency",
+            format!("no guideway mode lies below {cutoff} Hz: the guideway does not deflect in the time integration"),
+        );
+    } else if cutoff < fv {
+        warn(
+            "guideway.max_mode_frequency",
+            format!(
+                "guideway modes above {cutoff} Hz are dropped, below the vehicle's highest natural frequency ({fv:.4} Hz): the guideway cannot respond at the magnets' frequency; raise it to at least {:.0} Hz",
+                fv.ceil()
+            ),
+        );
+    }
+    if d.highest_hz > 0.0 && d.steps_per_period() < MIN_STEPS_PER_PERIOD {
+        warn(
+            "run.time_step",
+            format!(
+                "{} s gives {:.1} steps per period of the highest retained frequency ({:.4} Hz; period error {:.2} %): accuracy wants at least {MIN_STEPS_PER_PERIOD:.0}, i.e. run.time_step <= {:.3e} s or a lower guideway.max_mode_frequency",
+                run.time_step,
+                d.steps_per_period(),
+                d.highest_hz,
+                100.0 * d.period_error(),
+                1.0 / (MIN_STEPS_PER_PERIOD * d.highest_hz)
+            ),
+        );
+    }
+    if let Vehicle::Maglev(_, lev) = &sc.vehicle {
+        if let Some((j, op)) = d
+            .magnets
+            .iter()
+            .enumerate()
+            .max_by(|a, b| a.1.bias_current.total_cmp(&b.1.bias_current))
+        {
+            if op.bias_current >= lev.max_current {
+                warn(
+                    "levitation.max_current",
+                    format!(
+                        "magnet {} needs a bias current of {:.4} A to carry its static load, at or above the limit of {} A: the run fails at t = 0",
+                        j + 1,
+                        op.bias_current,
+                        lev.max_current
+                    ),
+                );
+            }
+        }
+        if let Some(vm) = &d.vehicle_modes {
+            if !vm.stable && vm.max_real_part > 0.0 {
+                warn(
+                    "levitation.proportional_gain",
+                    format!(
+                        "the linearised levitation loop is unstable (largest eigenvalue real part {:+.4} 1/s): the results show the instability, not a ride",
+                        vm.max_real_part
+                    ),
+                );
+            }
+        }
+    }
+    w
+}

@@ -1,0 +1,191 @@
+//! Physical failures that end a run: a gap closed or opened past `levitation.max_gap`, a
+//! current past `levitation.max_current`, a non-finite state, a step that did not converge.
+//! Each names the magnet, where it is on the guideway, the quantity and its value.
+
+use super::Model;
+use crate::solver::StepError;
+use crate::vehicle::Vehicle;
+
+/// A physical failure that ends a run early.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Failure {
+    /// Simulated time (s).
+    pub time: f64,
+    /// Reference-point position (m).
+    pub position: f64,
+    /// The magnet concerned, numbered from 1, if one is.
+    pub magnet: Option<usize>,
+    /// What failed: `"gap"`, `"current"`, `"state"` (non-finite) or `"convergence"`.
+    pub quantity: &'static str,
+    /// Value of that quantity when the run stopped (m for a gap, A for a current, N for a
+    /// force residual; NaN when not finite).
+    pub value: f64,
+    /// What happened, naming the magnet, where it is on the guideway and the quantity.
+    pub reason: String,
+}
+
+impl std::fmt::Display for Failure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "at t = {:.4} s, vehicle reference point at x = {:.3} m: {}",
+            self.time, self.position, self.reason
+        )
+    }
+}
+
+impl Model {
+    /// Where magnet `j` (from 0) is at time `t`: "magnet 3 (x = 12.345 m, span 1)".
+    fn magnet_where(&self, j: usize, t: f64) -> String {
+        let x = self.scenario.motion.position(t)
+            + self.magnet_points[j].offsets.iter().sum::<f64>() / self.magnet_points[j].offsets.len() as f64;
+        let on = match self.guideway.locate(x) {
+            Some(l) => format!("span {}", l.span + 1),
+            None if x < 0.0 => "approach".into(),
+            None => "past the guideway".into(),
+        };
+        format!("magnet {} (x = {x:.3} m, {on})", j + 1)
+    }
+
+    /// The failure of a time step that could not be taken, at `t` (s).
+    pub(super) fn step_failure(&self, e: &StepError, t: f64) -> Failure {
+        let position = self.scenario.motion.position(t);
+        let Vehicle::Maglev(..) = &self.scenario.vehicle else {
+            let quantity = match e {
+                StepError::NotConverged { .. } => "convergence",
+                _ => "state",
+            };
+            return Failure {
+                time: t,
+                position,
+                magnet: None,
+                quantity,
+                value: f64::NAN,
+                reason: e.to_string(),
+            };
+        };
+        // The magnet: the one Newton could not settle, else the first with a non-finite gap
+        // or force, else the one farthest from the nominal gap.
+        let sys = &self.system;
+        let g0 = self.laws.first().map_or(0.0, |l| l.nominal_gap());
+        let bad = |j: usize| !(sys.r[j].is_finite() && sys.rdot[j].is_finite() && sys.lambda[j].is_finite());
+        let j = match e {
+            StepError::NotConverged { connector, .. } => *connector,
+            _ => (0..self.laws.len()).find(|&j| bad(j)).unwrap_or_else(|| {
+                (0..self.laws.len())
+                    .max_by(|&a, &b| (sys.r[a] - g0).abs().total_cmp(&(sys.r[b] - g0).abs()))
+                    .unwrap_or(0)
+            }),
+        };
+        let (quantity, value, what) = match e {
+            // C (I / gap)^2 grows without bound as the gap closes: Newton fails just before
+            // the magnet strikes the guideway. Say so rather than blame the solver.
+            StepError::NotConverged {
+                iterations, residual, ..
+            } if sys.r[j] < 0.1 * g0 => (
+                "gap",
+                sys.r[j],
+                format!(
+                    "air gap closing (gap = {:.4} mm, below a tenth of the nominal gap): the magnet strikes the guideway and its force diverges (no convergence in {iterations} Newton iterations, force residual {residual:.4e} N)",
+                    sys.r[j] * 1e3
+                ),
+            ),
+            StepError::NotConverged {
+                iterations, residual, ..
+            } => (
+                "convergence",
+                *residual,
+                format!(
+                    "levitation force did not converge in {iterations} Newton iterations (force residual {residual:.4e} N, gap = {:.4} mm): reduce run.time_step",
+                    sys.r[j] * 1e3
+                ),
+            ),
+            StepError::NonFinite { .. } => (
+                "state",
+                f64::NAN,
+                format!(
+                    "state became non-finite (gap = {} m, force = {} N): the levitation diverged",
+                    sys.r[j], sys.lambda[j]
+                ),
+            ),
+            StepError::Singular { .. } => (
+                "convergence",
+                f64::NAN,
+                format!("the coupled step matrix became singular (gap = {:.4} mm)", sys.r[j] * 1e3),
+            ),
+        };
+        Failure {
+            time: t,
+            position,
+            magnet: Some(j + 1),
+            quantity,
+            value,
+            reason: format!("{}: {what}", self.magnet_where(j, t)),
+        }
+    }
+
+    pub(super) fn check_failure(&self) -> Option<Failure> {
+        let Vehicle::Maglev(_, lev) = &self.scenario.vehicle else {
+            return None;
+        };
+        let t = self.system.time;
+        let fail = |j: usize, quantity, value, what: String| {
+            Some(Failure {
+                time: t,
+                position: self.scenario.motion.position(t),
+                magnet: Some(j + 1),
+                quantity,
+                value,
+                reason: format!("{}: {what}", self.magnet_where(j, t)),
+            })
+        };
+        for (j, law) in self.laws.iter().enumerate() {
+            let gap = self.system.r[j];
+            let rate = self.system.rdot[j];
+            if !(gap.is_finite() && rate.is_finite()) {
+                return fail(
+                    j,
+                    "state",
+                    f64::NAN,
+                    format!("non-finite air gap ({gap} m, rate {rate} m/s)"),
+                );
+            }
+            if gap <= 0.0 {
+                return fail(
+                    j,
+                    "gap",
+                    gap,
+                    format!(
+                        "air gap closed (gap = {:.4} mm): the magnet strikes the guideway",
+                        gap * 1e3
+                    ),
+                );
+            }
+            if gap > lev.max_gap {
+                return fail(
+                    j,
+                    "gap",
+                    gap,
+                    format!(
+                        "lost levitation (gap = {:.4} mm exceeds levitation.max_gap = {:.4} mm)",
+                        gap * 1e3,
+                        lev.max_gap * 1e3
+                    ),
+                );
+            }
+            let i = law.current(gap, rate);
+            if i.is_nan() || i > lev.max_current {
+                return fail(
+                    j,
+                    "current",
+                    i,
+                    format!(
+                        "current {i:.3} A exceeds levitation.max_current = {} A",
+                        lev.max_current
+                    ),
+                );
+            }
+        }
+        None
+    }
+}
