@@ -41,10 +41,22 @@ fn maglev_modes(model: &Model) -> Option<VehicleModes> {
 
 /// The refusal of an unstable levitation loop (a run or check without `--allow-unstable`).
 pub(crate) fn instability(vm: &VehicleModes, source: &str) -> Option<anyhow::Error> {
-    (!vm.stable && vm.max_real_part > 0.0).then(|| anyhow!(
-        "invalid scenario {source}:\n  levitation.proportional_gain / levitation.derivative_gain: the linearised levitation loop is unstable (largest eigenvalue real part {} 1/s); check the gains against the open-loop negative stiffness (`maglev modes`), or pass --allow-unstable to study the instability",
-        if vm.max_real_part < 1e6 { format!("{:+.3}", vm.max_real_part) } else { format!("{:+.3e}", vm.max_real_part) }
-    ))
+    let re = vm.max_real_part;
+    let re = if re.abs() < 1e6 {
+        format!("{re:+.3}")
+    } else {
+        format!("{re:+.3e}")
+    };
+    (!vm.stable && vm.max_real_part > 0.0).then(|| {
+        scenario::ScenarioErrors {
+            source: source.into(),
+            problems: vec![(
+                "levitation.proportional_gain / levitation.derivative_gain".into(),
+                format!("the linearised levitation loop is unstable (largest eigenvalue real part {re} 1/s); check the gains against the open-loop negative stiffness (`maglev modes`), or pass --allow-unstable to study the instability"),
+            )],
+        }
+        .into()
+    })
 }
 
 /// Closed-loop verdict in words.
@@ -110,12 +122,12 @@ pub fn run(
             return Err(e);
         }
     }
+    let target = out.unwrap_or_else(|| PathBuf::from(&loaded.scenario.name));
+    let staging = Staging::new(&target, force)?;
     let derived = diagnostics::Derived::of(&model);
     for w in diagnostics::warnings(&model, &derived, &Default::default()) {
         eprintln!("warning: {w}");
     }
-    let target = out.unwrap_or_else(|| PathBuf::from(&loaded.scenario.name));
-    let staging = Staging::new(&target, force)?;
     let ops = model.operating_points.clone();
     let show = !quiet && std::io::IsTerminal::is_terminal(&std::io::stderr());
     let started = std::time::Instant::now();

@@ -18,38 +18,62 @@ impl Staging {
     /// Prepare to write `target`; refuses to replace a non-empty folder that is not a previous
     /// result unless `force`.
     pub fn new(target: &Path, force: bool) -> Result<Self> {
+        let shown = target.display();
+        // A folder is replaced whole: never one that is not a plain named folder, nor one the
+        // command runs in (`--out . --force` must not delete the working directory).
+        let name = match target.components().next_back() {
+            Some(std::path::Component::Normal(n)) => n.to_string_lossy().into_owned(),
+            _ => return Err(anyhow!("output path `{shown}` must end in a folder name")),
+        };
+        if target.is_dir() {
+            let here = std::env::current_dir().and_then(|d| d.canonicalize());
+            if let (Ok(t), Ok(here)) = (target.canonicalize(), here) {
+                if here.starts_with(&t) {
+                    return Err(anyhow!(
+                        "output folder {shown} holds the working directory; choose another --out"
+                    ));
+                }
+            }
+        }
         if target.exists() {
             if !target.is_dir() {
-                return Err(anyhow!(
-                    "output path {} exists and is not a folder",
-                    target.display()
-                ));
+                return Err(anyhow!("output path {shown} exists and is not a folder"));
             }
             let empty = std::fs::read_dir(target)
                 .map(|mut d| d.next().is_none())
                 .unwrap_or(false);
             if !empty && !target.join(MARKER).exists() && !force {
                 return Err(anyhow!(
-                    "output folder {} exists and does not hold a previous maglev result; choose another --out or pass --force to replace it",
-                    target.display()
+                    "output folder {shown} exists and does not hold a previous maglev result; choose another --out or pass --force to replace it"
                 ));
             }
         }
-        let name = target
-            .file_name()
-            .map(|s| s.to_string_lossy().into_owned())
-            .unwrap_or_else(|| "out".into());
         let parent = target
             .parent()
             .filter(|p| !p.as_os_str().is_empty())
             .unwrap_or(Path::new("."));
-        std::fs::create_dir_all(parent)
-            .with_context(|| format!("cannot create output folder {}", parent.display()))?;
+        if let Some(file) = parent.ancestors().find(|a| a.is_file()) {
+            return Err(anyhow!(
+                "cannot write output folder {shown}: {} is a file, not a folder",
+                file.display()
+            ));
+        }
+        std::fs::create_dir_all(parent).with_context(|| {
+            format!(
+                "cannot write output folder {shown}: cannot create {}",
+                parent.display()
+            )
+        })?;
         let tmp = parent.join(format!(".{name}.partial-{}", std::process::id()));
         if tmp.exists() {
             std::fs::remove_dir_all(&tmp).ok();
         }
-        std::fs::create_dir(&tmp).with_context(|| format!("cannot write output folder {}", tmp.display()))?;
+        std::fs::create_dir(&tmp).with_context(|| {
+            format!(
+                "cannot write output folder {shown}: cannot create a folder in {}",
+                parent.display()
+            )
+        })?;
         Ok(Self {
             tmp,
             target: target.to_path_buf(),
