@@ -264,7 +264,7 @@ pub fn warnings(model: &Model, d: &Derived, psd: &PsdRequest) -> Vec<Warning> {
             }
         }
         if let Some(vm) = &d.vehicle_modes {
-            if !vm.stable && vm.max_real_part > 0.0 {
+            if !vm.stable && (vm.max_real_part.is_nan() || vm.max_real_part > 0.0) {
                 warn(
                     "levitation.proportional_gain",
                     format!(

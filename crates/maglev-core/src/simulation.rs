@@ -304,6 +304,13 @@ impl Model {
         };
         model.prepare(0.0);
         model.system.solve_static().map_err(ModelError::Equilibrium)?;
+        // Extreme values (a mass of 1e-300 kg) can leave round-off accelerations that overflow:
+        // the first recorded row must be finite like every other.
+        let mut row = vec![0.0; model.channels().len()];
+        model.snapshot(&mut row);
+        if !row.iter().all(|v| v.is_finite()) {
+            return Err(ModelError::Equilibrium(StepError::NonFinite { time: 0.0 }));
+        }
         Ok(model)
     }
 
@@ -556,16 +563,32 @@ impl Model {
                 let first = &g.spans[st.spans.start];
                 let last = &g.spans[st.spans.end - 1];
                 let (x0, x1) = (first.start - hi, last.start + last.length - lo);
-                let n = ((x1 - x0) / h).ceil().max(1.0) as usize;
-                (0..=n)
-                    .map(|i| {
-                        let xr = x0 + (x1 - x0) * i as f64 / n as f64;
-                        loads
-                            .iter()
-                            .map(|f| f.force * g.static_deflection_at(&infl, xr + f.offset))
-                            .sum::<f64>()
-                    })
-                    .fold(0.0f64, f64::max)
+                let total = |xr: f64| {
+                    loads
+                        .iter()
+                        .map(|f| f.force * g.static_deflection_at(&infl, xr + f.offset))
+                        .sum::<f64>()
+                };
+                let n = ((x1 - x0) / h).ceil().max(1.0);
+                if n <= 1e6 {
+                    let n = n as usize;
+                    return (0..=n)
+                        .map(|i| total(x0 + (x1 - x0) * i as f64 / n as f64))
+                        .fold(0.0f64, f64::max);
+                }
+                // Loads far apart, or elements of very different lengths: put each load at 9
+                // points of every element of the structure instead (bounded work).
+                let mut best = 0.0f64;
+                for f in &loads {
+                    for span in &g.spans[st.spans.clone()] {
+                        let ne = (span.length / span.element_length).round() as usize;
+                        for k in 0..=8 * ne {
+                            let x = span.start + span.element_length * k as f64 / 8.0;
+                            best = best.max(total(x - f.offset));
+                        }
+                    }
+                }
+                best
             })
             .collect()
     }

@@ -470,7 +470,17 @@ fn build_structure(spec: &GuidewaySpec, lengths: &[f64]) -> Result<Structure> {
     })?;
     let mut a: DMatrix<f64> = &linv * &k * linv.transpose();
     a = (&a + a.transpose()) * 0.5;
-    let eig = a.symmetric_eigen();
+    // Bounded iterations: nalgebra's default is unbounded and never ends on extreme entries.
+    let eig = nalgebra::SymmetricEigen::try_new(a, f64::EPSILON, 100 * nf + 10_000).ok_or(Problem {
+        key: "guideway".into(),
+        reason: "the natural frequencies could not be computed (eigenvalues did not converge): look for extreme values among the guideway.* keys".into(),
+    })?;
+    if !(eig.eigenvalues.iter().all(|v| v.is_finite()) && eig.eigenvectors.iter().all(|v| v.is_finite())) {
+        return Err(Problem {
+            key: "guideway".into(),
+            reason: "the natural frequencies are not finite numbers: look for extreme values among the guideway.* keys".into(),
+        });
+    }
     let mut order: Vec<usize> = (0..nf).collect();
     order.sort_by(|&i, &j| eig.eigenvalues[i].total_cmp(&eig.eigenvalues[j]));
     let w_max = 2.0 * PI * spec.max_mode_frequency;

@@ -18,12 +18,18 @@ pub struct VehicleMode {
     pub body_energy: [f64; 3],
 }
 
+/// Iteration budget of the eigenvalue solvers: nalgebra's default is unbounded, which loops
+/// forever on matrices with extreme entries.
+const MAX_EIGEN_ITERATIONS: usize = 10_000;
+
 /// Vehicle modes and the closed-loop stability verdict.
 #[derive(Debug, Clone, PartialEq)]
 pub struct VehicleModes {
     /// Modes, ascending in frequency.
     pub modes: Vec<VehicleMode>,
-    /// Largest real part of the damped closed-loop eigenvalues (1/s); `> 0` is unstable.
+    /// Largest real part of the damped closed-loop eigenvalues (1/s); `> 0` is unstable; NaN
+    /// when the eigenvalues could not be computed (extreme values: `stable` is then false and
+    /// `modes` may be empty).
     pub max_real_part: f64,
     /// True when every closed-loop eigenvalue has a negative real part.
     pub stable: bool,
@@ -41,7 +47,18 @@ pub fn vehicle_modes(v: &MaglevVehicle, mats: &VehicleMatrices, ops: &[Operating
     // Mass is diagonal: symmetric form M^-1/2 K M^-1/2.
     let s: Vec<f64> = (0..n).map(|i| 1.0 / mats.m[(i, i)].sqrt()).collect();
     let ks = DMatrix::from_fn(n, n, |i, j| k[(i, j)] * s[i] * s[j]);
-    let eig = ks.symmetric_eigen();
+    let unknown = VehicleModes {
+        modes: Vec::new(),
+        max_real_part: f64::NAN,
+        stable: false,
+    };
+    let finite = |m: &DMatrix<f64>| m.iter().all(|x| x.is_finite());
+    if !(finite(&ks) && finite(&c)) {
+        return unknown;
+    }
+    let Some(eig) = nalgebra::SymmetricEigen::try_new(ks, f64::EPSILON, MAX_EIGEN_ITERATIONS) else {
+        return unknown;
+    };
     let mut modes: Vec<(f64, Vec<f64>)> = (0..n)
         .map(|i| {
             let w2 = eig.eigenvalues[i];
@@ -87,7 +104,13 @@ pub fn vehicle_modes(v: &MaglevVehicle, mats: &VehicleMatrices, ops: &[Operating
             a[(n + i, n + j)] = -minv[i] * c[(i, j)];
         }
     }
-    let ev = a.complex_eigenvalues();
+    let Some(schur) = nalgebra::Schur::try_new(a, f64::EPSILON, MAX_EIGEN_ITERATIONS) else {
+        return VehicleModes {
+            modes: out,
+            ..unknown
+        };
+    };
+    let ev = schur.complex_eigenvalues();
     let max_re = ev.iter().map(|z| z.re).fold(f64::NEG_INFINITY, f64::max);
     let scale = ev.iter().map(|z| z.norm()).fold(0.0f64, f64::max);
     VehicleModes {
