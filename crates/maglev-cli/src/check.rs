@@ -181,8 +181,11 @@ fn print_report(l: &crate::scenario::Loaded, model: &Model, d: &Derived, warning
             sc.guideway.max_mode_frequency
         ),
     }
-    if let Some(vm) = &d.vehicle_modes {
-        let (lo, hi) = (&vm.modes[0], &vm.modes[vm.modes.len() - 1]);
+    if let Some((vm, lo, hi)) = d
+        .vehicle_modes
+        .as_ref()
+        .and_then(|vm| Some((vm, vm.modes.first()?, vm.modes.last()?)))
+    {
         println!(
             "vehicle: {} modes (rigid guideway, closed-loop levitation): lowest {:.4} Hz ({}), highest {:.4} Hz ({})",
             vm.modes.len(),

@@ -47,12 +47,17 @@ pub(crate) fn instability(vm: &VehicleModes, source: &str) -> Option<anyhow::Err
     } else {
         format!("{re:+.3e}")
     };
-    (!vm.stable && vm.max_real_part > 0.0).then(|| {
+    let reason = if vm.max_real_part.is_nan() {
+        "the stability of the linearised levitation loop could not be determined (eigenvalues did not converge): look for extreme values among the vehicle.* and levitation.* keys, or pass --allow-unstable".to_string()
+    } else {
+        format!("the linearised levitation loop is unstable (largest eigenvalue real part {re} 1/s); check the gains against the open-loop negative stiffness (`maglev modes`), or pass --allow-unstable to study the instability")
+    };
+    (!vm.stable && (vm.max_real_part.is_nan() || vm.max_real_part > 0.0)).then(|| {
         scenario::ScenarioErrors {
             source: source.into(),
             problems: vec![(
                 "levitation.proportional_gain / levitation.derivative_gain".into(),
-                format!("the linearised levitation loop is unstable (largest eigenvalue real part {re} 1/s); check the gains against the open-loop negative stiffness (`maglev modes`), or pass --allow-unstable to study the instability"),
+                reason,
             )],
         }
         .into()
@@ -65,6 +70,8 @@ pub(crate) fn stability_words(vm: &VehicleModes) -> &'static str {
         "stable"
     } else if vm.max_real_part > 0.0 {
         "UNSTABLE"
+    } else if vm.max_real_part.is_nan() {
+        "unknown (eigenvalues did not converge)"
     } else {
         "marginally stable (zero linear stiffness or damping)"
     }
