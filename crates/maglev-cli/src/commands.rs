@@ -9,8 +9,7 @@ use maglev_core::guideway::Support;
 use maglev_core::levitation::OperatingPoint;
 use maglev_core::paper;
 use maglev_core::simulation::{Model, RunOutput};
-use maglev_core::vehicle::modes::{vehicle_modes, VehicleModes};
-use maglev_core::vehicle::Vehicle;
+use maglev_core::vehicle::modes::VehicleModes;
 use serde_json::{json, Value};
 use std::path::PathBuf;
 
@@ -28,15 +27,6 @@ pub(crate) fn load(args: &ScenarioArgs) -> Result<Loaded> {
 
 fn build(l: &Loaded) -> Result<Model> {
     Model::new(l.scenario.clone()).map_err(|e| anyhow!("invalid scenario {}:\n  {e}", l.source))
-}
-
-/// Vehicle modes and stability of a maglev model.
-fn maglev_modes(model: &Model) -> Option<VehicleModes> {
-    let Vehicle::Maglev(v, _) = &model.scenario.vehicle else {
-        return None;
-    };
-    let mats = v.matrices().ok()?;
-    Some(vehicle_modes(v, &mats, &model.operating_points))
 }
 
 /// The refusal of an unstable levitation loop (a run or check without `--allow-unstable`).
@@ -124,14 +114,18 @@ pub fn run(
 ) -> Result<Outcome> {
     let loaded = load(args)?;
     let model = build(&loaded)?;
-    if let Some(e) = maglev_modes(&model).and_then(|vm| instability(&vm, &loaded.source)) {
+    let derived = diagnostics::Derived::of(&model);
+    if let Some(e) = derived
+        .vehicle_modes
+        .as_ref()
+        .and_then(|vm| instability(vm, &loaded.source))
+    {
         if !allow_unstable {
             return Err(e);
         }
     }
     let target = out.unwrap_or_else(|| PathBuf::from(&loaded.scenario.name));
     let staging = Staging::new(&target, force)?;
-    let derived = diagnostics::Derived::of(&model);
     for w in diagnostics::warnings(&model, &derived, &Default::default()) {
         eprintln!("warning: {w}");
     }
@@ -293,7 +287,7 @@ pub fn modes(args: &ScenarioArgs, as_json: bool, shapes: Option<PathBuf>) -> Res
     let closed: Vec<f64> = (1..=3)
         .map(|n| sec.simply_supported_frequency(span0, n))
         .collect();
-    let vm = maglev_modes(&model);
+    let vm = diagnostics::Derived::of(&model).vehicle_modes;
     let ops = &model.operating_points;
     if as_json {
         let mut v = json!({
