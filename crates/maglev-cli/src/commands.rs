@@ -7,12 +7,12 @@ use crate::ride_cmd::RunRide;
 use crate::scenario::{self, Loaded};
 use crate::ScenarioArgs;
 use anyhow::{anyhow, Result};
+use maglev_core::diagnostics;
 use maglev_core::guideway::Support;
 use maglev_core::levitation::OperatingPoint;
 use maglev_core::paper;
 use maglev_core::simulation::{Model, RunOutput};
-use maglev_core::vehicle::modes::{vehicle_modes, VehicleModes};
-use maglev_core::vehicle::Vehicle;
+use maglev_core::vehicle::modes::VehicleModes;
 use serde_json::{json, Value};
 use std::path::PathBuf;
 
@@ -38,7 +38,7 @@ pub enum Format {
     Both,
 }
 
-fn load(args: &ScenarioArgs) -> Result<Loaded> {
+pub(crate) fn load(args: &ScenarioArgs) -> Result<Loaded> {
     scenario::load(args.scenario.as_deref(), &args.set)
 }
 
@@ -46,13 +46,84 @@ fn build(l: &Loaded) -> Result<Model> {
     Model::new(l.scenario.clone()).map_err(|e| anyhow!("invalid scenario {}:\n  {e}", l.source))
 }
 
-/// Vehicle modes and stability of a maglev model.
+/// Vehicle modes and stability of a maglev model (None for other vehicles).
 pub(crate) fn maglev_modes(model: &Model) -> Option<VehicleModes> {
-    let Vehicle::Maglev(v, _) = &model.scenario.vehicle else {
-        return None;
+    diagnostics::Derived::of(model).vehicle_modes
+}
+
+/// The refusal of an unstable levitation loop (a run or check without `--allow-unstable`).
+pub(crate) fn instability(vm: &VehicleModes, source: &str) -> Option<anyhow::Error> {
+    let re = vm.max_real_part;
+    let re = if re.abs() < 1e6 {
+        format!("{re:+.3}")
+    } else {
+        format!("{re:+.3e}")
     };
-    let mats = v.matrices().ok()?;
-    Some(vehicle_modes(v, &mats, &model.operating_points))
+    let reason = if vm.max_real_part.is_nan() {
+        "the stability of the linearised levitation loop could not be determined (eigenvalues did not converge): look for extreme values among the vehicle.* and levitation.* keys, or pass --allow-unstable".to_string()
+    } else {
+        format!("the linearised levitation loop is unstable (largest eigenvalue real part {re} 1/s); check the gains against the open-loop negative stiffness (`maglev modes`), or pass --allow-unstable to study the instability")
+    };
+    (!vm.stable && (vm.max_real_part.is_nan() || vm.max_real_part > 0.0)).then(|| {
+        scenario::ScenarioErrors {
+            source: source.into(),
+            problems: vec![(
+                "levitation.proportional_gain / levitation.derivative_gain".into(),
+                reason,
+            )],
+        }
+        .into()
+    })
+}
+
+/// Closed-loop verdict in words.
+pub(crate) fn stability_words(vm: &VehicleModes) -> &'static str {
+    if vm.stable {
+        "stable"
+    } else if vm.max_real_part > 0.0 {
+        "UNSTABLE"
+    } else if vm.max_real_part.is_nan() {
+        "unknown (eigenvalues did not converge)"
+    } else {
+        "marginally stable (zero linear stiffness or damping)"
+    }
+}
+
+/// Per-magnet levitation figures as JSON (`maglev modes --json`, `maglev check --json`).
+pub(crate) fn levitation_json(ops: &[OperatingPoint]) -> Vec<Value> {
+    ops.iter()
+        .enumerate()
+        .map(|(j, op)| {
+            json!({
+                "magnet": j + 1,
+                "static_force": op.static_force,
+                "bias_current": op.bias_current,
+                "negative_stiffness": op.negative_stiffness,
+                "control_stiffness": op.control_stiffness,
+                "control_damping": op.control_damping,
+                "net_stiffness": op.stiffness,
+                "damping": op.damping,
+            })
+        })
+        .collect()
+}
+
+/// Per-magnet levitation figures as a text table.
+pub(crate) fn print_levitation(ops: &[OperatingPoint]) {
+    println!("levitation per magnet (linearised at the nominal gap):");
+    println!("  magnet  static force (N)  bias current (A)  negative stiffness (N/m)  control stiffness (N/m)  control damping (N s/m)  net stiffness (N/m)");
+    for (j, op) in ops.iter().enumerate() {
+        println!(
+            "  {:>6}  {:>16.1}  {:>16.3}  {:>24.4e}  {:>23.4e}  {:>23.4e}  {:>19.4e}",
+            j + 1,
+            op.static_force,
+            op.bias_current,
+            op.negative_stiffness,
+            op.control_stiffness,
+            op.control_damping,
+            op.stiffness
+        );
+    }
 }
 
 /// `maglev run`.
@@ -66,17 +137,21 @@ pub fn run(
 ) -> Result<Outcome> {
     let loaded = load(args)?;
     let model = build(&loaded)?;
-    if let Some(vm) = maglev_modes(&model) {
-        if !vm.stable && !allow_unstable && vm.max_real_part > 0.0 {
-            return Err(anyhow!(
-                "invalid scenario {}:\n  levitation.proportional_gain / levitation.derivative_gain: the linearised levitation loop is unstable (largest eigenvalue real part {:+.3} 1/s); check the gains against the open-loop negative stiffness (`maglev modes`), or pass --allow-unstable to study the instability",
-                loaded.source,
-                vm.max_real_part
-            ));
+    let derived = diagnostics::Derived::of(&model);
+    if let Some(e) = derived
+        .vehicle_modes
+        .as_ref()
+        .and_then(|vm| instability(vm, &loaded.source))
+    {
+        if !allow_unstable {
+            return Err(e);
         }
     }
     let target = out.unwrap_or_else(|| PathBuf::from(&loaded.scenario.name));
     let staging = Staging::new(&target, force)?;
+    for w in diagnostics::warnings(&model, &derived, &Default::default()) {
+        eprintln!("warning: {w}");
+    }
     let ops = model.operating_points.clone();
     let modes = modes_json(&loaded, &model);
     let started = std::time::Instant::now();
@@ -106,6 +181,9 @@ pub fn run(
     crate::report::write_run_extras(&staging, &loaded, &res, &summary, &ride, &modes, format)?;
     let dir = staging.commit()?;
     print_summary(&loaded, &res, wall, &dir);
+    if let Some(f) = &res.failure {
+        eprintln!("error: the simulation failed {f}");
+    }
     Ok(if res.failure.is_some() {
         Outcome::PhysicalFailure
     } else {
@@ -137,7 +215,7 @@ fn summary_with_ride(l: &Loaded, res: &RunOutput, ops: &[OperatingPoint], ride: 
         .collect();
     let mut v = json!({
         "status": if res.failure.is_some() { "failed" } else { "ok" },
-        "failure": res.failure.as_ref().map(|f| json!({"time": num(f.time), "position": num(f.position), "reason": f.reason})),
+        "failure": res.failure.as_ref().map(|f| json!({"time": num(f.time), "position": num(f.position), "magnet": f.magnet, "quantity": f.quantity, "value": num(f.value), "reason": f.reason})),
         "scenario": l.scenario.name,
         "source": l.source,
         "software_version": env!("CARGO_PKG_VERSION"),
@@ -149,6 +227,7 @@ fn summary_with_ride(l: &Loaded, res: &RunOutput, ops: &[OperatingPoint], ride: 
         "static_midspan_deflection": s.spans.iter().map(|x| num(x.static_midspan_deflection)).collect::<Vec<_>>(),
         "dynamic_amplification": s.spans.iter().map(|x| num(x.dynamic_amplification)).collect::<Vec<_>>(),
         "defaults_used": l.defaults_used,
+        "warnings": s.warnings.iter().map(|w| json!({"key": w.key, "message": w.message})).collect::<Vec<_>>(),
     });
     if let Some(a) = s.max_abs_body_accel {
         v["max_abs_body_accel"] = num(a);
@@ -245,7 +324,7 @@ pub fn modes(args: &ScenarioArgs, as_json: bool, shapes: Option<PathBuf>) -> Res
     let closed: Vec<f64> = (1..=3)
         .map(|n| sec.simply_supported_frequency(span0, n))
         .collect();
-    let vm = maglev_modes(&model);
+    let vm = diagnostics::Derived::of(&model).vehicle_modes;
     let ops = &model.operating_points;
     println!("scenario {} ({})", loaded.scenario.name, loaded.source);
     println!(
@@ -292,29 +371,10 @@ pub fn modes(args: &ScenarioArgs, as_json: bool, shapes: Option<PathBuf>) -> Res
                 paper::NASTRAN_BODY_HZ[q]
             );
         }
-        println!("levitation per magnet (linearised at the nominal gap):");
-        println!("  magnet  static force (N)  bias current (A)  negative stiffness (N/m)  control stiffness (N/m)  control damping (N s/m)  net stiffness (N/m)");
-        for (j, op) in ops.iter().enumerate() {
-            println!(
-                "  {:>6}  {:>16.1}  {:>16.3}  {:>24.4e}  {:>23.4e}  {:>23.4e}  {:>19.4e}",
-                j + 1,
-                op.static_force,
-                op.bias_current,
-                op.negative_stiffness,
-                op.control_stiffness,
-                op.control_damping,
-                op.stiffness
-            );
-        }
+        print_levitation(ops);
         println!(
             "closed loop: {} (largest eigenvalue real part {:+.4} 1/s)",
-            if vm.stable {
-                "stable"
-            } else if vm.max_real_part > 0.0 {
-                "UNSTABLE"
-            } else {
-                "marginally stable (zero linear stiffness or damping)"
-            },
+            stability_words(vm),
             vm.max_real_part
         );
     }
@@ -349,16 +409,7 @@ pub fn modes_json(loaded: &Loaded, model: &Model) -> Value {
             "max_real_part": vm.max_real_part,
             "paper_madymo_hz": {"heave": paper::MADYMO_BODY_HZ[0], "pitch": paper::MADYMO_BODY_HZ[1], "roll": paper::MADYMO_BODY_HZ[2]},
             "paper_nastran_hz": {"heave": paper::NASTRAN_BODY_HZ[0], "pitch": paper::NASTRAN_BODY_HZ[1], "roll": paper::NASTRAN_BODY_HZ[2]},
-            "levitation": ops.iter().enumerate().map(|(j, op)| json!({
-                "magnet": j + 1,
-                "static_force": op.static_force,
-                "bias_current": op.bias_current,
-                "negative_stiffness": op.negative_stiffness,
-                "control_stiffness": op.control_stiffness,
-                "control_damping": op.control_damping,
-                "net_stiffness": op.stiffness,
-                "damping": op.damping,
-            })).collect::<Vec<_>>(),
+            "levitation": levitation_json(ops),
         });
     }
     v

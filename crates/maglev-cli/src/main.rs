@@ -4,7 +4,7 @@
 //! lost, current limit, divergence); 2 bad input or usage; 3 `maglev ride --fail-on-criterion`
 //! and a ride criterion failed.
 
-use maglev_cli::{commands, ride_cmd, scenario, sweep, ScenarioArgs};
+use maglev_cli::{check, commands, ride_cmd, scenario, sweep, ScenarioArgs};
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -73,6 +73,20 @@ enum Command {
         #[command(flatten)]
         args: sweep::SweepArgs,
     },
+    /// Validate a scenario without running it; print the derived figures (masses, static loads,
+    /// levitation stiffness and damping, natural frequencies, time step against them, stability),
+    /// the defaults filled in and the warnings. Exit 0 if valid (even with warnings), 2 if not.
+    #[command(after_help = EXIT_CODES)]
+    Check {
+        #[command(flatten)]
+        scenario: ScenarioArgs,
+        /// Print JSON instead of text (also for an invalid scenario: `"valid": false`).
+        #[arg(long)]
+        json: bool,
+        /// Accept an unstable linearised levitation loop (as `run --allow-unstable` does).
+        #[arg(long)]
+        allow_unstable: bool,
+    },
     /// Print the scenario key reference (Markdown).
     Keys,
 }
@@ -105,6 +119,11 @@ fn main() -> ExitCode {
             Some(sweep::SweepAction::Merge(m)) => sweep::merge(&m),
             None => sweep::sweep(&args),
         },
+        Command::Check {
+            scenario,
+            json,
+            allow_unstable,
+        } => check::check(&scenario, json, allow_unstable),
         Command::Keys => {
             print!("{}", scenario::keys_markdown());
             Ok(commands::Outcome::Ok)
