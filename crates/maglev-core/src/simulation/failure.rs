@@ -80,14 +80,17 @@ impl Model {
         let (quantity, value, what) = match e {
             // C (I / gap)^2 grows without bound as the gap closes: Newton fails just before
             // the magnet strikes the guideway. Say so rather than blame the solver.
+            // sys.r and sys.rdot are those of the last converged step; the gap they head for
+            // at the failed step tells a closing gap from a solver failure.
             StepError::NotConverged {
                 iterations, residual, ..
-            } if sys.r[j] < 0.1 * g0 => (
+            } if sys.r[j] + sys.rdot[j] * sys.dt() < 0.1 * g0 => (
                 "gap",
-                sys.r[j],
+                sys.r[j] + sys.rdot[j] * sys.dt(),
                 format!(
-                    "air gap closing (gap = {:.4} mm, below a tenth of the nominal gap): the magnet strikes the guideway and its force diverges (no convergence in {iterations} Newton iterations, force residual {residual:.4e} N)",
-                    sys.r[j] * 1e3
+                    "air gap closing (gap = {:.4} mm at the last converged step, closing at {:.1} mm/s, below a tenth of the nominal gap at this step): the magnet strikes the guideway and its force diverges (no convergence in {iterations} Newton iterations, force residual {residual:.4e} N)",
+                    sys.r[j] * 1e3,
+                    -sys.rdot[j] * 1e3
                 ),
             ),
             StepError::NotConverged {
@@ -96,7 +99,7 @@ impl Model {
                 "convergence",
                 *residual,
                 format!(
-                    "levitation force did not converge in {iterations} Newton iterations (force residual {residual:.4e} N, gap = {:.4} mm): reduce run.time_step",
+                    "levitation force did not converge in {iterations} Newton iterations (force residual {residual:.4e} N, gap = {:.4} mm at the last converged step): reduce run.time_step",
                     sys.r[j] * 1e3
                 ),
             ),

@@ -526,6 +526,8 @@ struct Scratch {
     jac_valid: bool,
     /// Connector forces of the step before the last.
     lambda_prev: Vec<f64>,
+    /// `lambda`, `r`, `rdot` of the last converged step, restored if a step fails.
+    accepted: Vec<f64>,
 }
 
 impl CoupledSystem {
@@ -773,8 +775,30 @@ impl CoupledSystem {
         }
     }
 
-    /// Connector forces of the step by Newton's method, and `a0` corrected by them.
+    /// Connector forces of the step by Newton's method, and `a0` corrected by them. On failure
+    /// `lambda`, `r` and `rdot` keep their values of the last step that converged.
     fn solve_connectors(&mut self, t_new: f64) -> Result<(), StepError> {
+        let sc = &mut self.scratch;
+        sc.accepted.clear();
+        for v in [&self.lambda, &self.r, &self.rdot] {
+            sc.accepted.extend_from_slice(v);
+        }
+        let res = self.newton(t_new);
+        if res.is_err() {
+            let sc = &self.scratch;
+            let n = sc.accepted.len() / 3;
+            for (i, v) in [&mut self.lambda, &mut self.r, &mut self.rdot]
+                .into_iter()
+                .enumerate()
+            {
+                v.clear();
+                v.extend_from_slice(&sc.accepted[i * n..(i + 1) * n]);
+            }
+        }
+        res
+    }
+
+    fn newton(&mut self, t_new: f64) -> Result<(), StepError> {
         let dt = self.dt;
         let n = self.n_dofs();
         let nc = self.connectors.len();
