@@ -199,7 +199,7 @@ fn print_report(l: &crate::scenario::Loaded, model: &Model, d: &Derived, warning
     }
     let run = &sc.run;
     println!(
-        "time step: {} s; highest retained frequency {:.4} Hz: dt * f_max = {:.4}, {:.1} steps per period (Newmark average acceleration: unconditionally stable; period error (omega dt)^2/12 = {:.3} %; accuracy wants >= {MIN_STEPS_PER_PERIOD:.0} steps)",
+        "time step: {} s; highest retained frequency {:.4} Hz: dt * f_max = {:.4}, {:.1} steps per period (Newmark average acceleration: unconditionally stable; period error (omega dt)^2/12 = {:.3} %; the vehicle's highest mode wants >= {MIN_STEPS_PER_PERIOD:.0} steps)",
         run.time_step,
         d.highest_hz,
         run.time_step * d.highest_hz,

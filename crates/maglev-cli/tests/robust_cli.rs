@@ -671,9 +671,9 @@ fn check_of_an_invalid_scenario_exits_2_with_every_problem() {
     );
 }
 
-/// The ODU with settings that trigger no warning: a time step giving 20 steps per period of
-/// the highest retained mode.
-const QUIET: [&str; 2] = ["run.time_step=0.00015", "run.output_interval=0.0015"];
+/// The ODU as shipped, which triggers no warning (1 ms gives 6.6 steps per period of the
+/// vehicle's highest mode, the 150.7 Hz bogie roll).
+const QUIET: [&str; 2] = ["run.time_step=0.001", "run.output_interval=0.002"];
 
 #[test]
 fn warnings_for_suspect_settings_and_none_otherwise() {
@@ -689,9 +689,9 @@ fn warnings_for_suspect_settings_and_none_otherwise() {
     };
     let w = warnings(&[]);
     assert_eq!(w.as_array().unwrap().len(), 0, "{w}");
-    // Output every 7.5 ms: Nyquist 66.7 Hz, below the ISO band top (80 Hz) and the vehicle's
+    // Output every 8 ms: Nyquist 62.5 Hz, below the ISO band top (80 Hz) and the vehicle's
     // highest mode.
-    let w = warnings(&["run.output_interval=0.0075"]);
+    let w = warnings(&["run.output_interval=0.008"]);
     let msgs: Vec<&str> = w
         .as_array()
         .unwrap()
@@ -711,8 +711,8 @@ fn warnings_for_suspect_settings_and_none_otherwise() {
     // Guideway modes cut off at 100 Hz, below the vehicle's highest (about 150 Hz).
     let w = warnings(&["guideway.max_mode_frequency=100.0"]);
     assert!(has_warning(&w, "guideway.max_mode_frequency"), "{w}");
-    // Too few steps per period.
-    let w = warnings(&["run.time_step=0.001", "run.output_interval=0.002"]);
+    // Too few steps per period of the vehicle's highest mode (3.3 at 2 ms).
+    let w = warnings(&["run.time_step=0.002", "run.output_interval=0.002"]);
     assert!(has_warning(&w, "run.time_step"), "{w}");
     assert_eq!(w.as_array().unwrap().len(), 1, "{w}");
 }
@@ -727,7 +727,7 @@ fn run_warnings_go_to_stderr_and_summary_json() {
             "--set",
             QUIET[0],
             "--set",
-            "run.output_interval=0.0075",
+            "run.output_interval=0.008",
             "--set",
             "run.duration=1.5",
             "--out",

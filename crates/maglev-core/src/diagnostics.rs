@@ -11,10 +11,13 @@ use crate::vehicle::modes::{vehicle_modes, VehicleModes};
 use crate::vehicle::{Vehicle, G};
 use std::f64::consts::PI;
 
-/// Fewest time steps per period of the highest retained frequency for an accurate result.
-/// Newmark average acceleration is unconditionally stable, but its period error is about
-/// `(omega dt)^2 / 12`: 20 steps per period keep it below 1 %.
-pub const MIN_STEPS_PER_PERIOD: f64 = 20.0;
+/// Fewest time steps per period of the vehicle's highest natural frequency. Newmark average
+/// acceleration is unconditionally stable, but its period error is about `(omega dt)^2 / 12`:
+/// 6 steps per period keep it below 10 % for the stiffest vehicle mode (a magnet or bogie mode,
+/// excited by every gap change). The guideway's highest retained modes answer the moving loads
+/// almost statically and are not held to this (see the time-step study in docs/method.md: the
+/// ODU run at 1 ms, 3.5 steps per period of its 290 Hz mode, is as accurate as at 0.5 ms).
+pub const MIN_STEPS_PER_PERIOD: f64 = 6.0;
 
 /// A setting that makes a result suspect, naming the scenario key to change.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -231,16 +234,18 @@ pub fn warnings(model: &Model, d: &Derived, psd: &PsdRequest) -> Vec<Warning> {
             ),
         );
     }
-    if d.highest_hz > 0.0 && d.steps_per_period() < MIN_STEPS_PER_PERIOD {
+    let fv = d.vehicle_max_hz();
+    if fv > 0.0 && 1.0 / (run.time_step * fv) < MIN_STEPS_PER_PERIOD {
+        let wdt = 2.0 * PI * fv * run.time_step;
         warn(
             "run.time_step",
             format!(
-                "{} s gives {:.1} steps per period of the highest retained frequency ({:.4} Hz; period error {:.2} %): accuracy wants at least {MIN_STEPS_PER_PERIOD:.0}, i.e. run.time_step <= {:.3e} s or a lower guideway.max_mode_frequency",
+                "{} s gives {:.1} steps per period of the vehicle's highest natural frequency ({:.4} Hz; period error {:.1} %): accuracy wants at least {MIN_STEPS_PER_PERIOD:.0}, i.e. run.time_step <= {:.3e} s",
                 run.time_step,
-                d.steps_per_period(),
-                d.highest_hz,
-                100.0 * d.period_error(),
-                1.0 / (MIN_STEPS_PER_PERIOD * d.highest_hz)
+                1.0 / (run.time_step * fv),
+                fv,
+                100.0 * wdt * wdt / 12.0,
+                1.0 / (MIN_STEPS_PER_PERIOD * fv)
             ),
         );
     }
