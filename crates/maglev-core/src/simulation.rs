@@ -15,6 +15,10 @@ use crate::vehicle::{MaglevVehicle, PointForce, Vehicle, G};
 mod failure;
 pub use failure::Failure;
 
+/// A structure in free vibration is set to rest once its deflection bound falls below this (m):
+/// a nanometre, a millionth of the deflections of interest.
+pub const REST_DEFLECTION: f64 = 1e-9;
+
 /// Time stepping and output settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RunSettings {
@@ -196,6 +200,10 @@ pub struct Model {
     laws: Vec<MagnetLaw>,
     magnet_points: Vec<MagnetPoints>,
     midspan: Vec<(Location, Vec<f64>)>,
+    /// Per structure, `max |phi_m|` of each mode (m), for the rest test of spans left behind.
+    mode_peaks: Vec<Vec<f64>>,
+    /// Output rows written so far.
+    rows_written: u64,
     /// Offsets of every load point from the reference point, in the order `prepare` uses them:
     /// the forces, the sprung mass's contact, or each magnet's points magnet by magnet.
     point_offsets: Vec<f64>,
@@ -219,6 +227,7 @@ impl Model {
         let stride = (run.output_interval / run.time_step).round();
         let n_steps = (run.duration / run.time_step - 1e-9).ceil().max(1.0) as u64;
         let guideway = Guideway::new(scenario.guideway.clone())?;
+        let mode_peaks = guideway.structures.iter().map(|st| st.mode_peaks()).collect();
         let mut blocks: Vec<BlockSpec> = guideway
             .structures
             .iter()
@@ -306,6 +315,8 @@ impl Model {
             laws: magnet_laws,
             magnet_points,
             midspan,
+            mode_peaks,
+            rows_written: 0,
             locations: vec![None; point_offsets.len()],
             point_same_as: (0..point_offsets.len())
                 .map(|i| point_offsets[..i].iter().position(|&o| o == point_offsets[i]))
@@ -516,9 +527,37 @@ impl Model {
         c
     }
 
+    /// Structures in free vibration whose deflection can no longer reach [`REST_DEFLECTION`]
+    /// anywhere are set to rest, so that a long route costs the same per second as a short
+    /// one. Bound: `sum_m max|phi_m| sqrt(q_m^2 + (q_m' / omega_m)^2)`.
+    fn rest_spans_left_behind(&mut self) {
+        for (s, st) in self.guideway.structures.iter().enumerate() {
+            let sys = &self.system;
+            if sys.is_active(s) || sys.is_at_rest(s) {
+                continue;
+            }
+            let o = sys.block_offset(s);
+            let (x, v) = (
+                &sys.state.x[o..o + st.n_modes()],
+                &sys.state.v[o..o + st.n_modes()],
+            );
+            let bound: f64 = (0..st.n_modes())
+                .map(|m| self.mode_peaks[s][m] * (x[m] * x[m] + (v[m] / st.omega[m]).powi(2)).sqrt())
+                .sum();
+            if bound < REST_DEFLECTION {
+                self.system.put_to_rest(s);
+            }
+        }
+    }
+
     fn snapshot(&mut self, row: &mut [f64]) {
         let t = self.system.time;
         self.system.sync();
+        // Every 16th row is often enough to find spans that have come to rest.
+        if self.rows_written % 16 == 0 {
+            self.rest_spans_left_behind();
+        }
+        self.rows_written += 1;
         let m = &self.scenario.motion;
         row[0] = t;
         row[1] = m.position(t);

@@ -172,6 +172,19 @@ impl Structure {
     pub fn n_modes(&self) -> usize {
         self.omega.len()
     }
+    /// Largest nodal deflection of each retained mode, `max |phi_m|` over the nodes (m per unit
+    /// modal coordinate): with 12 or more elements per span within a few percent of the true
+    /// peak between nodes.
+    pub fn mode_peaks(&self) -> Vec<f64> {
+        let nm = self.n_modes();
+        let mut peaks = vec![0.0f64; nm];
+        for blk in self.element_modes.chunks_exact(4 * nm) {
+            for (m, p) in peaks.iter_mut().enumerate() {
+                *p = p.max(blk[m].abs()).max(blk[2 * nm + m].abs());
+            }
+        }
+        peaks
+    }
     /// Number of elements.
     pub fn n_elements(&self) -> usize {
         self.element_length.len()

@@ -125,8 +125,9 @@ enum Kind {
         s_inv: Vec<f64>,
         /// Free-vibration one-step transition of (x, v, a) per mode.
         t1: Vec<[[f64; 3]; 3]>,
-        /// Same for `stride` steps.
-        ts: Vec<[[f64; 3]; 3]>,
+        /// The same maps reduced to `(x, v)` on free vibration's invariant set `a = -c v - k x`.
+        r1: Vec<[[f64; 2]; 2]>,
+        rs: Vec<[[f64; 2]; 2]>,
     },
     Dense {
         m: DMatrix<f64>,
@@ -152,8 +153,10 @@ struct Block {
     active: bool,
     /// Step index up to which this block's state is valid.
     synced: u64,
-    /// State is exactly zero (never loaded, or decayed below 1e-300).
+    /// State is exactly zero (never loaded, or put to rest).
     at_rest: bool,
+    /// Inactive and at least one free step taken since: `a = -c v - k x` holds.
+    consistent: bool,
 }
 
 /// A run of coefficients `coefs[i] * x[start + i]` within one block.
@@ -430,6 +433,9 @@ pub struct State {
 /// The coupled system and its Newmark integrator.
 pub struct CoupledSystem {
     blocks: Vec<Block>,
+    /// Indices of the active blocks (rebuilt when `active_dirty`).
+    active_blocks: Vec<usize>,
+    active_dirty: bool,
     block_of: Vec<usize>,
     /// Current state (valid for active blocks; call [`CoupledSystem::sync`] before reading
     /// inactive ones).
@@ -555,8 +561,31 @@ impl CoupledSystem {
                         .zip(&k)
                         .map(|(&c, &k)| free_transition(c, k, dt))
                         .collect();
-                    let ts = t1.iter().map(|t| mat_pow(t, stride.max(1))).collect();
-                    Kind::Modal { c, k, s_inv, t1, ts }
+                    let ts: Vec<[[f64; 3]; 3]> = t1.iter().map(|t| mat_pow(t, stride.max(1))).collect();
+                    let reduce = |t: &[[f64; 3]; 3], c: f64, k: f64| {
+                        [
+                            [t[0][0] - k * t[0][2], t[0][1] - c * t[0][2]],
+                            [t[1][0] - k * t[1][2], t[1][1] - c * t[1][2]],
+                        ]
+                    };
+                    let r1 = t1
+                        .iter()
+                        .zip(c.iter().zip(&k))
+                        .map(|(t, (&c, &k))| reduce(t, c, k))
+                        .collect();
+                    let rs = ts
+                        .iter()
+                        .zip(c.iter().zip(&k))
+                        .map(|(t, (&c, &k))| reduce(t, c, k))
+                        .collect();
+                    Kind::Modal {
+                        c,
+                        k,
+                        s_inv,
+                        t1,
+                        r1,
+                        rs,
+                    }
                 }
                 BlockSpec::Dense { m, c, k } => {
                     let s = &m + &c * (GAMMA * dt) + &k * (BETA * dt * dt);
@@ -587,12 +616,15 @@ impl CoupledSystem {
                 active: true,
                 synced: 0,
                 at_rest: false,
+                consistent: false,
             });
             offset += len;
         }
         let n = offset;
         Self {
             blocks: out,
+            active_blocks: Vec::new(),
+            active_dirty: true,
             block_of,
             state: State {
                 x: vec![0.0; n],
@@ -638,13 +670,40 @@ impl CoupledSystem {
     /// Mark block `b` active (stepped with loads and connectors) or inactive (free vibration,
     /// no force may act on it). Activating a block brings it up to date first.
     pub fn set_active(&mut self, b: usize, active: bool) {
+        self.active_dirty |= self.blocks[b].active != active;
         if active && !self.blocks[b].active {
             self.sync_block(b);
         }
         if !active && self.blocks[b].active {
-            self.blocks[b].synced = self.step;
+            let blk = &mut self.blocks[b];
+            blk.synced = self.step;
+            blk.consistent = false;
+            let r = blk.offset..blk.offset + blk.len;
+            let st = &self.state;
+            blk.at_rest = [&st.x, &st.v, &st.a]
+                .iter()
+                .all(|v| v[r.clone()].iter().all(|&x| x == 0.0));
         }
         self.blocks[b].active = active;
+    }
+
+    /// Set inactive block `b` to rest (state exactly zero; it costs nothing until loaded again):
+    /// for a model that knows the block's free vibration has become negligible.
+    pub fn put_to_rest(&mut self, b: usize) {
+        let blk = &mut self.blocks[b];
+        if blk.active {
+            return;
+        }
+        blk.at_rest = true;
+        let r = blk.offset..blk.offset + blk.len;
+        for v in [&mut self.state.x, &mut self.state.v, &mut self.state.a] {
+            v[r.clone()].iter_mut().for_each(|x| *x = 0.0);
+        }
+    }
+
+    /// Whether block `b` is inactive and exactly at rest.
+    pub fn is_at_rest(&self, b: usize) -> bool {
+        !self.blocks[b].active && self.blocks[b].at_rest
     }
 
     /// Whether block `b` is active.
@@ -673,33 +732,39 @@ impl CoupledSystem {
         if blk.at_rest {
             return;
         }
-        let Kind::Modal { t1, ts, .. } = &blk.kind else {
+        let Kind::Modal { c, k, t1, r1, rs, .. } = &blk.kind else {
             // Dense blocks are never put to sleep by the models; nothing to do.
             return;
         };
-        let o = blk.offset;
-        let (x, v, a) = (&mut self.state.x, &mut self.state.v, &mut self.state.a);
-        let mut biggest: f64 = 0.0;
+        let (o, len) = (blk.offset, blk.len);
+        let x = &mut self.state.x[o..o + len];
+        let v = &mut self.state.v[o..o + len];
+        let a = &mut self.state.a[o..o + len];
+        if !blk.consistent && n > 0 {
+            // First free step from the last loaded state: the full map of (x, v, a).
+            for (i, t) in t1[..len].iter().enumerate() {
+                let s = [x[i], v[i], a[i]];
+                x[i] = t[0][0] * s[0] + t[0][1] * s[1] + t[0][2] * s[2];
+                v[i] = t[1][0] * s[0] + t[1][1] * s[1] + t[1][2] * s[2];
+                a[i] = t[2][0] * s[0] + t[2][1] * s[1] + t[2][2] * s[2];
+            }
+            n -= 1;
+            blk.consistent = true;
+        }
+        if n == 0 {
+            return;
+        }
         while n > 0 {
-            let t = if n >= stride { ts } else { t1 };
+            let r = if n >= stride { rs } else { r1 };
             n -= if n >= stride { stride } else { 1 };
-            for (i, t) in t.iter().enumerate() {
-                let s = [x[o + i], v[o + i], a[o + i]];
-                x[o + i] = t[0][0] * s[0] + t[0][1] * s[1] + t[0][2] * s[2];
-                v[o + i] = t[1][0] * s[0] + t[1][1] * s[1] + t[1][2] * s[2];
-                a[o + i] = t[2][0] * s[0] + t[2][1] * s[1] + t[2][2] * s[2];
+            for ((x, v), t) in x.iter_mut().zip(v.iter_mut()).zip(r) {
+                let s = [*x, *v];
+                *x = t[0][0] * s[0] + t[0][1] * s[1];
+                *v = t[1][0] * s[0] + t[1][1] * s[1];
             }
         }
-        for i in o..o + blk.len {
-            biggest = biggest.max(x[i].abs()).max(v[i].abs()).max(a[i].abs());
-        }
-        if biggest < 1e-300 {
-            blk.at_rest = true;
-            for i in o..o + blk.len {
-                x[i] = 0.0;
-                v[i] = 0.0;
-                a[i] = 0.0;
-            }
+        for (((a, x), v), (c, k)) in a.iter_mut().zip(x.iter()).zip(v.iter()).zip(c.iter().zip(k)) {
+            *a = -(c * v + k * x);
         }
     }
 
@@ -717,9 +782,19 @@ impl CoupledSystem {
         self.correct(t_new)
     }
 
+    fn refresh_active_list(&mut self) {
+        if self.active_dirty {
+            self.active_blocks.clear();
+            self.active_blocks
+                .extend((0..self.blocks.len()).filter(|&b| self.blocks[b].active));
+            self.active_dirty = false;
+        }
+    }
+
     /// Newmark predictors `x~`, `v~` of the active blocks and their accelerations `a0` with
     /// the connector forces left out.
     fn predict(&mut self) {
+        self.refresh_active_list();
         let dt = self.dt;
         let n = self.n_dofs();
         let sc = &mut self.scratch;
@@ -728,7 +803,8 @@ impl CoupledSystem {
         sc.a0.resize(n, 0.0);
         let (x, v, a) = (&self.state.x, &self.state.v, &self.state.a);
         // Predictors and the connector-free accelerations a0, block by block.
-        for blk in &mut self.blocks {
+        for &b in &self.active_blocks {
+            let blk = &mut self.blocks[b];
             if !blk.active {
                 continue;
             }
@@ -840,7 +916,7 @@ impl CoupledSystem {
             sc.dense_valid = true;
         }
         // Predicted r and r' with connector forces zero.
-        for blk in self.blocks.iter().filter(|b| b.active) {
+        for blk in self.active_blocks.iter().map(|&b| &self.blocks[b]) {
             let r = blk.offset..blk.offset + blk.len;
             let (xp, vp) = (&mut sc.xp[r.clone()], &mut sc.vp[r.clone()]);
             let (xt, vt, a0) = (&sc.xt[r.clone()], &sc.vt[r.clone()], &sc.a0[r]);
@@ -953,7 +1029,7 @@ impl CoupledSystem {
         let sc = &self.scratch;
         let st = &mut self.state;
         let mut finite = true;
-        for blk in &self.blocks {
+        for blk in self.active_blocks.iter().map(|&b| &self.blocks[b]) {
             if !blk.active {
                 continue;
             }
