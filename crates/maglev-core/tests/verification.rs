@@ -1237,3 +1237,51 @@ fn one_mode_and_many_mode_vehicle_accelerations_differ() {
         );
     }
 }
+
+/// A simply supported span the load has left decays freely and is set to rest only once its
+/// deflection is negligible (`REST_DEFLECTION`, 1 nm): the mid-span history is exact free
+/// vibration down to that level, then exactly zero, and the zeroing happens about when the
+/// slowest mode's envelope `w0 exp(-zeta omega_1 t)` crosses 1 nm.
+#[test]
+fn spans_left_behind_come_to_rest_only_when_negligible() {
+    use maglev_core::simulation::REST_DEFLECTION;
+    let s = odu_section();
+    let zeta = 0.02;
+    let v = 20.0;
+    let dt = 1e-3;
+    let out = run(
+        guideway(vec![ODU_L, ODU_L], Support::SimplySupported, s, 12, 300.0, zeta),
+        Vehicle::MovingForce(vec![PointForce {
+            offset: 0.0,
+            force: 1.0e5,
+        }]),
+        constant_speed(0.0, v),
+        45.0,
+        dt,
+        2,
+    );
+    let t = column(&out, "time");
+    let w = column(&out, "deflection_mid_1");
+    let left = ODU_L / v;
+    let after: Vec<usize> = (0..t.len()).filter(|&i| t[i] > left).collect();
+    let first_zero = after
+        .iter()
+        .copied()
+        .find(|&i| w[i] == 0.0)
+        .expect("span 1 comes to rest");
+    assert!(w[first_zero..].iter().all(|&x| x == 0.0), "stays at rest");
+    let before = w[first_zero - 1].abs();
+    assert!(before < REST_DEFLECTION, "last value before rest {before:e} m");
+    // Envelope of the free decay: amplitude when the load leaves, slowest decay rate.
+    let w0 = after[..200].iter().map(|&i| w[i].abs()).fold(0.0, f64::max);
+    let rate = zeta * 2.0 * std::f64::consts::PI * ss_frequency(&s, ODU_L, 1);
+    let expected = left + (w0 / REST_DEFLECTION).ln() / rate;
+    let got = t[first_zero];
+    println!(
+        "span 1 at rest from t = {got:.3} s; envelope estimate {expected:.3} s; last value {before:.2e} m"
+    );
+    assert!(
+        (got - expected).abs() < 3.0,
+        "rest at {got} s, envelope {expected} s"
+    );
+}
