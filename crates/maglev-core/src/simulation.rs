@@ -207,6 +207,8 @@ pub struct Model {
     /// Offsets of every load point from the reference point, in the order `prepare` uses them:
     /// the forces, the sprung mass's contact, or each magnet's points magnet by magnet.
     point_offsets: Vec<f64>,
+    /// For each load point, the span it was found on last (a search hint).
+    span_hints: Vec<usize>,
     /// For each load point, an earlier point at the same offset (located once for both).
     point_same_as: Vec<Option<usize>>,
     /// Where each load point is this step (scratch).
@@ -318,6 +320,7 @@ impl Model {
             mode_peaks,
             rows_written: 0,
             locations: vec![None; point_offsets.len()],
+            span_hints: vec![0; point_offsets.len()],
             point_same_as: (0..point_offsets.len())
                 .map(|i| point_offsets[..i].iter().position(|&o| o == point_offsets[i]))
                 .collect(),
@@ -379,7 +382,7 @@ impl Model {
         for i in 0..self.locations.len() {
             let loc = match self.point_same_as[i] {
                 Some(k) => self.locations[k],
-                None => g.locate(x_ref + self.point_offsets[i]),
+                None => g.locate_near(x_ref + self.point_offsets[i], &mut self.span_hints[i]),
             };
             if let Some(l) = &loc {
                 if !self.touched[l.structure] {
@@ -564,9 +567,13 @@ impl Model {
         row[2] = m.speed_at(t);
         let x = &self.system.state.x;
         for (k, (loc, phi)) in self.midspan.iter().enumerate() {
-            let o = self.system.block_offset(loc.structure);
-            let n = self.guideway.structures[loc.structure].n_modes();
-            row[3 + k] = (0..n).map(|i| phi[i] * x[o + i]).sum();
+            row[3 + k] = if self.system.is_at_rest(loc.structure) {
+                0.0
+            } else {
+                let o = self.system.block_offset(loc.structure);
+                let n = self.guideway.structures[loc.structure].n_modes();
+                (0..n).map(|i| phi[i] * x[o + i]).sum()
+            };
         }
         let mut c = 3 + self.n_spans();
         let vo = self.vehicle_offset;
@@ -660,13 +667,21 @@ impl Model {
 
     fn summarize(&self, rec: &Record) -> Summary {
         let stat = self.static_midspan_deflections();
-        let spans = (0..self.n_spans())
+        // One pass over the rows for every span's range.
+        let ns = self.n_spans();
+        let mut hi = vec![f64::NEG_INFINITY; ns];
+        let mut lo = vec![f64::INFINITY; ns];
+        if let (Some(first), n) = (rec.index("deflection_mid_1"), rec.channels.len()) {
+            for row in rec.data.chunks_exact(n) {
+                for (k, &w) in row[first..first + ns].iter().enumerate() {
+                    hi[k] = hi[k].max(w);
+                    lo[k] = lo[k].min(w);
+                }
+            }
+        }
+        let spans = (0..ns)
             .map(|k| {
-                let col = rec
-                    .column(&format!("deflection_mid_{}", k + 1))
-                    .unwrap_or_default();
-                let max = col.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-                let min = col.iter().copied().fold(f64::INFINITY, f64::min);
+                let (max, min) = (hi[k], lo[k]);
                 SpanSummary {
                     midspan_max_deflection: max,
                     midspan_min_deflection: min,

@@ -307,10 +307,28 @@ impl Guideway {
 
     /// Locate `x` (m) on the guideway; `None` on the rigid ground before or after it.
     pub fn locate(&self, x: f64) -> Option<Location> {
+        let mut hint = 0;
+        self.locate_near(x, &mut hint)
+    }
+
+    /// [`Guideway::locate`], trying span `*hint` (and the next) first and leaving in `*hint`
+    /// the span found: a point that moves along the route is found without a search.
+    pub fn locate_near(&self, x: f64, hint: &mut usize) -> Option<Location> {
         if !(x >= 0.0 && x <= self.total_length()) {
             return None;
         }
-        let span = self.span_starts.partition_point(|&s| s <= x).saturating_sub(1);
+        let inside = |k: usize| {
+            self.span_starts.get(k).is_some_and(|&s| s <= x)
+                && self.span_starts.get(k + 1).is_none_or(|&e| x < e)
+        };
+        let span = if inside(*hint) {
+            *hint
+        } else if inside(*hint + 1) {
+            *hint + 1
+        } else {
+            self.span_starts.partition_point(|&s| s <= x).saturating_sub(1)
+        };
+        *hint = span;
         let sp = &self.spans[span];
         let n_e = self.spec.elements_per_span;
         let u = (x - sp.start) / sp.element_length;

@@ -126,8 +126,9 @@ enum Kind {
         /// Free-vibration one-step transition of (x, v, a) per mode.
         t1: Vec<[[f64; 3]; 3]>,
         /// The same maps reduced to `(x, v)` on free vibration's invariant set `a = -c v - k x`.
-        r1: Vec<[[f64; 2]; 2]>,
-        rs: Vec<[[f64; 2]; 2]>,
+        /// (Stored as the four entry arrays `[r00, r01, r10, r11]`, so the update vectorises.)
+        r1: [Vec<f64>; 4],
+        rs: [Vec<f64>; 4],
     },
     Dense {
         m: DMatrix<f64>,
@@ -568,16 +569,16 @@ impl CoupledSystem {
                             [t[1][0] - k * t[1][2], t[1][1] - c * t[1][2]],
                         ]
                     };
-                    let r1 = t1
-                        .iter()
-                        .zip(c.iter().zip(&k))
-                        .map(|(t, (&c, &k))| reduce(t, c, k))
-                        .collect();
-                    let rs = ts
-                        .iter()
-                        .zip(c.iter().zip(&k))
-                        .map(|(t, (&c, &k))| reduce(t, c, k))
-                        .collect();
+                    let soa = |ts: &[[[f64; 3]; 3]]| {
+                        let red: Vec<[[f64; 2]; 2]> = ts
+                            .iter()
+                            .zip(c.iter().zip(&k))
+                            .map(|(t, (&c, &k))| reduce(t, c, k))
+                            .collect();
+                        [0, 1, 2, 3].map(|e| red.iter().map(|m| m[e / 2][e % 2]).collect::<Vec<f64>>())
+                    };
+                    let r1 = soa(&t1);
+                    let rs = soa(&ts);
                     Kind::Modal {
                         c,
                         k,
@@ -713,7 +714,16 @@ impl CoupledSystem {
 
     /// Bring every inactive block's state up to the current step.
     pub fn sync(&mut self) {
+        let step = self.step;
         for b in 0..self.blocks.len() {
+            let blk = &mut self.blocks[b];
+            if blk.active || blk.synced == step {
+                continue;
+            }
+            if blk.at_rest {
+                blk.synced = step;
+                continue;
+            }
             self.sync_block(b);
         }
     }
@@ -757,14 +767,16 @@ impl CoupledSystem {
         while n > 0 {
             let r = if n >= stride { rs } else { r1 };
             n -= if n >= stride { stride } else { 1 };
-            for ((x, v), t) in x.iter_mut().zip(v.iter_mut()).zip(r) {
-                let s = [*x, *v];
-                *x = t[0][0] * s[0] + t[0][1] * s[1];
-                *v = t[1][0] * s[0] + t[1][1] * s[1];
+            let (r00, r01, r10, r11) = (&r[0][..len], &r[1][..len], &r[2][..len], &r[3][..len]);
+            for i in 0..len {
+                let (xi, vi) = (x[i], v[i]);
+                x[i] = r00[i] * xi + r01[i] * vi;
+                v[i] = r10[i] * xi + r11[i] * vi;
             }
         }
-        for (((a, x), v), (c, k)) in a.iter_mut().zip(x.iter()).zip(v.iter()).zip(c.iter().zip(k)) {
-            *a = -(c * v + k * x);
+        let (c, k) = (&c[..len], &k[..len]);
+        for i in 0..len {
+            a[i] = -(c[i] * v[i] + k[i] * x[i]);
         }
     }
 
