@@ -135,7 +135,9 @@ struct Meta {
     table: Option<TableInfo>,
     #[serde(default)]
     study: Option<serde_json::Value>,
-    #[serde(default)]
+    /// Wall time and threads, printed only: kept out of `sweep.json` so that the files are
+    /// byte-identical whatever the thread count.
+    #[serde(skip)]
     timing: Option<Timing>,
 }
 

@@ -200,9 +200,11 @@ fn thread_count_does_not_change_the_table() {
     let d = tmp("jobs");
     ok(&small_sweep(&d, "j1", &["--jobs", "1"]));
     ok(&small_sweep(&d, "j2", &["--jobs", "2"]));
-    let a = std::fs::read(d.join("j1/sweep.csv")).unwrap();
-    let b = std::fs::read(d.join("j2/sweep.csv")).unwrap();
-    assert!(a == b, "sweep.csv differs between --jobs 1 and --jobs 2");
+    for f in ["sweep.csv", "sweep.json", "sweep.html"] {
+        let a = std::fs::read(d.join("j1").join(f)).unwrap();
+        let b = std::fs::read(d.join("j2").join(f)).unwrap();
+        assert!(a == b, "{f} differs between --jobs 1 and --jobs 2");
+    }
     // Grid order, first key slowest; invalid points are rows with their reason.
     let (header, rows) = read_csv(&d.join("j1/sweep.csv"));
     assert_eq!(
