@@ -555,7 +555,8 @@ impl Model {
 
     fn snapshot(&mut self, row: &mut [f64]) {
         let t = self.system.time;
-        self.system.sync();
+        // The output reads displacements only.
+        self.system.sync_displacements();
         // Every 16th row is often enough to find spans that have come to rest.
         if self.rows_written % 16 == 0 {
             self.rest_spans_left_behind();
@@ -626,43 +627,66 @@ impl Model {
             .map(|s| s.element_length)
             .fold(f64::INFINITY, f64::min)
             / 8.0;
-        g.spans
-            .iter()
-            .map(|sp| {
-                let infl = g.static_solution(&[(sp.middle(), 1.0)]);
-                // Only vehicle positions that put a load on this span's structure matter.
-                let st = &g.structures[sp.structure];
-                let first = &g.spans[st.spans.start];
-                let last = &g.spans[st.spans.end - 1];
-                let (x0, x1) = (first.start - hi, last.start + last.length - lo);
-                let total = |xr: f64| {
-                    loads
-                        .iter()
-                        .map(|f| f.force * g.static_deflection_at(&infl, xr + f.offset))
-                        .sum::<f64>()
-                };
-                let n = ((x1 - x0) / h).ceil().max(1.0);
-                if n <= 1e6 {
-                    let n = n as usize;
-                    return (0..=n)
-                        .map(|i| total(x0 + (x1 - x0) * i as f64 / n as f64))
-                        .fold(0.0f64, f64::max);
+        // Spans that sit at the same place in identical structures (a route of equal simply
+        // supported spans) have the same reference: computed once.
+        let shape = |k: usize| {
+            let st = &g.structures[g.spans[k].structure];
+            let lengths: Vec<u64> = g.spans[st.spans.clone()]
+                .iter()
+                .map(|s| s.length.to_bits())
+                .collect();
+            (lengths, k - st.spans.start)
+        };
+        let mut done: Vec<((Vec<u64>, usize), f64)> = Vec::new();
+        (0..g.spans.len())
+            .map(|k| {
+                let key = shape(k);
+                if let Some((_, v)) = done.iter().find(|(s, _)| *s == key) {
+                    return *v;
                 }
-                // Loads far apart, or elements of very different lengths: put each load at 9
-                // points of every element of the structure instead (bounded work).
-                let mut best = 0.0f64;
-                for f in &loads {
-                    for span in &g.spans[st.spans.clone()] {
-                        let ne = (span.length / span.element_length).round() as usize;
-                        for k in 0..=8 * ne {
-                            let x = span.start + span.element_length * k as f64 / 8.0;
-                            best = best.max(total(x - f.offset));
-                        }
-                    }
-                }
-                best
+                let v = self.static_midspan_deflection_of(k, &loads, lo, hi, h);
+                done.push((key, v));
+                v
             })
             .collect()
+    }
+
+    /// Largest static mid-span deflection of span `k` over all vehicle positions.
+    fn static_midspan_deflection_of(&self, k: usize, loads: &[PointForce], lo: f64, hi: f64, h: f64) -> f64 {
+        let g = &self.guideway;
+        let sp = &g.spans[k];
+        let infl = g.static_solution(&[(sp.middle(), 1.0)]);
+        // Only vehicle positions that put a load on this span's structure matter.
+        let st = &g.structures[sp.structure];
+        let first = &g.spans[st.spans.start];
+        let last = &g.spans[st.spans.end - 1];
+        let (x0, x1) = (first.start - hi, last.start + last.length - lo);
+        let total = |xr: f64| {
+            loads
+                .iter()
+                .map(|f| f.force * g.static_deflection_at(&infl, xr + f.offset))
+                .sum::<f64>()
+        };
+        let n = ((x1 - x0) / h).ceil().max(1.0);
+        if n <= 1e6 {
+            let n = n as usize;
+            return (0..=n)
+                .map(|i| total(x0 + (x1 - x0) * i as f64 / n as f64))
+                .fold(0.0f64, f64::max);
+        }
+        // Loads far apart, or elements of very different lengths: put each load at 9
+        // points of every element of the structure instead (bounded work).
+        let mut best = 0.0f64;
+        for f in loads {
+            for span in &g.spans[st.spans.clone()] {
+                let ne = (span.length / span.element_length).round() as usize;
+                for k in 0..=8 * ne {
+                    let x = span.start + span.element_length * k as f64 / 8.0;
+                    best = best.max(total(x - f.offset));
+                }
+            }
+        }
+        best
     }
 
     fn summarize(&self, rec: &Record) -> Summary {

@@ -158,6 +158,8 @@ struct Block {
     at_rest: bool,
     /// Inactive and at least one free step taken since: `a = -c v - k x` holds.
     consistent: bool,
+    /// `a` not yet brought up to date with `x`, `v` (see `sync_displacements`).
+    a_stale: bool,
 }
 
 /// A run of coefficients `coefs[i] * x[start + i]` within one block.
@@ -618,6 +620,7 @@ impl CoupledSystem {
                 synced: 0,
                 at_rest: false,
                 consistent: false,
+                a_stale: false,
             });
             offset += len;
         }
@@ -696,6 +699,7 @@ impl CoupledSystem {
             return;
         }
         blk.at_rest = true;
+        blk.a_stale = false;
         let r = blk.offset..blk.offset + blk.len;
         for v in [&mut self.state.x, &mut self.state.v, &mut self.state.a] {
             v[r.clone()].iter_mut().for_each(|x| *x = 0.0);
@@ -714,27 +718,42 @@ impl CoupledSystem {
 
     /// Bring every inactive block's state up to the current step.
     pub fn sync(&mut self) {
+        self.sync_all(true);
+    }
+
+    /// Like [`CoupledSystem::sync`] for displacements and velocities only: the accelerations of
+    /// blocks in free vibration (`a = -c v - k x`) are filled in at the next full sync. For
+    /// output that reads displacements.
+    pub fn sync_displacements(&mut self) {
+        self.sync_all(false);
+    }
+
+    fn sync_all(&mut self, with_a: bool) {
         let step = self.step;
         for b in 0..self.blocks.len() {
             let blk = &mut self.blocks[b];
-            if blk.active || blk.synced == step {
+            if blk.active || (blk.synced == step && !(with_a && blk.a_stale)) {
                 continue;
             }
             if blk.at_rest {
                 blk.synced = step;
                 continue;
             }
-            self.sync_block(b);
+            self.advance(b, with_a);
         }
     }
 
     /// Bring inactive block `b` up to the current step (free vibration, exact Newmark
     /// recurrence).
     pub fn sync_block(&mut self, b: usize) {
+        self.advance(b, true);
+    }
+
+    fn advance(&mut self, b: usize, with_a: bool) {
         let step = self.step;
         let stride = self.stride;
         let blk = &mut self.blocks[b];
-        if blk.active || blk.synced == step {
+        if blk.active || (blk.synced == step && !(with_a && blk.a_stale)) {
             return;
         }
         let mut n = step - blk.synced;
@@ -761,9 +780,6 @@ impl CoupledSystem {
             n -= 1;
             blk.consistent = true;
         }
-        if n == 0 {
-            return;
-        }
         while n > 0 {
             let r = if n >= stride { rs } else { r1 };
             n -= if n >= stride { stride } else { 1 };
@@ -773,10 +789,14 @@ impl CoupledSystem {
                 x[i] = r00[i] * xi + r01[i] * vi;
                 v[i] = r10[i] * xi + r11[i] * vi;
             }
+            blk.a_stale = true;
         }
-        let (c, k) = (&c[..len], &k[..len]);
-        for i in 0..len {
-            a[i] = -(c[i] * v[i] + k[i] * x[i]);
+        if with_a && blk.a_stale {
+            let (c, k) = (&c[..len], &k[..len]);
+            for i in 0..len {
+                a[i] = -(c[i] * v[i] + k[i] * x[i]);
+            }
+            blk.a_stale = false;
         }
     }
 
