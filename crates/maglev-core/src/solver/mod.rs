@@ -533,8 +533,9 @@ struct Scratch {
     jinv: Vec<f64>,
     /// `lu` holds the factors of a Newton matrix for the current layout.
     jac_valid: bool,
-    /// Connector forces of the step before the last.
+    /// Connector forces of the step before the last, and of the one before that.
     lambda_prev: Vec<f64>,
+    lambda_prev2: Vec<f64>,
     /// `lambda`, `r`, `rdot` of the last converged step, restored if a step fails.
     accepted: Vec<f64>,
 }
@@ -962,15 +963,25 @@ impl CoupledSystem {
         if self.lambda.len() != nc {
             self.lambda = vec![0.0; nc];
         }
-        // Start from the forces extrapolated linearly from the last two steps.
-        if sc.lambda_prev.len() == nc {
-            for (l, p) in self.lambda.iter_mut().zip(sc.lambda_prev.iter_mut()) {
+        // Start from the forces extrapolated quadratically from the last three steps.
+        if sc.lambda_prev.len() == nc && sc.lambda_prev2.len() == nc {
+            for ((l, p), q) in self
+                .lambda
+                .iter_mut()
+                .zip(sc.lambda_prev.iter_mut())
+                .zip(sc.lambda_prev2.iter_mut())
+            {
                 let now = *l;
-                *l = 2.0 * now - *p;
+                *l = 3.0 * now - 3.0 * *p + *q;
+                *q = *p;
                 *p = now;
             }
         } else {
+            sc.lambda_prev2 = std::mem::take(&mut sc.lambda_prev);
             sc.lambda_prev.clone_from(&self.lambda);
+            if sc.lambda_prev2.len() != nc {
+                sc.lambda_prev2.clone_from(&self.lambda);
+            }
         }
         self.r.resize(nc, 0.0);
         self.rdot.resize(nc, 0.0);
