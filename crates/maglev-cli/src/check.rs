@@ -7,7 +7,7 @@ use crate::output::num;
 use crate::scenario::ScenarioErrors;
 use crate::ScenarioArgs;
 use anyhow::{anyhow, Result};
-use maglev_core::diagnostics::{self, Derived, Warning, MIN_STEPS_PER_PERIOD};
+use maglev_core::diagnostics::{Derived, Warning, MIN_STEPS_PER_PERIOD};
 use maglev_core::simulation::{Model, ModelError};
 use maglev_core::vehicle::{Vehicle, G};
 use serde_json::{json, Value};
@@ -23,7 +23,7 @@ pub fn check(args: &ScenarioArgs, as_json: bool, allow_unstable: bool) -> Result
             return Err(e);
         }
     };
-    let d = Derived::of(&model);
+    let d = model.derived();
     if let Some(vm) = &d.vehicle_modes {
         if let Some(e) = commands::instability(vm, &loaded.source).filter(|_| !allow_unstable) {
             if as_json {
@@ -32,12 +32,12 @@ pub fn check(args: &ScenarioArgs, as_json: bool, allow_unstable: bool) -> Result
             return Err(e);
         }
     }
-    let warnings = diagnostics::warnings(&model, &d, &Default::default());
+    let warnings = model.warnings();
     if as_json {
-        let v = report_json(&loaded, &model, &d, &warnings);
+        let v = report_json(&loaded, &model, d, &warnings);
         println!("{}", serde_json::to_string_pretty(&v)?);
     } else {
-        print_report(&loaded, &model, &d, &warnings);
+        print_report(&loaded, &model, d, &warnings);
     }
     Ok(Outcome::Ok)
 }

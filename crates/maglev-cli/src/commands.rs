@@ -7,7 +7,6 @@ use crate::ride_cmd::RunRide;
 use crate::scenario::{self, Loaded};
 use crate::ScenarioArgs;
 use anyhow::{anyhow, Result};
-use maglev_core::diagnostics;
 use maglev_core::guideway::Support;
 use maglev_core::levitation::OperatingPoint;
 use maglev_core::paper;
@@ -47,8 +46,8 @@ fn build(l: &Loaded) -> Result<Model> {
 }
 
 /// Vehicle modes and stability of a maglev model (None for other vehicles).
-pub(crate) fn maglev_modes(model: &Model) -> Option<VehicleModes> {
-    diagnostics::Derived::of(model).vehicle_modes
+pub(crate) fn maglev_modes(model: &Model) -> Option<&VehicleModes> {
+    model.derived().vehicle_modes.as_ref()
 }
 
 /// The refusal of an unstable levitation loop (a run or check without `--allow-unstable`).
@@ -137,19 +136,14 @@ pub fn run(
 ) -> Result<Outcome> {
     let loaded = load(args)?;
     let model = build(&loaded)?;
-    let derived = diagnostics::Derived::of(&model);
-    if let Some(e) = derived
-        .vehicle_modes
-        .as_ref()
-        .and_then(|vm| instability(vm, &loaded.source))
-    {
+    if let Some(e) = maglev_modes(&model).and_then(|vm| instability(vm, &loaded.source)) {
         if !allow_unstable {
             return Err(e);
         }
     }
     let target = out.unwrap_or_else(|| PathBuf::from(&loaded.scenario.name));
     let staging = Staging::new(&target, force)?;
-    for w in diagnostics::warnings(&model, &derived, &Default::default()) {
+    for w in model.warnings() {
         eprintln!("warning: {w}");
     }
     let ops = model.operating_points.clone();
@@ -324,7 +318,7 @@ pub fn modes(args: &ScenarioArgs, as_json: bool, shapes: Option<PathBuf>) -> Res
     let closed: Vec<f64> = (1..=3)
         .map(|n| sec.simply_supported_frequency(span0, n))
         .collect();
-    let vm = diagnostics::Derived::of(&model).vehicle_modes;
+    let vm = maglev_modes(&model);
     let ops = &model.operating_points;
     println!("scenario {} ({})", loaded.scenario.name, loaded.source);
     println!(

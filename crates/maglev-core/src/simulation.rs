@@ -211,6 +211,8 @@ pub struct Model {
     span_hints: Vec<usize>,
     /// For each load point, an earlier point at the same offset (located once for both).
     point_same_as: Vec<Option<usize>>,
+    /// Figures derived from the model (modes, levitation, time step), computed once on demand.
+    derived: std::cell::OnceCell<Derived>,
     /// Where each load point is this step (scratch).
     locations: Vec<Option<Location>>,
     touched: Vec<bool>,
@@ -319,6 +321,7 @@ impl Model {
             midspan,
             mode_peaks,
             rows_written: 0,
+            derived: std::cell::OnceCell::new(),
             locations: vec![None; point_offsets.len()],
             span_hints: vec![0; point_offsets.len()],
             point_same_as: (0..point_offsets.len())
@@ -339,6 +342,17 @@ impl Model {
             return Err(ModelError::Equilibrium(StepError::NonFinite { time: 0.0 }));
         }
         Ok(model)
+    }
+
+    /// Figures derived from the model ([`Derived::of`]), computed on first use and kept.
+    pub fn derived(&self) -> &Derived {
+        self.derived.get_or_init(|| Derived::of(self))
+    }
+
+    /// Settings that make the results suspect ([`diagnostics::warnings`] with the default PSD
+    /// request).
+    pub fn warnings(&self) -> Vec<Warning> {
+        diagnostics::warnings(self, self.derived(), &PsdRequest::default())
     }
 
     /// The coupled system (state, forces) at the current time.
@@ -735,7 +749,7 @@ impl Model {
             max_abs_body_accel,
             gap_range,
             steps: self.system.steps(),
-            warnings: diagnostics::warnings(self, &Derived::of(self), &PsdRequest::default()),
+            warnings: self.warnings(),
         }
     }
 }

@@ -469,14 +469,10 @@ struct Scratch {
     xt: Vec<f64>,
     vt: Vec<f64>,
     a0: Vec<f64>,
-    /// Columns y_k = S^{-1} a_k as runs: (start, len, offset into y_val), ranges per connector.
-    y_seg: Vec<(usize, usize, usize)>,
+    /// `S^{-1} c_s` of every modal row, concatenated (Newton matrix).
     y_val: Vec<f64>,
-    y_range: Vec<(usize, usize)>,
     xp: Vec<f64>,
     vp: Vec<f64>,
-    g: Vec<f64>,
-    h: Vec<f64>,
     rhat: Vec<f64>,
     rdhat: Vec<f64>,
     res: Vec<f64>,
@@ -1537,69 +1533,59 @@ fn linear_response(lambda: &[f64], j: usize, sc: &Scratch) -> (f64, f64) {
 }
 
 /// Newton matrix `J = I + diag(kr) bdt2 G + diag(kv) (gdt G + bdt2 H)` into `sc.lu`, with
-/// `G_jk = a_j . S^{-1} a_k` and `H_jk = adot_j . S^{-1} a_k`, from the stiffness `kr` and
-/// damping `kv` of the connector laws at the current iterate.
+/// `G_jk = a_j . S^{-1} a_k` and `H_jk = adot_j . S^{-1} a_k` (modal rows plus the dense Schur
+/// part), from the stiffness `kr` and damping `kv` of the connector laws at the current iterate.
 fn form_jacobian(blocks: &[Block], block_of: &[usize], conn: &Connectors, dt: f64, sc: &mut Scratch) {
     let nc = conn.len();
     let bdt2 = BETA * dt * dt;
     let gdt = GAMMA * dt;
-    // y_k = S^{-1} a_k, as runs.
-    sc.y_seg.clear();
+    let c = &conn.coefs;
+    // Modal part from the distinct rows: y_s = S^{-1} c_s, then c_r . y_s and crate_q . y_s; the
+    // dense part is the Schur part `gd`, `hd` already at hand.
     sc.y_val.clear();
-    sc.y_range.clear();
-    for k in 0..nc {
-        let first = sc.y_seg.len();
-        for sg in conn.segs_of(k) {
-            let blk = &blocks[block_of[sg.start]];
-            let c = conn.coefs(sg);
-            let at = sc.y_val.len();
-            match &blk.kind {
-                Kind::Modal { s_inv, .. } => {
-                    let o = sg.start - blk.offset;
-                    sc.y_val
-                        .extend(c.iter().zip(&s_inv[o..o + sg.len]).map(|(c, s)| c * s));
-                    sc.y_seg.push((sg.start, sg.len, at));
-                }
-                Kind::Dense { p, .. } => {
-                    let len = blk.len;
-                    let o = sg.start - blk.offset;
-                    for row in 0..len {
-                        sc.y_val.push(dot(&p[row * len + o..row * len + o + sg.len], c));
-                    }
-                    sc.y_seg.push((blk.offset, len, at));
-                }
+    for &(st, len, at) in &sc.rows {
+        let blk = &blocks[block_of[st]];
+        if let Kind::Modal { s_inv, .. } = &blk.kind {
+            let o = st - blk.offset;
+            sc.y_val
+                .extend(c[at..at + len].iter().zip(&s_inv[o..o + len]).map(|(c, s)| c * s));
+        }
+    }
+    let mut y_at = Vec::with_capacity(sc.rows.len());
+    let mut at_y = 0;
+    for &(_, len, _) in &sc.rows {
+        y_at.push(at_y);
+        at_y += len;
+    }
+    let cross = |rows: &[(usize, usize, usize)]| -> Vec<f64> {
+        let mut m = Vec::with_capacity(rows.len() * sc.rows.len());
+        for &(st, len, at) in rows {
+            for (&(ys, yl, _), &ya) in sc.rows.iter().zip(&y_at) {
+                m.push(overlap_dot(&c[at..at + len], st, &sc.y_val[ya..ya + yl], ys));
             }
         }
-        sc.y_range.push((first, sc.y_seg.len()));
-    }
-    sc.g.resize(nc * nc, 0.0);
-    sc.h.resize(nc * nc, 0.0);
+        m
+    };
+    let (gm, hm) = (cross(&sc.rows), cross(&sc.rate_rows));
+    let nr = sc.rows.len();
     sc.lu.resize(nc * nc, 0.0);
     sc.piv.resize(nc, 0);
-    let ys = |k: usize| sc.y_seg[sc.y_range[k].0..sc.y_range[k].1].iter();
-    let ydot = |segs: &[Segment], k: usize| {
-        let mut s = 0.0;
-        for sg in segs {
-            for &(st, len, at) in ys(k) {
-                s += overlap_dot(conn.coefs(sg), sg.start, &sc.y_val[at..at + len], st);
-            }
-        }
-        s
-    };
-    for k in 0..nc {
-        for j in 0..nc {
-            sc.g[j * nc + k] = if j < k {
-                sc.g[k * nc + j]
-            } else {
-                ydot(conn.segs_of(j), k)
-            };
-            sc.h[j * nc + k] = ydot(conn.rate_segs_of(j), k);
-        }
-    }
     for j in 0..nc {
+        let (rj, rate_j) = (sc.conn_rows[j], sc.conn_rate_rows[j]);
         for k in 0..nc {
+            let rk = sc.conn_rows[k];
+            let (mut g, mut h) = (sc.gd[j * nc + k], sc.hd[j * nc + k]);
+            for &s in &sc.row_list[rk.0..rk.1] {
+                g += sc.row_list[rj.0..rj.1]
+                    .iter()
+                    .map(|&r| gm[r * nr + s])
+                    .sum::<f64>();
+                h += sc.rate_row_list[rate_j.0..rate_j.1]
+                    .iter()
+                    .map(|&q| hm[q * nr + s])
+                    .sum::<f64>();
+            }
             let djk = if j == k { 1.0 } else { 0.0 };
-            let (g, h) = (sc.g[j * nc + k], sc.h[j * nc + k]);
             sc.lu[j * nc + k] = djk + sc.kr[j] * bdt2 * g + sc.kv[j] * (gdt * g + bdt2 * h);
         }
     }
