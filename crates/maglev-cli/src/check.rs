@@ -208,11 +208,10 @@ fn print_report(l: &crate::scenario::Loaded, model: &Model, d: &Derived, warning
     );
     let fv = d.vehicle_max_hz();
     if fv > 0.0 {
-        let wdt = 2.0 * std::f64::consts::PI * fv * run.time_step;
         println!(
             "  against the vehicle's highest mode ({fv:.4} Hz): {:.1} steps per period, period error {:.2} % (the guideway's highest modes answer the moving loads almost statically; see the time-step study in docs/method.md)",
-            1.0 / (run.time_step * fv),
-            100.0 * wdt * wdt / 12.0
+            d.steps_per_period_at(fv),
+            100.0 * d.period_error_at(fv)
         );
     }
     println!(

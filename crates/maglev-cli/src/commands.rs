@@ -63,7 +63,7 @@ pub(crate) fn instability(vm: &VehicleModes, source: &str) -> Option<anyhow::Err
     } else {
         format!("the linearised levitation loop is unstable (largest eigenvalue real part {re} 1/s); check the gains against the open-loop negative stiffness (`maglev modes`), or pass --allow-unstable to study the instability")
     };
-    (!vm.stable && (vm.max_real_part.is_nan() || vm.max_real_part > 0.0)).then(|| {
+    vm.is_unstable().then(|| {
         scenario::ScenarioErrors {
             source: source.into(),
             problems: vec![(

@@ -6,7 +6,7 @@
 //! bytes.
 
 use crate::ride_cmd::Criterion;
-use maglev_core::ride::{RideAssessment, PEAK_LIMIT_G, STANDARD_GRAVITY};
+use maglev_core::ride::RideAssessment;
 use maglev_core::simulation::Record;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -136,7 +136,7 @@ pub fn run_plots(
     let accel = match rec.column("body_accel") {
         None => Err("no car body in this vehicle (no body_accel channel)".to_string()),
         Some(a) => {
-            let limit = PEAK_LIMIT_G * STANDARD_GRAVITY;
+            let limit = maglev_core::paper::ACCEL_LIMIT;
             let (t0, t1) = (
                 time.first().copied().unwrap_or(0.0),
                 time.last().copied().unwrap_or(0.0),

@@ -300,11 +300,15 @@ impl std::error::Error for ScenarioErrors {}
 /// Read a scenario: file text (or the built-in ODU scenario), then `--set` overrides.
 pub fn load(path: Option<&std::path::Path>, sets: &[String]) -> Result<Loaded> {
     let (text, source, stem) = read_source(path)?;
-    let base = path
-        .and_then(|p| p.parent())
+    parse_in(&text, &source, &stem, sets, base_dir(path))
+}
+
+/// The folder that files named in a scenario (criterion curves) are relative to: the scenario
+/// file's own folder, or the current one for the built-in scenario.
+pub fn base_dir(path: Option<&std::path::Path>) -> &std::path::Path {
+    path.and_then(|p| p.parent())
         .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(std::path::Path::new("."));
-    parse_in(&text, &source, &stem, sets, base)
+        .unwrap_or(std::path::Path::new("."))
 }
 
 /// The text of a scenario file (or of the built-in ODU scenario), how to name its source in

@@ -11,9 +11,9 @@ mod parquet;
 mod study;
 mod table;
 
-pub use grid::{Axis, Grid, Shard, Value as GridValue};
-pub use study::{Basis, Resonance};
-pub use table::{column_order, Status};
+use grid::{Axis, Grid, Shard};
+use study::Basis;
+use table::{column_order, Status};
 
 use crate::commands::{self, summary_json, Outcome};
 use crate::output::{write_csv, write_json, Staging};
@@ -135,10 +135,6 @@ struct Meta {
     table: Option<TableInfo>,
     #[serde(default)]
     study: Option<serde_json::Value>,
-    /// Wall time and threads, printed only: kept out of `sweep.json` so that the files are
-    /// byte-identical whatever the thread count.
-    #[serde(skip)]
-    timing: Option<Timing>,
 }
 
 #[derive(Serialize, Deserialize, Clone)]
@@ -172,12 +168,6 @@ struct TableInfo {
     failed: usize,
     invalid: usize,
     error: usize,
-}
-
-#[derive(Serialize, Deserialize, Clone)]
-struct Timing {
-    wall_time_s: f64,
-    threads: usize,
 }
 
 /// FNV-1a, 64 bit, of the parts separated by NUL: a stable fingerprint (not a security hash).
@@ -242,6 +232,8 @@ struct Base<'a> {
     text: &'a str,
     source: &'a str,
     stem: &'a str,
+    /// Folder that files named in the scenario are relative to.
+    dir: &'a std::path::Path,
     sets: &'a [String],
     grid: &'a Grid,
     allow_unstable: bool,
@@ -253,6 +245,10 @@ impl Base<'_> {
         let mut s = self.sets.to_vec();
         s.extend(self.grid.sets(run));
         s
+    }
+    /// The scenario of grid point `run`, loaded as `maglev run` would load it.
+    fn load(&self, run: usize) -> Result<scenario::Loaded> {
+        scenario::parse_in(self.text, self.source, self.stem, &self.sets(run), self.dir)
     }
 }
 
@@ -287,7 +283,7 @@ fn run_point(b: &Base, run: usize) -> Result<RunRow> {
 }
 
 fn run_point_inner(b: &Base, run: usize) -> Result<RunRow> {
-    let loaded = match scenario::parse(b.text, b.source, b.stem, &b.sets(run)) {
+    let loaded = match b.load(run) {
         Ok(l) => l,
         Err(e) => return Ok(RunRow::bare(run, Status::Invalid, reason_of(&e))),
     };
@@ -299,14 +295,8 @@ fn run_point_inner(b: &Base, run: usize) -> Result<RunRow> {
         Err(e) => return Ok(RunRow::bare(run, Status::Failed, one_line(&e.to_string()))),
     };
     if !b.allow_unstable {
-        if let Some(vm) = commands::maglev_modes(&model) {
-            if !vm.stable && vm.max_real_part > 0.0 {
-                return Ok(RunRow::bare(
-                    run,
-                    Status::Invalid,
-                    format!("levitation.proportional_gain / levitation.derivative_gain: the linearised levitation loop is unstable (largest eigenvalue real part {:+.3} 1/s); pass --allow-unstable to run it", vm.max_real_part),
-                ));
-            }
+        if let Some(e) = commands::maglev_modes(&model).and_then(|vm| commands::instability(vm, b.source)) {
+            return Ok(RunRow::bare(run, Status::Invalid, reason_of(&e)));
         }
     }
     let ops = model.operating_points.clone();
@@ -388,12 +378,14 @@ pub fn sweep(a: &SweepArgs) -> Result<Outcome> {
         text: &text,
         source: &source,
         stem: &stem,
+        dir: scenario::base_dir(a.scenario.scenario.as_deref()),
         sets: &a.scenario.set,
         grid: &grid,
         allow_unstable: a.allow_unstable,
         series: None,
     };
-    let name = scenario::parse(&text, &source, &stem, &base.sets(0))
+    let name = base
+        .load(0)
         .map(|l| l.scenario.name)
         .unwrap_or_else(|_| stem.clone());
     let target = a.out.clone().unwrap_or_else(|| match shard {
@@ -412,11 +404,7 @@ pub fn sweep(a: &SweepArgs) -> Result<Outcome> {
         .axes
         .iter()
         .any(|x| x.key == "motion.speed")
-        .then(|| {
-            Basis::of_first_valid(&grid, |r| {
-                scenario::parse(&text, &source, &stem, &base.sets(r)).ok()
-            })
-        })
+        .then(|| Basis::of_first_valid(&grid, |r| base.load(r).ok()))
         .flatten();
     let mut fp_parts: Vec<&str> = vec![&text, &stem, env!("CARGO_PKG_VERSION")];
     fp_parts.push(if a.allow_unstable { "allow_unstable" } else { "" });
@@ -444,7 +432,6 @@ pub fn sweep(a: &SweepArgs) -> Result<Outcome> {
         resonance_basis,
         table: None,
         study: None,
-        timing: None,
     };
 
     let pool = rayon::ThreadPoolBuilder::new()
@@ -475,13 +462,6 @@ pub fn sweep(a: &SweepArgs) -> Result<Outcome> {
         cells.insert(REASON.into(), r.reason);
         Ok(TableRow { run, cells })
     });
-    let meta = Meta {
-        timing: Some(Timing {
-            wall_time_s: 0.0,
-            threads,
-        }),
-        ..meta
-    };
     let written = finish(&staging, meta, &header, rows, a.format, started)?;
     std::fs::remove_file(&scratch).ok();
     let dir = staging.commit()?;
@@ -568,6 +548,9 @@ fn execute(
 struct Written {
     meta: Meta,
     report: Option<study::Report>,
+    /// Wall time of the whole command (s): printed only, so that the files are byte-identical
+    /// whatever the thread count.
+    wall_time_s: f64,
 }
 
 /// Write the table (in `header` order, rows in grid order) and, for a complete table, the
@@ -637,11 +620,12 @@ fn finish(
     } else {
         None
     };
-    if let Some(t) = &mut meta.timing {
-        t.wall_time_s = started.elapsed().as_secs_f64();
-    }
     write_json(&staging.path("sweep.json"), &serde_json::to_value(&meta)?)?;
-    Ok(Written { meta, report })
+    Ok(Written {
+        meta,
+        report,
+        wall_time_s: started.elapsed().as_secs_f64(),
+    })
 }
 
 fn print_report(w: &Written, dir: &Path, threads: Option<usize>) {
@@ -660,16 +644,14 @@ fn print_report(w: &Written, dir: &Path, threads: Option<usize>) {
         m.grid.size,
         axes.join(" x ")
     );
-    let wall = m.timing.as_ref().map_or(String::new(), |x| {
-        format!(
-            " in {:.2} s wall{}",
-            x.wall_time_s,
-            threads.map_or(String::new(), |n| format!(
-                " on {n} thread{}",
-                if n == 1 { "" } else { "s" }
-            ))
-        )
-    });
+    let wall = format!(
+        " in {:.2} s wall{}",
+        w.wall_time_s,
+        threads.map_or(String::new(), |n| format!(
+            " on {n} thread{}",
+            if n == 1 { "" } else { "s" }
+        ))
+    );
     let part = m
         .shard
         .map_or(String::new(), |s| format!("shard {}/{}: ", s.index, s.count));
@@ -947,10 +929,6 @@ pub fn merge(a: &MergeArgs) -> Result<Outcome> {
         shard: None,
         table: None,
         study: None,
-        timing: Some(Timing {
-            wall_time_s: 0.0,
-            threads: 1,
-        }),
         ..first.clone()
     };
     let written = finish(&staging, meta, &header, rows, a.format, started)?;

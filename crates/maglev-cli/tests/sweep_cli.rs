@@ -675,3 +675,45 @@ fn the_sixty_span_route_runs_end_to_end() {
         assert!(daf > 1.0 && daf < 1.2, "DAF {daf}");
     }
 }
+
+/// Files named in the scenario (a criterion curve) are found beside the scenario file, as
+/// `maglev run` finds them, for every grid point.
+#[test]
+fn criterion_files_are_found_beside_the_scenario() {
+    let d = tmp("criteria-dir");
+    std::fs::create_dir_all(d.join("sc")).unwrap();
+    std::fs::write(
+        d.join("sc/curve.csv"),
+        "# name: from file\nfrequency_hz,limit_g2_per_hz\n1,1e-2\n20,1e-2\n",
+    )
+    .unwrap();
+    let base = std::fs::read_to_string(scenario("sprung_mass.toml")).unwrap();
+    std::fs::write(
+        d.join("sc/s.toml"),
+        format!("{base}\n[[ride.criteria]]\nfile = \"curve.csv\"\n"),
+    )
+    .unwrap();
+    let o = maglev(
+        &[
+            "sweep",
+            "--quiet",
+            "--scenario",
+            "sc/s.toml",
+            "--set",
+            "run.duration=0.4",
+            "--vary",
+            "motion.speed=10,20",
+            "--out",
+            "o",
+        ],
+        &d,
+    );
+    ok(&o);
+    let (header, rows) = read_csv(&d.join("o/sweep.csv"));
+    let status = header.iter().position(|h| h == "status").unwrap();
+    let reason = header.iter().position(|h| h == "reason").unwrap();
+    assert_eq!(rows.len(), 2);
+    for r in &rows {
+        assert_eq!(r[status], "ok", "{}", r[reason]);
+    }
+}

@@ -152,13 +152,23 @@ impl Derived {
 
     /// Time steps per period of the highest retained frequency (infinite with none).
     pub fn steps_per_period(&self) -> f64 {
-        1.0 / (self.time_step * self.highest_hz)
+        self.steps_per_period_at(self.highest_hz)
     }
 
     /// Newmark average-acceleration period error at the highest retained frequency,
     /// `(omega dt)^2 / 12` (fraction).
     pub fn period_error(&self) -> f64 {
-        let wdt = 2.0 * PI * self.highest_hz * self.time_step;
+        self.period_error_at(self.highest_hz)
+    }
+
+    /// Time steps per period of frequency `f` (Hz).
+    pub fn steps_per_period_at(&self, f: f64) -> f64 {
+        1.0 / (self.time_step * f)
+    }
+
+    /// Newmark average-acceleration period error `(omega dt)^2 / 12` at frequency `f` (Hz).
+    pub fn period_error_at(&self, f: f64) -> f64 {
+        let wdt = 2.0 * PI * f * self.time_step;
         wdt * wdt / 12.0
     }
 
@@ -234,17 +244,15 @@ pub fn warnings(model: &Model, d: &Derived, psd: &PsdRequest) -> Vec<Warning> {
             ),
         );
     }
-    let fv = d.vehicle_max_hz();
-    if fv > 0.0 && 1.0 / (run.time_step * fv) < MIN_STEPS_PER_PERIOD {
-        let wdt = 2.0 * PI * fv * run.time_step;
+    if fv > 0.0 && d.steps_per_period_at(fv) < MIN_STEPS_PER_PERIOD {
         warn(
             "run.time_step",
             format!(
                 "{} s gives {:.1} steps per period of the vehicle's highest natural frequency ({:.4} Hz; period error {:.1} %): accuracy wants at least {MIN_STEPS_PER_PERIOD:.0}, i.e. run.time_step <= {:.3e} s",
                 run.time_step,
-                1.0 / (run.time_step * fv),
+                d.steps_per_period_at(fv),
                 fv,
-                100.0 * wdt * wdt / 12.0,
+                100.0 * d.period_error_at(fv),
                 1.0 / (MIN_STEPS_PER_PERIOD * fv)
             ),
         );
@@ -269,7 +277,7 @@ pub fn warnings(model: &Model, d: &Derived, psd: &PsdRequest) -> Vec<Warning> {
             }
         }
         if let Some(vm) = &d.vehicle_modes {
-            if !vm.stable && (vm.max_real_part.is_nan() || vm.max_real_part > 0.0) {
+            if vm.is_unstable() {
                 warn(
                     "levitation.proportional_gain",
                     format!(

@@ -237,11 +237,6 @@ impl Grid {
         self.axes.iter().map(|a| a.values.len()).product()
     }
 
-    /// True if the grid has no point (never, for a grid from [`Grid::new`]).
-    pub fn is_empty(&self) -> bool {
-        self.len() == 0
-    }
-
     /// The value index on every axis of run `run`.
     pub fn indices(&self, run: usize) -> Vec<usize> {
         let mut rest = run;

@@ -473,7 +473,7 @@ impl Study {
     /// table of key metrics (every column is in sweep.csv).
     pub fn html(&self, name: &str, source: &str, axes: &[Axis], report: &Report, plots: &[Plot]) -> String {
         let mut h = String::new();
-        let e = escape;
+        let e = crate::report::esc;
         let _ = write!(
             h,
             "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>Sweep of {}</title>\n<style>\nbody {{ font-family: sans-serif; margin: 2em; color: #222; }}\ntable {{ border-collapse: collapse; font-size: 0.85em; }}\nth, td {{ border: 1px solid #ccc; padding: 0.2em 0.5em; text-align: right; }}\nth {{ background: #f0f0f0; }}\ntr.failed td, tr.invalid td, tr.error td {{ background: #fde8e8; }}\ntd.reason {{ text-align: left; }}\nfigure {{ display: inline-block; margin: 0.5em; }}\n</style>\n</head>\n<body>\n<h1>Sweep of {}</h1>\n<p>Scenario <code>{}</code>; {} runs, the grid of ",
@@ -596,13 +596,6 @@ fn significant(v: f64) -> String {
 }
 
 /// HTML text escaping.
-fn escape(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
-}
-
 /// Line colours (colour-blind friendly, Okabe-Ito), cycled.
 const COLORS: [(u8, u8, u8); 8] = [
     (0, 114, 178),

@@ -8,7 +8,7 @@ use super::sperling::{sperling_comfort, sperling_from_psd, SPERLING_BAND_HZ};
 use super::Axis;
 
 /// Standard gravity g_n (m/s^2), used for every conversion to g.
-pub const STANDARD_GRAVITY: f64 = 9.80665;
+pub const STANDARD_GRAVITY: f64 = crate::vehicle::G;
 
 /// Peak dynamic carbody acceleration limit (in g): 0.05 g, the AGT criterion used by maglev
 /// papers (Zhao & Zhai 2002).

@@ -35,6 +35,14 @@ pub struct VehicleModes {
     pub stable: bool,
 }
 
+impl VehicleModes {
+    /// Unstable, or of unknown stability (eigenvalues not computed): not merely marginal (zero
+    /// linear stiffness or damping), which is `!stable` with a zero largest real part.
+    pub fn is_unstable(&self) -> bool {
+        !self.stable && (self.max_real_part.is_nan() || self.max_real_part > 0.0)
+    }
+}
+
 /// Linearised modes of `v` with levitation stiffness and damping `ops` at each magnet.
 pub fn vehicle_modes(v: &MaglevVehicle, mats: &VehicleMatrices, ops: &[OperatingPoint]) -> VehicleModes {
     let n = v.n_dofs();
