@@ -94,7 +94,7 @@ fn report_json(l: &crate::scenario::Loaded, model: &Model, d: &Derived, warnings
         "output": {
             "output_interval": num(run.output_interval),
             "nyquist_hz": num(0.5 / run.output_interval),
-            "rows": rows(model),
+            "rows": model.output_rows(),
         },
         "defaults_used": l.defaults_used,
         "warnings": warnings.iter().map(|w| json!({"key": w.key, "message": w.message})).collect::<Vec<_>>(),
@@ -120,12 +120,6 @@ fn report_json(l: &crate::scenario::Loaded, model: &Model, d: &Derived, warnings
 }
 
 /// Rows `maglev run` would write (t = 0 included).
-fn rows(model: &Model) -> u64 {
-    let r = &model.scenario.run;
-    let steps = (r.duration / r.time_step - 1e-9).ceil().max(1.0);
-    (steps / (r.output_interval / r.time_step).round()).floor() as u64 + 1
-}
-
 fn print_report(l: &crate::scenario::Loaded, model: &Model, d: &Derived, warnings: &[Warning]) {
     let sc = &l.scenario;
     println!("scenario {} ({}): valid", sc.name, l.source);
@@ -218,7 +212,7 @@ fn print_report(l: &crate::scenario::Loaded, model: &Model, d: &Derived, warning
         "output: every {} s (Nyquist {:.4} Hz), {} rows over {} s",
         run.output_interval,
         0.5 / run.output_interval,
-        rows(model),
+        model.output_rows(),
         run.duration
     );
     if l.defaults_used.is_empty() {

@@ -400,6 +400,7 @@ pub fn modes_json(loaded: &Loaded, model: &Model) -> Value {
         v["vehicle"] = json!({
             "modes": vm.modes.iter().map(|m| json!({"frequency_hz": m.frequency_hz, "label": m.label})).collect::<Vec<_>>(),
             "stable": vm.stable,
+            "verdict": stability_words(vm),
             "max_real_part": vm.max_real_part,
             "paper_madymo_hz": {"heave": paper::MADYMO_BODY_HZ[0], "pitch": paper::MADYMO_BODY_HZ[1], "roll": paper::MADYMO_BODY_HZ[2]},
             "paper_nastran_hz": {"heave": paper::NASTRAN_BODY_HZ[0], "pitch": paper::NASTRAN_BODY_HZ[1], "roll": paper::NASTRAN_BODY_HZ[2]},

@@ -526,7 +526,7 @@ fn modal_tables(h: &mut String, m: &Value) {
     let _ = writeln!(
         h,
         "<p>Vehicle modes, linearised about the levitated equilibrium on a rigid guideway; closed loop <b>{}</b> (largest eigenvalue real part {} 1/s).</p>\n<table>\n<tr><th>mode</th><th>frequency (Hz)</th><th>label</th></tr>",
-        if v["stable"].as_bool() == Some(true) { "stable" } else { "NOT stable" },
+        v["verdict"].as_str().unwrap_or("unknown"),
         f(v["max_real_part"].as_f64(), 4)
     );
     for (i, md) in v["modes"].as_array().into_iter().flatten().enumerate() {

@@ -593,7 +593,13 @@ fn finish(
     });
     let report = if meta.complete {
         let report = study.report(meta.resonance_basis.as_ref());
-        let plots = study.plots(&report)?;
+        // A figure that cannot be drawn does not cost the table.
+        let plots = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| study.plots(&report)))
+            .unwrap_or_else(|_| Err(anyhow!("the plotting library failed on this data")))
+            .unwrap_or_else(|e| {
+                eprintln!("warning: sweep plots not drawn: {e:#}");
+                Vec::new()
+            });
         if !plots.is_empty() {
             std::fs::create_dir_all(staging.path("plots"))?;
         }

@@ -344,6 +344,11 @@ impl Model {
         Ok(model)
     }
 
+    /// Number of output rows of a complete run (the initial state included).
+    pub fn output_rows(&self) -> u64 {
+        self.n_steps / self.stride + 1
+    }
+
     /// Figures derived from the model ([`Derived::of`]), computed on first use and kept.
     pub fn derived(&self) -> &Derived {
         self.derived.get_or_init(|| Derived::of(self))
