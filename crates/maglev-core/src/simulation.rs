@@ -215,6 +215,8 @@ pub struct Model {
     derived: std::cell::OnceCell<Derived>,
     /// Where each load point is this step (scratch).
     locations: Vec<Option<Location>>,
+    /// The structure of each load point when the connectors were last built (maglev).
+    connector_layout: Vec<Option<usize>>,
     touched: Vec<bool>,
     /// Structures active in the last step (all of them before the first), and a spare list.
     active_structures: Vec<usize>,
@@ -323,6 +325,7 @@ impl Model {
             rows_written: 0,
             derived: std::cell::OnceCell::new(),
             locations: vec![None; point_offsets.len()],
+            connector_layout: Vec::new(),
             span_hints: vec![0; point_offsets.len()],
             point_same_as: (0..point_offsets.len())
                 .map(|i| point_offsets[..i].iter().position(|&o| o == point_offsets[i]))
@@ -424,10 +427,10 @@ impl Model {
             self.touched[s] = false;
         }
         self.spare_structures = std::mem::replace(&mut self.active_structures, now);
-        sys.connectors.clear();
         let mut locs = self.locations.iter();
         match &self.scenario.vehicle {
             Vehicle::MovingForce(forces) => {
+                sys.connectors.clear();
                 for (f, loc) in forces.iter().zip(locs) {
                     if let Some(l) = loc {
                         let o = sys.block_offset(l.structure);
@@ -438,6 +441,7 @@ impl Model {
             }
             Vehicle::SprungMass(_) => {
                 // r = z - w_up = z + sum phi q (spring elongation), tension positive.
+                sys.connectors.clear();
                 sys.connectors.begin(0.0, 0);
                 sys.connectors.term(self.vehicle_offset, 1.0);
                 if let Some(Some(l)) = locs.next() {
@@ -449,20 +453,62 @@ impl Model {
             }
             Vehicle::Maglev(..) => {
                 // r = gap = g0 + w_up - u = g0 - sum phi q - u.
-                let g0 = self.laws.first().map_or(0.0, |l| l.nominal_gap());
-                for (j, p) in self.magnet_points.iter().enumerate() {
-                    sys.connectors.begin(g0, j);
-                    sys.connectors.term(self.vehicle_offset + j, -1.0);
-                    for l in locs.by_ref().take(p.offsets.len()).flatten() {
-                        let o = sys.block_offset(l.structure);
-                        let n = g.structures[l.structure].n_modes();
-                        if let Some(k) = p.same_as {
-                            sys.connectors.share(k, o, n);
-                        } else {
-                            let (val, rate) = sys.connectors.runs_mut(o, n);
-                            g.add_mode_values_and_slopes(l, -p.weight, val, -p.weight * v, rate);
+                let structure_of = |l: &Option<Location>| l.as_ref().map(|l| l.structure);
+                let same_layout = self.connector_layout.len() == self.locations.len()
+                    && self
+                        .locations
+                        .iter()
+                        .zip(&self.connector_layout)
+                        .all(|(l, s)| structure_of(l) == *s);
+                // While every point stays on the structure it was on, the guideway coefficients
+                // are rewritten in place; otherwise the connectors are rebuilt.
+                let mut rewritten = same_layout;
+                if same_layout {
+                    let mut first = 0;
+                    'magnets: for (j, p) in self.magnet_points.iter().enumerate() {
+                        let points = &self.locations[first..first + p.offsets.len()];
+                        first += p.offsets.len();
+                        if p.same_as.is_some() {
+                            continue;
+                        }
+                        for pass in 0..2 {
+                            for l in points.iter().flatten() {
+                                let o = sys.block_offset(l.structure);
+                                let n = g.structures[l.structure].n_modes();
+                                let Some((val, rate)) = sys.connectors.own_runs_mut(j, o, n) else {
+                                    rewritten = false;
+                                    break 'magnets;
+                                };
+                                if pass == 0 {
+                                    val.fill(0.0);
+                                    rate.fill(0.0);
+                                } else {
+                                    g.add_mode_values_and_slopes(l, -p.weight, val, -p.weight * v, rate);
+                                }
+                            }
                         }
                     }
+                }
+                if !rewritten {
+                    sys.connectors.clear();
+                    let g0 = self.laws.first().map_or(0.0, |l| l.nominal_gap());
+                    for (j, p) in self.magnet_points.iter().enumerate() {
+                        sys.connectors.begin(g0, j);
+                        sys.connectors.term(self.vehicle_offset + j, -1.0);
+                        for l in locs.by_ref().take(p.offsets.len()).flatten() {
+                            let o = sys.block_offset(l.structure);
+                            let n = g.structures[l.structure].n_modes();
+                            if let Some(k) = p.same_as {
+                                sys.connectors.share(k, o, n);
+                            } else {
+                                let (val, rate) = sys.connectors.runs_mut(o, n);
+                                g.add_mode_values_and_slopes(l, -p.weight, val, -p.weight * v, rate);
+                            }
+                        }
+                    }
+                    self.connector_layout.clear();
+                    self.connector_layout
+                        .extend(self.locations.iter().map(structure_of));
                 }
             }
         }

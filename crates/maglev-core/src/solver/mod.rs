@@ -19,7 +19,7 @@
 //! relative period error about `(omega dt)^2 / 12`. All blocks and connectors are advanced
 //! together, implicitly: each step reduces the coupled equations to the connector forces
 //! (a Schur complement of size = number of connectors), solved by Newton's method to a
-//! relative tolerance of 1e-9. A linear connector law converges in one iteration.
+//! relative force residual of [`NEWTON_TOL`]. A linear connector law converges in one iteration.
 //!
 //! Blocks without load or connector ("inactive", such as a simply supported span that the
 //! vehicle has left) are not stepped: they are brought up to date in free vibration with the
@@ -32,6 +32,9 @@ use nalgebra::{DMatrix, DVector};
 pub const BETA: f64 = 0.25;
 /// Newmark average-acceleration constants.
 pub const GAMMA: f64 = 0.5;
+/// Relative tolerance on each connector's force residual `|lambda - law(r, r')|` (plus 1e-12 N):
+/// tight enough that time-step convergence studies see the integrator's own error only.
+pub const NEWTON_TOL: f64 = 1e-9;
 
 /// A linear second-order subsystem.
 #[derive(Debug, Clone)]
@@ -190,11 +193,24 @@ pub struct Connectors {
     segs: Vec<Segment>,
     rate_segs: Vec<Segment>,
     coefs: Vec<f64>,
+    /// Changed (to a value never used before, by any instance) by every change of layout:
+    /// connectors and their runs, not coefficients rewritten through [`Connectors::own_runs_mut`].
+    version: u64,
+}
+
+/// A [`Connectors`] layout version never handed out before.
+fn next_version() -> u64 {
+    static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
+    NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed)
 }
 
 impl Connectors {
+    fn touch(&mut self) {
+        self.version = next_version();
+    }
     /// Remove all connectors.
     pub fn clear(&mut self) {
+        self.touch();
         self.entries.clear();
         self.segs.clear();
         self.rate_segs.clear();
@@ -210,6 +226,7 @@ impl Connectors {
     }
     /// Start a connector with offset `r0` and law index `law`; then add its terms.
     pub fn begin(&mut self, r0: f64, law: usize) {
+        self.touch();
         let (s, r) = (self.segs.len(), self.rate_segs.len());
         self.entries.push(ConnectorEntry {
             r0,
@@ -247,10 +264,32 @@ impl Connectors {
             (&mut hi[..len], &mut lo[b..b + len])
         }
     }
+    /// Connector `j`'s own runs of coefficients on `x[start..start + len]`, for `r` and for the
+    /// rate, to be rewritten in place (the layout is kept); `None` if it has no such own runs
+    /// (then rebuild the connectors).
+    pub fn own_runs_mut(&mut self, j: usize, start: usize, len: usize) -> Option<(&mut [f64], &mut [f64])> {
+        let e = self.entries.get(j)?;
+        let find = |segs: &[Segment], (a, b): (usize, usize)| {
+            segs[a..b]
+                .iter()
+                .find(|sg| sg.start == start && sg.len == len && sg.at >= e.own)
+                .map(|sg| sg.at)
+        };
+        let a = find(&self.segs, e.segs)?;
+        let b = find(&self.rate_segs, e.rate_segs)?;
+        Some(if a < b {
+            let (lo, hi) = self.coefs.split_at_mut(b);
+            (&mut lo[a..a + len], &mut hi[..len])
+        } else {
+            let (lo, hi) = self.coefs.split_at_mut(a);
+            (&mut hi[..len], &mut lo[b..b + len])
+        })
+    }
     /// Give the current connector connector `k`'s runs (for `r` and for the rate) on
     /// `x[start..start + len]`, by reference: for connectors known to share coefficients (two
     /// magnets side by side over the same beam). The integrator then treats them as one row.
     pub fn share(&mut self, k: usize, start: usize, len: usize) {
+        self.touch();
         for rate in [false, true] {
             let (a, b) = if rate {
                 self.entries[k].rate_segs
@@ -296,12 +335,14 @@ impl Connectors {
         {
             Some(sg) if sg.at >= own => sg.at,
             Some(sg) => {
+                self.version = next_version();
                 let at = self.coefs.len();
                 self.coefs.extend_from_within(sg.at..sg.at + len);
                 sg.at = at;
                 at
             }
             None => {
+                self.version = next_version();
                 let at = self.coefs.len();
                 self.coefs.resize(at + len, 0.0);
                 segs.push(Segment { start, len, at });
@@ -469,8 +510,12 @@ struct Scratch {
     xt: Vec<f64>,
     vt: Vec<f64>,
     a0: Vec<f64>,
-    /// `S^{-1} c_s` of every modal row, concatenated (Newton matrix).
+    /// `S^{-1} c_s` of every modal row, concatenated, and where each row's starts.
     y_val: Vec<f64>,
+    y_at: Vec<usize>,
+    /// Row by row, `c_r . S^{-1} c_s` and `crate_q . S^{-1} c_s` this step (see [`condense`]).
+    gm: Vec<f64>,
+    hm: Vec<f64>,
     xp: Vec<f64>,
     vp: Vec<f64>,
     rhat: Vec<f64>,
@@ -478,7 +523,8 @@ struct Scratch {
     res: Vec<f64>,
     kr: Vec<f64>,
     kv: Vec<f64>,
-    /// Connector layout of the last step (runs and each connector's range of them).
+    /// Connector layout of the last step (its version, runs and each connector's range of them).
+    seen_version: u64,
     seen_segs: Vec<Segment>,
     seen_rate_segs: Vec<Segment>,
     seen_ranges: Vec<((usize, usize), (usize, usize))>,
@@ -502,7 +548,7 @@ struct Scratch {
     row_x: Vec<f64>,
     row_v: Vec<f64>,
     rate_row_x: Vec<f64>,
-    /// Per row: the summed force `mu` of its connectors, and `c . z`.
+    /// Per row: the summed force `mu` of its connectors, and `c . z` (see [`compliance`]).
     mu: Vec<f64>,
     row_g: Vec<f64>,
     rate_row_h: Vec<f64>,
@@ -522,13 +568,8 @@ struct Scratch {
     /// `A^T lambda` and `z = S^{-1} A^T lambda` on the modal touched ranges.
     w: Vec<f64>,
     z: Vec<f64>,
-    /// LU factors (row-major, unit lower) and row pivots of the Newton matrix.
-    lu: Vec<f64>,
-    piv: Vec<usize>,
-    /// The inverse of the Newton matrix, row-major.
+    /// The inverse of the Newton matrix for the current layout (row-major), if formed.
     jinv: Vec<f64>,
-    /// `lu` holds the factors of a Newton matrix for the current layout.
-    jac_valid: bool,
     /// Connector forces of the step before the last, and of the one before that.
     lambda_prev: Vec<f64>,
     lambda_prev2: Vec<f64>,
@@ -914,21 +955,23 @@ impl CoupledSystem {
         // The Jacobian of the connector equations is kept from step to step while the
         // connectors touch the same DOF runs; it only steers Newton's method (the residual
         // is always exact), and is refreshed whenever convergence slows.
-        let same_layout = conn.segs == sc.seen_segs
-            && conn.rate_segs == sc.seen_rate_segs
-            && conn.entries.len() == sc.seen_ranges.len()
-            && conn
-                .entries
-                .iter()
-                .zip(&sc.seen_ranges)
-                .all(|(e, r)| (e.segs, e.rate_segs) == *r);
+        let same_layout = conn.version == sc.seen_version
+            || (conn.segs == sc.seen_segs
+                && conn.rate_segs == sc.seen_rate_segs
+                && conn.entries.len() == sc.seen_ranges.len()
+                && conn
+                    .entries
+                    .iter()
+                    .zip(&sc.seen_ranges)
+                    .all(|(e, r)| (e.segs, e.rate_segs) == *r));
+        sc.seen_version = conn.version;
         if !same_layout {
             sc.seen_segs.clone_from(&conn.segs);
             sc.seen_rate_segs.clone_from(&conn.rate_segs);
             sc.seen_ranges.clear();
             sc.seen_ranges
                 .extend(conn.entries.iter().map(|e| (e.segs, e.rate_segs)));
-            sc.jac_valid = false;
+            sc.jinv.clear();
             analyse_layout(&self.blocks, &self.block_of, conn, sc);
             sc.dense_valid = false;
         }
@@ -936,11 +979,18 @@ impl CoupledSystem {
         let dense_runs = || {
             let v = sc.dense_list.iter().map(|&i| conn.coefs(&conn.segs[i]));
             v.chain(sc.dense_rate_list.iter().map(|&i| conn.coefs(&conn.rate_segs[i])))
-                .flatten()
         };
-        if !(sc.dense_valid && dense_runs().eq(sc.dense_coefs.iter())) {
-            let fresh: Vec<f64> = dense_runs().copied().collect();
-            sc.dense_coefs = fresh;
+        let mut seen = 0;
+        let same_dense = sc.dense_valid
+            && dense_runs().all(|run| {
+                let same = sc.dense_coefs.get(seen..seen + run.len()) == Some(run);
+                seen += run.len();
+                same
+            })
+            && seen == sc.dense_coefs.len();
+        if !same_dense {
+            sc.dense_coefs.clear();
+            dense_runs().for_each(|run| sc.dense_coefs.extend_from_slice(run));
             dense_schur(&self.blocks, &self.block_of, conn, sc);
             sc.dense_valid = true;
         }
@@ -984,8 +1034,8 @@ impl CoupledSystem {
         sc.res.resize(nc, 0.0);
         sc.kr.resize(nc, 0.0);
         sc.kv.resize(nc, 0.0);
-        sc.z.resize(n, 0.0);
         sc.w.resize(n, 0.0);
+        sc.z.resize(n, 0.0);
         let mut it = 0;
         let mut fresh = false;
         loop {
@@ -1002,7 +1052,7 @@ impl CoupledSystem {
                 sc.res[j] = self.lambda[j] - f;
                 sc.kr[j] = kr;
                 sc.kv[j] = kv;
-                let tol = 1e-9 * f.abs().max(self.lambda[j].abs()) + 1e-12;
+                let tol = NEWTON_TOL * f.abs().max(self.lambda[j].abs()) + 1e-12;
                 let ratio = sc.res[j].abs() / tol;
                 if !ratio.is_finite() {
                     return Err(StepError::NonFinite { time: t_new });
@@ -1022,26 +1072,18 @@ impl CoupledSystem {
                     connector: worst.1,
                 });
             }
-            if !sc.jac_valid || (it >= 2 && !fresh) {
-                form_jacobian(&self.blocks, &self.block_of, conn, dt, sc);
-                if !lu_factor(&mut sc.lu, &mut sc.piv, nc) {
-                    sc.jac_valid = false;
+            // The Newton matrix only steers the iteration (the residual is always exact): its
+            // inverse is kept from step to step while the layout holds, and formed afresh at the
+            // current iterate whenever a step needs more than two updates.
+            if sc.jinv.is_empty() || (it >= 2 && !fresh) {
+                condense(&self.blocks, &self.block_of, conn, sc);
+                let Some(inv) = newton_matrix(nc, dt, sc).try_inverse() else {
+                    sc.jinv.clear();
                     return Err(StepError::Singular { time: t_new });
-                }
-                // Keep J^{-1} itself: a Newton update is then one small matrix-vector product.
+                };
+                // Row-major, for one dot product per connector and update.
                 sc.jinv.clear();
-                sc.jinv.resize(nc * nc, 0.0);
-                let mut col = vec![0.0; nc];
-                for k in 0..nc {
-                    col.iter_mut()
-                        .enumerate()
-                        .for_each(|(i, c)| *c = if i == k { 1.0 } else { 0.0 });
-                    lu_apply(&sc.lu, &sc.piv, &mut col, nc);
-                    for i in 0..nc {
-                        sc.jinv[i * nc + k] = col[i];
-                    }
-                }
-                sc.jac_valid = true;
+                sc.jinv.extend(inv.transpose().iter());
                 fresh = true;
             }
             for (l, row) in self.lambda.iter_mut().zip(sc.jinv.chunks_exact(nc)) {
@@ -1050,14 +1092,7 @@ impl CoupledSystem {
             it += 1;
         }
         self.last_iterations = it;
-        for &(lo, hi) in &sc.touched {
-            axpy(-1.0, &sc.z[lo..hi], &mut sc.a0[lo..hi]);
-        }
-        for (k, &l) in self.lambda.iter().enumerate() {
-            for &(st, len, at) in &sc.yd_seg[sc.yd_range[k].0..sc.yd_range[k].1] {
-                axpy(-l, &sc.yd_val[at..at + len], &mut sc.a0[st..st + len]);
-            }
-        }
+        apply_forces(&self.lambda, sc);
         Ok(())
     }
 
@@ -1360,8 +1395,8 @@ fn analyse_layout(blocks: &[Block], block_of: &[usize], conn: &Connectors, sc: &
         (&mut sc.row_v, sc.rows.len()),
         (&mut sc.mu, sc.rows.len()),
         (&mut sc.row_g, sc.rows.len()),
-        (&mut sc.rate_row_x, sc.rate_rows.len()),
         (&mut sc.rate_row_h, sc.rate_rows.len()),
+        (&mut sc.rate_row_x, sc.rate_rows.len()),
     ] {
         v.resize(n, 0.0);
     }
@@ -1476,19 +1511,81 @@ fn dense_schur(blocks: &[Block], block_of: &[usize], conn: &Connectors, sc: &mut
     }
 }
 
-/// `w = A_m^T lambda` and `z = S^{-1} w` on the modal touched ranges (the dense blocks are
-/// handled through their Schur part), then `c . z` for every row.
-fn compliance(blocks: &[Block], block_of: &[usize], conn: &Connectors, lambda: &[f64], sc: &mut Scratch) {
-    for &(lo, hi) in &sc.touched {
-        sc.w[lo..hi].iter_mut().for_each(|w| *w = 0.0);
+/// `(a_j . S^{-1} A^T lambda, adot_j . S^{-1} A^T lambda)`: the modal part from the rows (see
+/// [`compliance`]), the dense part from the Schur matrices.
+fn linear_response(lambda: &[f64], j: usize, sc: &Scratch) -> (f64, f64) {
+    let nc = lambda.len();
+    let mut g = dot(&sc.gd[j * nc..(j + 1) * nc], lambda);
+    let mut h = if sc.dense_rate {
+        dot(&sc.hd[j * nc..(j + 1) * nc], lambda)
+    } else {
+        0.0
+    };
+    let (a, b) = sc.conn_rows[j];
+    for &i in &sc.row_list[a..b] {
+        g += sc.row_g[i];
     }
+    let (a, b) = sc.conn_rate_rows[j];
+    for &i in &sc.rate_row_list[a..b] {
+        h += sc.rate_row_h[i];
+    }
+    (g, h)
+}
+
+/// The modal rows' coupling through the modal blocks this step: `y_s = S^{-1} c_s`, then
+/// `gm_rs = c_r . y_s` and `hm_qs = crate_q . y_s` (row-major, `nr` columns).
+fn condense(blocks: &[Block], block_of: &[usize], conn: &Connectors, sc: &mut Scratch) {
+    let c = &conn.coefs;
+    sc.y_val.clear();
+    sc.y_at.clear();
+    for &(st, len, at) in &sc.rows {
+        sc.y_at.push(sc.y_val.len());
+        let blk = &blocks[block_of[st]];
+        if let Kind::Modal { s_inv, .. } = &blk.kind {
+            let o = st - blk.offset;
+            sc.y_val
+                .extend(c[at..at + len].iter().zip(&s_inv[o..o + len]).map(|(c, s)| c * s));
+        }
+    }
+    let nr = sc.rows.len();
+    let (rows, y_val, y_at) = (&sc.rows, &sc.y_val, &sc.y_at);
+    let y = |s: usize| (rows[s].0, &y_val[y_at[s]..y_at[s] + rows[s].1]);
+    sc.gm.resize(nr * nr, 0.0);
+    for (r, &(st, len, at)) in rows.iter().enumerate() {
+        for s in 0..=r {
+            let (ys, yv) = y(s);
+            let v = overlap_dot(&c[at..at + len], st, yv, ys);
+            sc.gm[r * nr + s] = v;
+            sc.gm[s * nr + r] = v;
+        }
+    }
+    sc.hm.resize(sc.rate_rows.len() * nr, 0.0);
+    for (q, &(st, len, at)) in sc.rate_rows.iter().enumerate() {
+        for s in 0..nr {
+            let (ys, yv) = y(s);
+            sc.hm[q * nr + s] = overlap_dot(&c[at..at + len], st, yv, ys);
+        }
+    }
+}
+
+/// `mu`: the summed force of the connectors on each modal row.
+fn row_forces(lambda: &[f64], sc: &mut Scratch) {
     sc.mu.iter_mut().for_each(|m| *m = 0.0);
-    for (j, &l) in lambda.iter().enumerate() {
-        let (a, b) = sc.conn_rows[j];
+    for (&(a, b), &l) in sc.conn_rows.iter().zip(lambda) {
         for &i in &sc.row_list[a..b] {
             sc.mu[i] += l;
         }
     }
+}
+
+/// `w = A_m^T lambda` and `z = S^{-1} w` on the modal touched ranges (the dense blocks are
+/// handled through their Schur part), then `c . z` for every row: the linear response of the
+/// modal blocks to trial connector forces, matrix-free.
+fn compliance(blocks: &[Block], block_of: &[usize], conn: &Connectors, lambda: &[f64], sc: &mut Scratch) {
+    for &(lo, hi) in &sc.touched {
+        sc.w[lo..hi].iter_mut().for_each(|w| *w = 0.0);
+    }
+    row_forces(lambda, sc);
     let c = &conn.coefs;
     for (&(st, len, at), &m) in sc.rows.iter().zip(&sc.mu) {
         axpy(m, &c[at..at + len], &mut sc.w[st..st + len]);
@@ -1511,138 +1608,47 @@ fn compliance(blocks: &[Block], block_of: &[usize], conn: &Connectors, lambda: &
     }
 }
 
-/// `(a_j . S^{-1} A^T lambda, adot_j . S^{-1} A^T lambda)`: the modal part from the rows, the
-/// dense part from the Schur matrices.
-fn linear_response(lambda: &[f64], j: usize, sc: &Scratch) -> (f64, f64) {
-    let nc = lambda.len();
-    let mut g = dot(&sc.gd[j * nc..(j + 1) * nc], lambda);
-    let mut h = if sc.dense_rate {
-        dot(&sc.hd[j * nc..(j + 1) * nc], lambda)
-    } else {
-        0.0
-    };
-    let (a, b) = sc.conn_rows[j];
-    for &i in &sc.row_list[a..b] {
-        g += sc.row_g[i];
-    }
-    let (a, b) = sc.conn_rate_rows[j];
-    for &i in &sc.rate_row_list[a..b] {
-        h += sc.rate_row_h[i];
-    }
-    (g, h)
-}
-
-/// Newton matrix `J = I + diag(kr) bdt2 G + diag(kv) (gdt G + bdt2 H)` into `sc.lu`, with
-/// `G_jk = a_j . S^{-1} a_k` and `H_jk = adot_j . S^{-1} a_k` (modal rows plus the dense Schur
-/// part), from the stiffness `kr` and damping `kv` of the connector laws at the current iterate.
-fn form_jacobian(blocks: &[Block], block_of: &[usize], conn: &Connectors, dt: f64, sc: &mut Scratch) {
-    let nc = conn.len();
+/// Newton matrix `J = I + diag(kr) bdt2 G + diag(kv) (gdt G + bdt2 H)` of the connector
+/// equations, with `G = P gm P^T + gd` and `H = Q hm P^T + hd` (`P`, `Q`: which value and rate
+/// rows each connector uses; `gm`, `hm` from [`condense`]; `gd`, `hd` the dense Schur part), from
+/// the stiffness `kr` and damping `kv` of the connector laws at the current iterate.
+fn newton_matrix(nc: usize, dt: f64, sc: &Scratch) -> DMatrix<f64> {
     let bdt2 = BETA * dt * dt;
     let gdt = GAMMA * dt;
-    let c = &conn.coefs;
-    // Modal part from the distinct rows: y_s = S^{-1} c_s, then c_r . y_s and crate_q . y_s; the
-    // dense part is the Schur part `gd`, `hd` already at hand.
-    sc.y_val.clear();
-    for &(st, len, at) in &sc.rows {
-        let blk = &blocks[block_of[st]];
-        if let Kind::Modal { s_inv, .. } = &blk.kind {
-            let o = st - blk.offset;
-            sc.y_val
-                .extend(c[at..at + len].iter().zip(&s_inv[o..o + len]).map(|(c, s)| c * s));
-        }
-    }
-    let mut y_at = Vec::with_capacity(sc.rows.len());
-    let mut at_y = 0;
-    for &(_, len, _) in &sc.rows {
-        y_at.push(at_y);
-        at_y += len;
-    }
-    let cross = |rows: &[(usize, usize, usize)]| -> Vec<f64> {
-        let mut m = Vec::with_capacity(rows.len() * sc.rows.len());
-        for &(st, len, at) in rows {
-            for (&(ys, yl, _), &ya) in sc.rows.iter().zip(&y_at) {
-                m.push(overlap_dot(&c[at..at + len], st, &sc.y_val[ya..ya + yl], ys));
+    let (nr, nq) = (sc.rows.len(), sc.rate_rows.len());
+    let incidence = |n: usize, ranges: &[(usize, usize)], list: &[usize]| {
+        let mut m: DMatrix<f64> = DMatrix::zeros(nc, n);
+        for (j, &(a, b)) in ranges.iter().enumerate() {
+            for &r in &list[a..b] {
+                m[(j, r)] += 1.0;
             }
         }
         m
     };
-    let (gm, hm) = (cross(&sc.rows), cross(&sc.rate_rows));
-    let nr = sc.rows.len();
-    sc.lu.resize(nc * nc, 0.0);
-    sc.piv.resize(nc, 0);
-    for j in 0..nc {
-        let (rj, rate_j) = (sc.conn_rows[j], sc.conn_rate_rows[j]);
-        for k in 0..nc {
-            let rk = sc.conn_rows[k];
-            let (mut g, mut h) = (sc.gd[j * nc + k], sc.hd[j * nc + k]);
-            for &s in &sc.row_list[rk.0..rk.1] {
-                g += sc.row_list[rj.0..rj.1]
-                    .iter()
-                    .map(|&r| gm[r * nr + s])
-                    .sum::<f64>();
-                h += sc.rate_row_list[rate_j.0..rate_j.1]
-                    .iter()
-                    .map(|&q| hm[q * nr + s])
-                    .sum::<f64>();
-            }
-            let djk = if j == k { 1.0 } else { 0.0 };
-            sc.lu[j * nc + k] = djk + sc.kr[j] * bdt2 * g + sc.kv[j] * (gdt * g + bdt2 * h);
-        }
-    }
+    let p = incidence(nr, &sc.conn_rows, &sc.row_list);
+    let q = incidence(nq, &sc.conn_rate_rows, &sc.rate_row_list);
+    // Row-major storage read as column-major gives the transpose; gm is symmetric.
+    let gm = DMatrix::from_column_slice(nr, nr, &sc.gm);
+    let hm = DMatrix::from_column_slice(nr, nq, &sc.hm).transpose();
+    let g: DMatrix<f64> = &p * gm * p.transpose() + DMatrix::from_row_slice(nc, nc, &sc.gd);
+    let h: DMatrix<f64> = &q * hm * p.transpose() + DMatrix::from_row_slice(nc, nc, &sc.hd);
+    DMatrix::from_fn(nc, nc, |j, k| {
+        let djk = if j == k { 1.0 } else { 0.0 };
+        djk + (sc.kr[j] * bdt2 + sc.kv[j] * gdt) * g[(j, k)] + sc.kv[j] * bdt2 * h[(j, k)]
+    })
 }
 
-/// In-place LU factorisation with partial pivoting of the row-major `n x n` matrix `a`
-/// (unit lower factor below the diagonal, upper on and above); row swaps in `piv`. Returns
-/// false if singular.
-fn lu_factor(a: &mut [f64], piv: &mut [usize], n: usize) -> bool {
-    for c in 0..n {
-        let mut p = c;
-        let mut best = a[c * n + c].abs();
-        for r in c + 1..n {
-            let v = a[r * n + c].abs();
-            if v > best {
-                best = v;
-                p = r;
-            }
-        }
-        if best == 0.0 || !best.is_finite() {
-            return false;
-        }
-        piv[c] = p;
-        if p != c {
-            for k in 0..n {
-                a.swap(c * n + k, p * n + k);
-            }
-        }
-        let d = a[c * n + c];
-        for r in c + 1..n {
-            let f = a[r * n + c] / d;
-            a[r * n + c] = f;
-            if f != 0.0 {
-                for k in c + 1..n {
-                    a[r * n + k] -= f * a[c * n + k];
-                }
-            }
-        }
+/// `a0 -= S^{-1} A^T lambda` for the forces of the last [`compliance`] call: the accelerations
+/// the connector forces take away (modal blocks through `z`, dense blocks through the columns
+/// `S^{-1} ad_k`).
+fn apply_forces(lambda: &[f64], sc: &mut Scratch) {
+    for &(lo, hi) in &sc.touched {
+        axpy(-1.0, &sc.z[lo..hi], &mut sc.a0[lo..hi]);
     }
-    true
-}
-
-/// Solve `a x = b` in place with the factors of [`lu_factor`].
-fn lu_apply(lu: &[f64], piv: &[usize], b: &mut [f64], n: usize) {
-    for c in 0..n {
-        b.swap(c, piv[c]);
-        let bc = b[c];
-        for r in c + 1..n {
-            b[r] -= lu[r * n + c] * bc;
+    for (k, &l) in lambda.iter().enumerate() {
+        for &(st, len, at) in &sc.yd_seg[sc.yd_range[k].0..sc.yd_range[k].1] {
+            axpy(-l, &sc.yd_val[at..at + len], &mut sc.a0[st..st + len]);
         }
-    }
-    for r in (0..n).rev() {
-        let mut s = b[r];
-        for k in r + 1..n {
-            s -= lu[r * n + k] * b[k];
-        }
-        b[r] = s / lu[r * n + r];
     }
 }
 
@@ -1733,6 +1739,71 @@ mod tests {
             );
         }
         assert!(a.last_iterations <= 1);
+    }
+
+    /// Coefficients rewritten in place (`own_runs_mut`) step exactly as connectors rebuilt
+    /// every step: a mass on a spring riding over three modes whose coefficients change with
+    /// time, as a moving vehicle's do.
+    #[test]
+    fn rewritten_connectors_equal_rebuilt_ones() {
+        let blocks = || {
+            vec![
+                BlockSpec::Modal {
+                    omega: vec![8.0, 30.0, 70.0],
+                    zeta: 0.02,
+                },
+                BlockSpec::Dense {
+                    m: DMatrix::from_element(1, 1, 2.0),
+                    c: DMatrix::zeros(1, 1),
+                    k: DMatrix::zeros(1, 1),
+                },
+            ]
+        };
+        let law = || -> Vec<Box<dyn ConnectorLaw>> {
+            vec![Box::new(SpringDamper {
+                k: 900.0,
+                c: 4.0,
+                r_free: 0.0,
+            })]
+        };
+        let coefs = |t: f64| {
+            let x = 0.3 + 2.0 * t;
+            (
+                [1.0, 2.0, 3.0].map(|m: f64| (m * x).sin()),
+                [1.0, 2.0, 3.0].map(|m: f64| 2.0 * m * (m * x).cos()),
+            )
+        };
+        let (mut a, mut b) = (
+            CoupledSystem::new(blocks(), law(), 0.002, 1),
+            CoupledSystem::new(blocks(), law(), 0.002, 1),
+        );
+        for s in [&mut a, &mut b] {
+            s.f_ext[3] = -19.6;
+        }
+        for step in 0..400 {
+            let (val, rate) = coefs((step + 1) as f64 * 0.002);
+            a.connectors.clear();
+            a.connectors.begin(0.0, 0);
+            a.connectors.term(3, 1.0);
+            a.connectors.terms(0, 1.0, &val);
+            a.connectors.rate_terms(0, 1.0, &rate);
+            if step == 0 {
+                b.connectors.begin(0.0, 0);
+                b.connectors.term(3, 1.0);
+                b.connectors.terms(0, 1.0, &val);
+                b.connectors.rate_terms(0, 1.0, &rate);
+            } else {
+                let (v, r) = b.connectors.own_runs_mut(0, 0, 3).expect("own runs");
+                v.copy_from_slice(&val);
+                r.copy_from_slice(&rate);
+            }
+            a.step().unwrap();
+            b.step().unwrap();
+        }
+        assert_eq!(a.state, b.state);
+        assert!(a.state.x[3].abs() > 1e-3, "the mass moved: {}", a.state.x[3]);
+        assert!(b.connectors.own_runs_mut(0, 1, 2).is_none());
+        assert!(b.connectors.own_runs_mut(1, 0, 3).is_none());
     }
 
     /// An inactive block synced later equals one stepped every step.
