@@ -32,9 +32,12 @@ use nalgebra::{DMatrix, DVector};
 pub const BETA: f64 = 0.25;
 /// Newmark average-acceleration constants.
 pub const GAMMA: f64 = 0.5;
-/// Relative tolerance on each connector's force residual `|lambda - law(r, r')|` (plus 1e-12 N):
-/// tight enough that time-step convergence studies see the integrator's own error only.
-pub const NEWTON_TOL: f64 = 1e-9;
+/// Relative tolerance on each connector's force residual `|lambda - law(r, r')|` (plus 1e-12 N).
+/// Time-step convergence studies see the integrator's own error only (observed orders 1.998 and
+/// 2.003 in `tests/convergence.rs`). On the ODU run, outputs differ from those at 1e-9 by
+/// 2.5e-9 m/s2 in body acceleration and 3e-12 m in the gaps, while 1e-9 costs 2.5 instead of 2.1
+/// law evaluations per step.
+pub const NEWTON_TOL: f64 = 1e-8;
 
 /// A linear second-order subsystem.
 #[derive(Debug, Clone)]
