@@ -471,7 +471,10 @@ impl Model {
                         if p.same_as.is_some() {
                             continue;
                         }
-                        for pass in 0..2 {
+                        // Zero every run first (points on one structure share it), then add;
+                        // a one-point magnet does both at once.
+                        let single = points.len() == 1;
+                        for pass in (if single { 1 } else { 0 })..2 {
                             for l in points.iter().flatten() {
                                 let o = sys.block_offset(l.structure);
                                 let n = g.structures[l.structure].n_modes();
@@ -479,10 +482,11 @@ impl Model {
                                     rewritten = false;
                                     break 'magnets;
                                 };
-                                if pass == 0 {
+                                if pass == 0 || single {
                                     val.fill(0.0);
                                     rate.fill(0.0);
-                                } else {
+                                }
+                                if pass == 1 {
                                     g.add_mode_values_and_slopes(l, -p.weight, val, -p.weight * v, rate);
                                 }
                             }

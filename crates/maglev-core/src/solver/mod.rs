@@ -508,6 +508,19 @@ pub struct CoupledSystem {
     scratch: Scratch,
 }
 
+/// "No row" in [`Simple`].
+const NONE: usize = usize::MAX;
+
+/// A connector of the common shape: at most one modal value row and one rate row (indices into
+/// the rows, or [`NONE`]) and a single dense coefficient (its DOF and arena offset).
+#[derive(Debug, Clone, Copy)]
+struct Simple {
+    row: usize,
+    rate: usize,
+    dof: usize,
+    at: usize,
+}
+
 #[derive(Default)]
 struct Scratch {
     xt: Vec<f64>,
@@ -547,6 +560,8 @@ struct Scratch {
     dense_rate_list: Vec<usize>,
     conn_dense: Vec<(usize, usize)>,
     conn_dense_rate: Vec<(usize, usize)>,
+    /// Every connector's direct indices when all have the common shape, else empty.
+    simple: Vec<Simple>,
     /// Per row: `c . xp`, `c . vp` (value rows), `c . xp` (rate rows) this step.
     row_x: Vec<f64>,
     row_v: Vec<f64>,
@@ -1403,6 +1418,34 @@ fn analyse_layout(blocks: &[Block], block_of: &[usize], conn: &Connectors, sc: &
     ] {
         v.resize(n, 0.0);
     }
+    // The common shape, one modal row, at most one rate row and one dense coefficient per
+    // connector, gets direct indices (see `Simple`).
+    sc.simple.clear();
+    for j in 0..conn.len() {
+        let one = |(a, b): (usize, usize), list: &[usize]| match b - a {
+            0 => Some(NONE),
+            1 => Some(list[a]),
+            _ => None,
+        };
+        let dense = match (sc.conn_dense[j], sc.conn_dense_rate[j]) {
+            ((a, b), (c, d)) if b == a + 1 && c == d && conn.segs[sc.dense_list[a]].len == 1 => {
+                let sg = conn.segs[sc.dense_list[a]];
+                Some((sg.start, sg.at))
+            }
+            _ => None,
+        };
+        match (
+            one(sc.conn_rows[j], &sc.row_list),
+            one(sc.conn_rate_rows[j], &sc.rate_row_list),
+            dense,
+        ) {
+            (Some(row), Some(rate), Some((dof, at))) => sc.simple.push(Simple { row, rate, dof, at }),
+            _ => {
+                sc.simple.clear();
+                break;
+            }
+        }
+    }
     sc.touched.clear();
     for (b, blk) in blocks.iter().enumerate() {
         if !matches!(blk.kind, Kind::Modal { .. }) {
@@ -1435,6 +1478,23 @@ fn predicted_gaps(conn: &Connectors, sc: &mut Scratch) {
     }
     sc.rhat.resize(nc, 0.0);
     sc.rdhat.resize(nc, 0.0);
+    if sc.simple.len() == nc {
+        for (j, s) in sc.simple.iter().enumerate() {
+            // The sums in the order of the general path below, for the same roundings.
+            let (mut r, mut rd) = (conn.entries[j].r0, 0.0);
+            if s.row != NONE {
+                r += sc.row_x[s.row];
+                rd += sc.row_v[s.row];
+            }
+            if s.rate != NONE {
+                rd += sc.rate_row_x[s.rate];
+            }
+            let a = c[s.at];
+            sc.rhat[j] = r + a * sc.xp[s.dof];
+            sc.rdhat[j] = rd + a * sc.vp[s.dof];
+        }
+        return;
+    }
     for j in 0..nc {
         let mut r = conn.entries[j].r0;
         let mut rd = 0.0;
@@ -1524,6 +1584,15 @@ fn linear_response(lambda: &[f64], j: usize, sc: &Scratch) -> (f64, f64) {
     } else {
         0.0
     };
+    if let Some(s) = sc.simple.get(j) {
+        if s.row != NONE {
+            g += sc.row_g[s.row];
+        }
+        if s.rate != NONE {
+            h += sc.rate_row_h[s.rate];
+        }
+        return (g, h);
+    }
     let (a, b) = sc.conn_rows[j];
     for &i in &sc.row_list[a..b] {
         g += sc.row_g[i];
@@ -1780,7 +1849,9 @@ mod tests {
             CoupledSystem::new(blocks(), law(), 0.002, 1),
             CoupledSystem::new(blocks(), law(), 0.002, 1),
         );
-        for s in [&mut a, &mut b] {
+        // A third copy with a zero rate term on the mass takes the general (not `Simple`) path.
+        let mut g = CoupledSystem::new(blocks(), law(), 0.002, 1);
+        for s in [&mut a, &mut b, &mut g] {
             s.f_ext[3] = -19.6;
         }
         for step in 0..400 {
@@ -1800,10 +1871,19 @@ mod tests {
                 v.copy_from_slice(&val);
                 r.copy_from_slice(&rate);
             }
+            g.connectors.clear();
+            g.connectors.begin(0.0, 0);
+            g.connectors.term(3, 1.0);
+            g.connectors.terms(0, 1.0, &val);
+            g.connectors.rate_terms(0, 1.0, &rate);
+            g.connectors.rate_terms(3, 0.0, &[1.0]);
             a.step().unwrap();
             b.step().unwrap();
+            g.step().unwrap();
         }
+        assert!(!a.scratch.simple.is_empty() && g.scratch.simple.is_empty());
         assert_eq!(a.state, b.state);
+        assert_eq!(a.state, g.state);
         assert!(a.state.x[3].abs() > 1e-3, "the mass moved: {}", a.state.x[3]);
         assert!(b.connectors.own_runs_mut(0, 1, 2).is_none());
         assert!(b.connectors.own_runs_mut(1, 0, 3).is_none());
