@@ -51,7 +51,7 @@ impl Default for PsdRequest {
     fn default() -> Self {
         Self {
             resolution_hz: ISO_F_LO_HZ,
-            overlap: 0.5,
+            overlap: crate::ride::WelchOptions::default().overlap,
             f_max_hz: ISO_F_HI_HZ,
         }
     }
@@ -230,12 +230,8 @@ pub fn warnings(model: &Model, d: &Derived, psd: &PsdRequest) -> Vec<Warning> {
         );
     }
     let cutoff = sc.guideway.max_mode_frequency;
-    if d.guideway_hz.is_empty() {
-        warn(
-            "guideway.max_mode_frequency",
-            format!("no guideway mode lies below {cutoff} Hz: the guideway does not deflect in the time integration"),
-        );
-    } else if cutoff < fv {
+    // (A guideway keeping no mode is refused when the model is built.)
+    if cutoff < fv {
         warn(
             "guideway.max_mode_frequency",
             format!(

@@ -14,4 +14,4 @@ pub const NASTRAN_BODY_HZ: [f64; 3] = [4.72, 4.35, 1.96];
 /// Reported mid-span deflections of spans 2 and 3 at 20 m/s (m).
 pub const MIDSPAN_DEFLECTION_SPANS_2_3: [f64; 2] = [0.011, 0.0105];
 /// The AGT peak vertical acceleration limit: 0.05 g (m/s^2, with g = 9.80665).
-pub const ACCEL_LIMIT: f64 = crate::ride::PEAK_LIMIT_G * crate::vehicle::G;
+pub const ACCEL_LIMIT: f64 = crate::ride::PEAK_LIMIT;

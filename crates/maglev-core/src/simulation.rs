@@ -471,25 +471,20 @@ impl Model {
                         if p.same_as.is_some() {
                             continue;
                         }
-                        // Zero every run first (points on one structure share it), then add;
-                        // a one-point magnet does both at once.
-                        let single = points.len() == 1;
-                        for pass in (if single { 1 } else { 0 })..2 {
-                            for l in points.iter().flatten() {
-                                let o = sys.block_offset(l.structure);
-                                let n = g.structures[l.structure].n_modes();
-                                let Some((val, rate)) = sys.connectors.own_runs_mut(j, o, n) else {
-                                    rewritten = false;
-                                    break 'magnets;
-                                };
-                                if pass == 0 || single {
-                                    val.fill(0.0);
-                                    rate.fill(0.0);
-                                }
-                                if pass == 1 {
-                                    g.add_mode_values_and_slopes(l, -p.weight, val, -p.weight * v, rate);
-                                }
+                        for (i, l) in points.iter().enumerate() {
+                            let Some(l) = l else { continue };
+                            let o = sys.block_offset(l.structure);
+                            let n = g.structures[l.structure].n_modes();
+                            let Some((val, rate)) = sys.connectors.own_runs_mut(j, o, n) else {
+                                rewritten = false;
+                                break 'magnets;
+                            };
+                            // Points on one structure share its runs: zero them at the first.
+                            if !points[..i].iter().flatten().any(|q| q.structure == l.structure) {
+                                val.fill(0.0);
+                                rate.fill(0.0);
                             }
+                            g.add_mode_values_and_slopes(l, -p.weight, val, -p.weight * v, rate);
                         }
                     }
                 }

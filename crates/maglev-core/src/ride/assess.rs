@@ -1,7 +1,7 @@
 //! One-call ride-quality assessment of an acceleration record.
 
 use super::criteria::{CriterionResult, LimitCurve};
-use super::error::{check_sample_rate, check_signal, RideError};
+use super::error::RideError;
 use super::iso2631::{comfort_reaction, weighted_rms_from_psd, Weighting, ISO_F_HI_HZ, ISO_F_LO_HZ};
 use super::psd::{welch, Psd, WelchOptions};
 use super::sperling::{sperling_comfort, sperling_from_psd, SPERLING_BAND_HZ};
@@ -13,6 +13,8 @@ pub const STANDARD_GRAVITY: f64 = crate::vehicle::G;
 /// Peak dynamic carbody acceleration limit (in g): 0.05 g, the AGT criterion used by maglev
 /// papers (Zhao & Zhai 2002).
 pub const PEAK_LIMIT_G: f64 = 0.05;
+/// The same limit in m/s^2.
+pub const PEAK_LIMIT: f64 = PEAK_LIMIT_G * STANDARD_GRAVITY;
 
 /// Results of [`assess`] for one axis of carbody acceleration.
 #[derive(Debug, Clone, PartialEq)]
@@ -83,8 +85,7 @@ pub fn assess(
     opts: &WelchOptions,
     criteria: &[LimitCurve],
 ) -> Result<RideAssessment, RideError> {
-    check_signal(signal)?;
-    check_sample_rate(fs)?;
+    // `welch` checks the signal and the sample rate first, as this function documents.
     let psd = welch(signal, fs, opts)?;
     let psd_g2 = psd.scaled(1.0 / (STANDARD_GRAVITY * STANDARD_GRAVITY));
     let iso_weighting = axis.iso_weighting();
@@ -94,7 +95,7 @@ pub fn assess(
     let criteria = criteria.iter().map(|c| c.compare(&psd_g2)).collect();
 
     let (peak_index, max_abs_accel) = peak(signal);
-    let peak_limit = PEAK_LIMIT_G * STANDARD_GRAVITY;
+    let peak_limit = PEAK_LIMIT;
     let n = signal.len() as f64;
     let welch = WelchOptions {
         segment_length: Some(psd.segment_length),

@@ -12,7 +12,7 @@ mod iso2631;
 mod psd;
 mod sperling;
 
-pub use assess::{assess, RideAssessment, PEAK_LIMIT_G, STANDARD_GRAVITY};
+pub use assess::{assess, RideAssessment, PEAK_LIMIT, PEAK_LIMIT_G, STANDARD_GRAVITY};
 pub use criteria::{CriterionResult, LimitCurve};
 pub use error::RideError;
 pub use iso2631::{

@@ -124,8 +124,9 @@ impl Psd {
     /// (m/s^2)^2/Hz to g^2/Hz, or `1e4` to (cm/s^2)^2/Hz).
     pub fn scaled(&self, factor: f64) -> Psd {
         Psd {
+            frequency_hz: self.frequency_hz.clone(),
             density: self.density.iter().map(|g| g * factor).collect(),
-            ..self.clone()
+            ..*self
         }
     }
 

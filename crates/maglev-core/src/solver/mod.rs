@@ -19,7 +19,8 @@
 //! relative period error about `(omega dt)^2 / 12`. All blocks and connectors are advanced
 //! together, implicitly: each step reduces the coupled equations to the connector forces
 //! (a Schur complement of size = number of connectors), solved by Newton's method to a
-//! relative force residual of [`NEWTON_TOL`]. A linear connector law converges in one iteration.
+//! relative force residual of [`NEWTON_TOL`]. A linear connector law converges in one iteration
+//! whenever its Newton matrix is current.
 //!
 //! Blocks without load or connector ("inactive", such as a simply supported span that the
 //! vehicle has left) are not stepped: they are brought up to date in free vibration with the
@@ -187,9 +188,10 @@ struct ConnectorEntry {
     own: usize,
 }
 
-/// The connectors of the current step: rebuilt by the model before every step (no allocation
-/// once warm). A connector's relative coordinate is `r = r0 + sum coef * x[dof]`, given as
-/// contiguous runs of DOFs (each run inside one block).
+/// The connectors of the current step, set by the model before every step: rebuilt, or their
+/// coefficients rewritten in place while the layout holds (no allocation once warm). A
+/// connector's relative coordinate is `r = r0 + sum coef * x[dof]`, given as contiguous runs of
+/// DOFs (each run inside one block).
 #[derive(Debug, Default, Clone)]
 pub struct Connectors {
     entries: Vec<ConnectorEntry>,
@@ -199,6 +201,17 @@ pub struct Connectors {
     /// Changed (to a value never used before, by any instance) by every change of layout:
     /// connectors and their runs, not coefficients rewritten through [`Connectors::own_runs_mut`].
     version: u64,
+}
+
+/// The disjoint runs `coefs[a..a + len]` and `coefs[b..b + len]`, both mutable.
+fn two_runs_mut(coefs: &mut [f64], a: usize, b: usize, len: usize) -> (&mut [f64], &mut [f64]) {
+    if a < b {
+        let (lo, hi) = coefs.split_at_mut(b);
+        (&mut lo[a..a + len], &mut hi[..len])
+    } else {
+        let (lo, hi) = coefs.split_at_mut(a);
+        (&mut hi[..len], &mut lo[b..b + len])
+    }
 }
 
 /// A [`Connectors`] layout version never handed out before.
@@ -259,13 +272,7 @@ impl Connectors {
     pub fn runs_mut(&mut self, start: usize, len: usize) -> (&mut [f64], &mut [f64]) {
         let a = self.run_at(false, start, len);
         let b = self.run_at(true, start, len);
-        if a < b {
-            let (lo, hi) = self.coefs.split_at_mut(b);
-            (&mut lo[a..a + len], &mut hi[..len])
-        } else {
-            let (lo, hi) = self.coefs.split_at_mut(a);
-            (&mut hi[..len], &mut lo[b..b + len])
-        }
+        two_runs_mut(&mut self.coefs, a, b, len)
     }
     /// Connector `j`'s own runs of coefficients on `x[start..start + len]`, for `r` and for the
     /// rate, to be rewritten in place (the layout is kept); `None` if it has no such own runs
@@ -280,13 +287,7 @@ impl Connectors {
         };
         let a = find(&self.segs, e.segs)?;
         let b = find(&self.rate_segs, e.rate_segs)?;
-        Some(if a < b {
-            let (lo, hi) = self.coefs.split_at_mut(b);
-            (&mut lo[a..a + len], &mut hi[..len])
-        } else {
-            let (lo, hi) = self.coefs.split_at_mut(a);
-            (&mut hi[..len], &mut lo[b..b + len])
-        })
+        Some(two_runs_mut(&mut self.coefs, a, b, len))
     }
     /// Give the current connector connector `k`'s runs (for `r` and for the rate) on
     /// `x[start..start + len]`, by reference: for connectors known to share coefficients (two
@@ -529,7 +530,8 @@ struct Scratch {
     /// `S^{-1} c_s` of every modal row, concatenated, and where each row's starts.
     y_val: Vec<f64>,
     y_at: Vec<usize>,
-    /// Row by row, `c_r . S^{-1} c_s` and `crate_q . S^{-1} c_s` this step (see [`condense`]).
+    /// Row by row, `c_r . S^{-1} c_s` and `crate_q . S^{-1} c_s` at the last forming of the
+    /// Newton matrix (see [`condense`]).
     gm: Vec<f64>,
     hm: Vec<f64>,
     xp: Vec<f64>,
@@ -785,16 +787,7 @@ impl CoupledSystem {
     }
 
     fn sync_all(&mut self, with_a: bool) {
-        let step = self.step;
         for b in 0..self.blocks.len() {
-            let blk = &mut self.blocks[b];
-            if blk.active || (blk.synced == step && !(with_a && blk.a_stale)) {
-                continue;
-            }
-            if blk.at_rest {
-                blk.synced = step;
-                continue;
-            }
             self.advance(b, with_a);
         }
     }
@@ -1100,8 +1093,7 @@ impl CoupledSystem {
                     return Err(StepError::Singular { time: t_new });
                 };
                 // Row-major, for one dot product per connector and update.
-                sc.jinv.clear();
-                sc.jinv.extend(inv.transpose().iter());
+                sc.jinv = row_major(&inv);
                 fresh = true;
             }
             for (l, row) in self.lambda.iter_mut().zip(sc.jinv.chunks_exact(nc)) {
@@ -1188,7 +1180,6 @@ impl CoupledSystem {
             self.set_accelerations_from_equilibrium();
             return Ok(());
         }
-        let zeros = vec![0.0; self.n_dofs()];
         for it in 0..50 {
             // Residual f - K x - A lambda(x).
             let xa = DVector::from_iterator(na, act.iter().map(|&i| self.state.x[i]));
@@ -1197,7 +1188,8 @@ impl CoupledSystem {
             let mut jac = kmat.clone();
             for j in 0..nc {
                 let e = self.connectors.entries[j];
-                let (r, rd) = self.connectors.evaluate(j, &self.state.x, &zeros);
+                // Velocities are zero: r' = a'(t) . x.
+                let (r, rd) = self.connectors.evaluate(j, &self.state.x, &self.state.v);
                 let (f, kr, kv) = self.laws[e.law].force(r, rd);
                 self.lambda[j] = f;
                 self.r[j] = r;
@@ -1418,7 +1410,7 @@ fn analyse_layout(blocks: &[Block], block_of: &[usize], conn: &Connectors, sc: &
     ] {
         v.resize(n, 0.0);
     }
-    // The common shape, one modal row, at most one rate row and one dense coefficient per
+    // The common shape, at most one modal row, at most one rate row and one dense coefficient per
     // connector, gets direct indices (see `Simple`).
     sc.simple.clear();
     for j in 0..conn.len() {
