@@ -6,15 +6,27 @@ use crate::commands::{self, Outcome};
 use crate::output::num;
 use crate::scenario::ScenarioErrors;
 use crate::ScenarioArgs;
-use anyhow::{anyhow, Result};
+use anyhow::Result;
 use maglev_core::diagnostics::{Derived, Warning, MIN_STEPS_PER_PERIOD};
-use maglev_core::simulation::{Model, ModelError};
+use maglev_core::simulation::Model;
 use maglev_core::vehicle::{Vehicle, G};
 use serde_json::{json, Value};
 
 /// `maglev check`: exit 0 when the scenario is valid (whatever the warnings), 2 when not.
 pub fn check(args: &ScenarioArgs, as_json: bool, allow_unstable: bool) -> Result<Outcome> {
-    let (loaded, model) = match load_and_build(args) {
+    let built = commands::load(args).and_then(|loaded| {
+        let model = commands::build(&loaded)?;
+        let unstable = model
+            .derived()
+            .vehicle_modes
+            .as_ref()
+            .and_then(|vm| commands::instability(vm, &loaded.source).filter(|_| !allow_unstable));
+        match unstable {
+            Some(e) => Err(e),
+            None => Ok((loaded, model)),
+        }
+    });
+    let (loaded, model) = match built {
         Ok(x) => x,
         Err(e) => {
             if as_json {
@@ -24,14 +36,6 @@ pub fn check(args: &ScenarioArgs, as_json: bool, allow_unstable: bool) -> Result
         }
     };
     let d = model.derived();
-    if let Some(vm) = &d.vehicle_modes {
-        if let Some(e) = commands::instability(vm, &loaded.source).filter(|_| !allow_unstable) {
-            if as_json {
-                println!("{}", serde_json::to_string_pretty(&invalid_json(&e))?);
-            }
-            return Err(e);
-        }
-    }
     let warnings = model.warnings();
     if as_json {
         let v = report_json(&loaded, &model, d, &warnings);
@@ -40,18 +44,6 @@ pub fn check(args: &ScenarioArgs, as_json: bool, allow_unstable: bool) -> Result
         print_report(&loaded, &model, d, &warnings);
     }
     Ok(Outcome::Ok)
-}
-
-fn load_and_build(args: &ScenarioArgs) -> Result<(crate::scenario::Loaded, Model)> {
-    let loaded = commands::load(args)?;
-    let model = Model::new(loaded.scenario.clone()).map_err(|e| match e {
-        ModelError::Invalid(p) => anyhow::Error::new(ScenarioErrors {
-            source: loaded.source.clone(),
-            problems: vec![(p.key, p.reason)],
-        }),
-        e => anyhow!("invalid scenario {}:\n  {e}", loaded.source),
-    })?;
-    Ok((loaded, model))
 }
 
 /// `{"valid": false, "problems": [{"key", "reason"}]}`; a problem without a key (a TOML
@@ -119,7 +111,7 @@ fn report_json(l: &crate::scenario::Loaded, model: &Model, d: &Derived, warnings
     v
 }
 
-/// Rows `maglev run` would write (t = 0 included).
+/// The report as text: what a run would use, the verdict and the warnings.
 fn print_report(l: &crate::scenario::Loaded, model: &Model, d: &Derived, warnings: &[Warning]) {
     let sc = &l.scenario;
     println!("scenario {} ({}): valid", sc.name, l.source);

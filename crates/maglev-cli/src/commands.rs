@@ -10,7 +10,7 @@ use anyhow::{anyhow, Result};
 use maglev_core::guideway::Support;
 use maglev_core::levitation::OperatingPoint;
 use maglev_core::paper;
-use maglev_core::simulation::{Model, RunOutput};
+use maglev_core::simulation::{Model, ModelError, RunOutput};
 use maglev_core::vehicle::modes::VehicleModes;
 use serde_json::{json, Value};
 use std::path::PathBuf;
@@ -41,8 +41,17 @@ pub(crate) fn load(args: &ScenarioArgs) -> Result<Loaded> {
     scenario::load(args.scenario.as_deref(), &args.set)
 }
 
-fn build(l: &Loaded) -> Result<Model> {
-    Model::new(l.scenario.clone()).map_err(|e| anyhow!("invalid scenario {}:\n  {e}", l.source))
+/// The model of a loaded scenario; a rejected quantity is reported under its key (as
+/// [`scenario::ScenarioErrors`], which `check --json` lists).
+pub(crate) fn build(l: &Loaded) -> Result<Model> {
+    Model::new(l.scenario.clone()).map_err(|e| match e {
+        ModelError::Invalid(p) => scenario::ScenarioErrors {
+            source: l.source.clone(),
+            problems: vec![(p.key, p.reason)],
+        }
+        .into(),
+        e => anyhow!("invalid scenario {}:\n  {e}", l.source),
+    })
 }
 
 /// Vehicle modes and stability of a maglev model (None for other vehicles).
@@ -52,6 +61,9 @@ pub(crate) fn maglev_modes(model: &Model) -> Option<&VehicleModes> {
 
 /// The refusal of an unstable levitation loop (a run or check without `--allow-unstable`).
 pub(crate) fn instability(vm: &VehicleModes, source: &str) -> Option<anyhow::Error> {
+    if !vm.is_unstable() {
+        return None;
+    }
     let re = vm.max_real_part;
     let re = if re.abs() < 1e6 {
         format!("{re:+.3}")
@@ -63,7 +75,7 @@ pub(crate) fn instability(vm: &VehicleModes, source: &str) -> Option<anyhow::Err
     } else {
         format!("the linearised levitation loop is unstable (largest eigenvalue real part {re} 1/s); check the gains against the open-loop negative stiffness (`maglev modes`), or pass --allow-unstable to study the instability")
     };
-    vm.is_unstable().then(|| {
+    Some(
         scenario::ScenarioErrors {
             source: source.into(),
             problems: vec![(
@@ -71,8 +83,8 @@ pub(crate) fn instability(vm: &VehicleModes, source: &str) -> Option<anyhow::Err
                 reason,
             )],
         }
-        .into()
-    })
+        .into(),
+    )
 }
 
 /// Closed-loop verdict in words.
@@ -293,7 +305,7 @@ pub fn modes(args: &ScenarioArgs, as_json: bool, shapes: Option<PathBuf>) -> Res
     let loaded = load(args)?;
     let model = build(&loaded)?;
     let g = &model.guideway;
-    let freqs = g.frequencies_hz();
+    let freqs = &model.derived().guideway_hz;
     if let Some(path) = &shapes {
         let (xs, vals, fr) = g.sampled_mode_shapes(4);
         let mut channels = vec!["x".to_string()];
@@ -313,11 +325,7 @@ pub fn modes(args: &ScenarioArgs, as_json: bool, shapes: Option<PathBuf>) -> Res
         println!("{}", serde_json::to_string_pretty(&modes_json(&loaded, &model))?);
         return Ok(Outcome::Ok);
     }
-    let sec = &loaded.scenario.guideway.section;
-    let span0 = loaded.scenario.guideway.spans[0];
-    let closed: Vec<f64> = (1..=3)
-        .map(|n| sec.simply_supported_frequency(span0, n))
-        .collect();
+    let (span0, closed) = closed_form(&loaded);
     let vm = maglev_modes(&model);
     let ops = &model.operating_points;
     println!("scenario {} ({})", loaded.scenario.name, loaded.source);
@@ -375,16 +383,20 @@ pub fn modes(args: &ScenarioArgs, as_json: bool, shapes: Option<PathBuf>) -> Res
     Ok(Outcome::Ok)
 }
 
+/// The first span (m) and the simply supported closed-form frequencies of its first three modes
+/// (Hz).
+fn closed_form(loaded: &Loaded) -> (f64, [f64; 3]) {
+    let sec = &loaded.scenario.guideway.section;
+    let span0 = loaded.scenario.guideway.spans[0];
+    (span0, [1, 2, 3].map(|n| sec.simply_supported_frequency(span0, n)))
+}
+
 /// The modal tables of `maglev modes --json` (also shown in the run report): guideway
 /// frequencies with the closed form and the paper's Table 2, and for a maglev the vehicle
 /// modes, their stability and the linearised levitation figures per magnet.
 pub fn modes_json(loaded: &Loaded, model: &Model) -> Value {
-    let freqs = model.guideway.frequencies_hz();
-    let sec = &loaded.scenario.guideway.section;
-    let span0 = loaded.scenario.guideway.spans[0];
-    let closed: Vec<f64> = (1..=3)
-        .map(|n| sec.simply_supported_frequency(span0, n))
-        .collect();
+    let freqs = &model.derived().guideway_hz;
+    let (_, closed) = closed_form(loaded);
     let vm = maglev_modes(model);
     let ops = &model.operating_points;
     let mut v = json!({

@@ -34,11 +34,30 @@ pub struct Series {
     pub color: Option<(u8, u8, u8)>,
 }
 
+impl Series {
+    /// A data line in the next palette colour.
+    fn data(label: impl Into<String>, points: Vec<(f64, f64)>) -> Self {
+        Self {
+            label: label.into(),
+            points,
+            reference: false,
+            color: None,
+        }
+    }
+    /// A dashed reference line.
+    fn reference(label: impl Into<String>, points: Vec<(f64, f64)>, color: Option<(u8, u8, u8)>) -> Self {
+        Self {
+            label: label.into(),
+            points,
+            reference: true,
+            color,
+        }
+    }
+}
+
 /// A figure to draw: axes, labels and lines.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Plot {
-    /// File stem (`fig11_gaps` gives `fig11_gaps.svg` and `.png`).
-    pub name: &'static str,
     /// Title drawn above the axes.
     pub title: String,
     /// x-axis label with unit.
@@ -104,119 +123,85 @@ pub fn run_plots(
     let xy = |ys: &[f64], scale: f64| -> Vec<(f64, f64)> {
         time.iter().zip(ys).map(|(&t, &y)| (t, y * scale)).collect()
     };
-    let numbered = |prefix: &str| -> Vec<(usize, Vec<f64>)> {
-        (1..)
-            .map_while(|j| rec.column(&format!("{prefix}{j}")).map(|c| (j, c)))
-            .collect()
-    };
+    let (t0, t1) = (
+        time.first().copied().unwrap_or(0.0),
+        time.last().copied().unwrap_or(0.0),
+    );
     let time_axis = "time (s)".to_string();
-
-    let gaps = numbered("gap_");
-    let gaps = if gaps.is_empty() {
-        Err("no magnets in this vehicle (no gap_<j> channels)".to_string())
-    } else {
+    // One line per channel `<prefix>1`, `<prefix>2`, ... (mm), labelled `<word> <j>`.
+    let numbered = |prefix: &str, title: &str, y_label: &str, word: &str, missing: &str| {
+        let lines: Vec<Series> = (1..)
+            .map_while(|j| rec.column(&format!("{prefix}{j}")).map(|c| (j, c)))
+            .map(|(j, c)| Series::data(format!("{word} {j}"), xy(&c, 1e3)))
+            .collect();
+        if lines.is_empty() {
+            return Err(missing.to_string());
+        }
         Ok(Plot {
-            name: FIGURES[0].0,
-            title: "Air gaps".into(),
+            title: title.into(),
             x_label: time_axis.clone(),
-            y_label: "air gap (mm)".into(),
-            series: gaps
-                .iter()
-                .map(|(j, g)| Series {
-                    label: format!("magnet {j}"),
-                    points: xy(g, 1e3),
-                    reference: false,
-                    color: None,
-                })
-                .collect(),
+            y_label: y_label.into(),
+            series: lines,
             log_log: false,
         })
     };
+
+    let gaps = numbered(
+        "gap_",
+        "Air gaps",
+        "air gap (mm)",
+        "magnet",
+        "no magnets in this vehicle (no gap_<j> channels)",
+    );
 
     let accel = match rec.column("body_accel") {
         None => Err("no car body in this vehicle (no body_accel channel)".to_string()),
         Some(a) => {
             let limit = maglev_core::paper::ACCEL_LIMIT;
-            let (t0, t1) = (
-                time.first().copied().unwrap_or(0.0),
-                time.last().copied().unwrap_or(0.0),
-            );
             Ok(Plot {
-                name: FIGURES[1].0,
                 title: "Body vertical acceleration".into(),
                 x_label: time_axis.clone(),
                 y_label: "acceleration (m/s2)".into(),
                 series: vec![
-                    Series {
-                        label: "body".into(),
-                        points: xy(&a, 1.0),
-                        reference: false,
-                        color: None,
-                    },
-                    Series {
-                        label: format!("+0.05 g = {limit:.4} m/s2"),
-                        points: vec![(t0, limit), (t1, limit)],
-                        reference: true,
-                        color: Some(LIMIT_RED),
-                    },
-                    Series {
-                        label: "-0.05 g".into(),
-                        points: vec![(t0, -limit), (t1, -limit)],
-                        reference: true,
-                        color: Some(LIMIT_RED),
-                    },
+                    Series::data("body", xy(&a, 1.0)),
+                    Series::reference(
+                        format!("+0.05 g = {limit:.4} m/s2"),
+                        vec![(t0, limit), (t1, limit)],
+                        Some(LIMIT_RED),
+                    ),
+                    Series::reference("-0.05 g", vec![(t0, -limit), (t1, -limit)], Some(LIMIT_RED)),
                 ],
                 log_log: false,
             })
         }
     };
 
-    let spans = numbered("deflection_mid_");
-    let deflection = if spans.is_empty() {
-        Err("no deflection_mid_<k> channels".to_string())
-    } else {
-        Ok(Plot {
-            name: FIGURES[2].0,
-            title: "Mid-span deflections".into(),
-            x_label: time_axis.clone(),
-            y_label: "deflection, positive downward (mm)".into(),
-            series: spans
-                .iter()
-                .map(|(k, d)| Series {
-                    label: format!("span {k}"),
-                    points: xy(d, 1e3),
-                    reference: false,
-                    color: None,
-                })
-                .collect(),
-            log_log: false,
-        })
-    };
+    let deflection = numbered(
+        "deflection_mid_",
+        "Mid-span deflections",
+        "deflection, positive downward (mm)",
+        "span",
+        "no deflection_mid_<k> channels",
+    );
 
     let psd = match ride {
         None => Err(why_no_ride.to_string()),
         Some(a) => {
-            let mut series = vec![Series {
-                label: "body acceleration".into(),
-                points: a
-                    .psd_g2
-                    .frequency_hz
+            let body = a
+                .psd_g2
+                .frequency_hz
+                .iter()
+                .zip(&a.psd_g2.density)
+                .filter(|(f, g)| **f > 0.0 && **g > 0.0)
+                .map(|(&f, &g)| (f, g))
+                .collect();
+            let mut series = vec![Series::data("body acceleration", body)];
+            series.extend(
+                criteria
                     .iter()
-                    .zip(&a.psd_g2.density)
-                    .filter(|(f, g)| **f > 0.0 && **g > 0.0)
-                    .map(|(&f, &g)| (f, g))
-                    .collect(),
-                reference: false,
-                color: None,
-            }];
-            series.extend(criteria.iter().map(|c| Series {
-                label: c.curve.name().to_string(),
-                points: c.curve.vertices().to_vec(),
-                reference: true,
-                color: None,
-            }));
+                    .map(|c| Series::reference(c.curve.name(), c.curve.vertices().to_vec(), None)),
+            );
             Ok(Plot {
-                name: FIGURES[3].0,
                 title: "PSD of body vertical acceleration".into(),
                 x_label: "frequency (Hz)".into(),
                 y_label: "PSD (g2/Hz)".into(),
@@ -229,26 +214,14 @@ pub fn run_plots(
     let position = match rec.column("position") {
         None => Err("no position channel".to_string()),
         Some(p) => {
-            let (t0, t1) = (
-                time.first().copied().unwrap_or(0.0),
-                time.last().copied().unwrap_or(0.0),
-            );
-            let mut series = vec![Series {
-                label: "vehicle reference point".into(),
-                points: xy(&p, 1.0),
-                reference: false,
-                color: None,
-            }];
-            series.extend(supports.iter().enumerate().map(|(i, &x)| Series {
-                label: if i == 0 { "supports".into() } else { String::new() },
-                points: vec![(t0, x), (t1, x)],
-                reference: true,
-                color: Some((127, 127, 127)),
+            let mut series = vec![Series::data("vehicle reference point", xy(&p, 1.0))];
+            series.extend(supports.iter().enumerate().map(|(i, &x)| {
+                let label = if i == 0 { "supports" } else { "" };
+                Series::reference(label, vec![(t0, x), (t1, x)], Some((127, 127, 127)))
             }));
             Ok(Plot {
-                name: FIGURES[4].0,
                 title: "Vehicle position on the guideway".into(),
-                x_label: time_axis,
+                x_label: time_axis.clone(),
                 y_label: "position (m)".into(),
                 series,
                 log_log: false,
@@ -549,7 +522,6 @@ mod tests {
 
     fn plot(points: Vec<(f64, f64)>, log_log: bool) -> Plot {
         Plot {
-            name: "t",
             title: "t".into(),
             x_label: "x".into(),
             y_label: "y".into(),

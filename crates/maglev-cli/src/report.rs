@@ -41,9 +41,21 @@ pub fn write_run_extras(
     }
     files.push("summary.json".to_string());
     if let Some(a) = ride.assessment() {
-        let path = staging.path("psd.csv");
-        std::fs::write(&path, crate::ride_cmd::psd_csv(a))
-            .with_context(|| format!("cannot write {}", path.display()))?;
+        // frequency (Hz), one-sided PSD in (m/s^2)^2/Hz and in g^2/Hz.
+        let psd = maglev_core::simulation::Record {
+            channels: ["frequency_hz", "psd_m2_s4_per_hz", "psd_g2_per_hz"]
+                .map(String::from)
+                .to_vec(),
+            data: (a
+                .psd
+                .frequency_hz
+                .iter()
+                .zip(&a.psd.density)
+                .zip(&a.psd_g2.density))
+            .flat_map(|((f, g), g2)| [*f, *g, *g2])
+            .collect(),
+        };
+        crate::output::write_csv(&staging.path("psd.csv"), &psd)?;
         files.push("psd.csv".to_string());
     }
     let why_no_ride = match ride {

@@ -371,7 +371,7 @@ fn csv_error(file: &str, e: csv::Error) -> anyhow::Error {
 /// vehicle has no body (moving forces). A failed run may end with one extra row at the
 /// failure instant, off the output grid: it is left out.
 pub fn run_signal(rec: &Record) -> Option<std::result::Result<Signal, String>> {
-    let accel = rec.column("body_accel")?;
+    let mut accel = rec.column("body_accel")?;
     let time = rec.column("time").unwrap_or_default();
     let mut n = accel.len().min(time.len());
     if n >= 3 {
@@ -383,7 +383,10 @@ pub fn run_signal(rec: &Record) -> Option<std::result::Result<Signal, String>> {
     Some(
         sample_rate_from_times(&time[..n])
             .map(|fs| Signal {
-                values: accel[..n].to_vec(),
+                values: {
+                    accel.truncate(n);
+                    accel
+                },
                 fs,
                 rate_source: "output interval of the run".into(),
             })
@@ -552,21 +555,6 @@ fn criterion_json(r: &CriterionResult, c: &Criterion) -> Value {
         "bins_compared": r.bins_compared,
         "pass": r.pass,
     })
-}
-
-/// `psd.csv`: frequency (Hz), one-sided PSD in (m/s^2)^2/Hz and in g^2/Hz.
-pub fn psd_csv(a: &RideAssessment) -> String {
-    let mut s = String::from("frequency_hz,psd_m2_s4_per_hz,psd_g2_per_hz\n");
-    for ((f, g), g2) in a
-        .psd
-        .frequency_hz
-        .iter()
-        .zip(&a.psd.density)
-        .zip(&a.psd_g2.density)
-    {
-        s.push_str(&format!("{f},{g},{g2}\n"));
-    }
-    s
 }
 
 /// Human-readable lines of an assessment.

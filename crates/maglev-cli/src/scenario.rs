@@ -552,13 +552,12 @@ fn check_keys(v: &toml::Value, prefix: &str, problems: &mut Vec<(String, String)
         } else {
             format!("{prefix}.{k}")
         };
-        let generic = path.clone();
-        let is_leaf = KEYS.iter().any(|d| d.key == generic);
-        let is_table = KEYS.iter().any(|d| {
-            d.key.starts_with(&format!("{generic}.")) || d.key.starts_with(&format!("{generic}[]."))
-        });
+        let is_leaf = KEYS.iter().any(|d| d.key == path);
+        let is_table = KEYS
+            .iter()
+            .any(|d| d.key.starts_with(&format!("{path}.")) || d.key.starts_with(&format!("{path}[].")));
         if !is_leaf && !is_table {
-            let suggestion = closest(&generic);
+            let suggestion = closest(&path);
             problems.push((
                 path.clone(),
                 format!(
@@ -573,30 +572,30 @@ fn check_keys(v: &toml::Value, prefix: &str, problems: &mut Vec<(String, String)
         if is_leaf {
             continue;
         }
-        let is_array = KEYS.iter().any(|d| d.key.starts_with(&format!("{generic}[].")));
+        let is_array = KEYS.iter().any(|d| d.key.starts_with(&format!("{path}[].")));
         match val {
-            toml::Value::Table(_) if !is_array => check_keys(val, &generic, problems),
+            toml::Value::Table(_) if !is_array => check_keys(val, &path, problems),
             toml::Value::Array(items) if is_array => {
                 for (i, item) in items.iter().enumerate() {
                     let toml::Value::Table(tt) = item else {
-                        problems.push((format!("{generic}[{i}]"), "expected a table".into()));
+                        problems.push((format!("{path}[{i}]"), "expected a table".into()));
                         continue;
                     };
                     for kk in tt.keys() {
-                        let p = format!("{generic}[].{kk}");
+                        let p = format!("{path}[].{kk}");
                         if !KEYS.iter().any(|d| d.key == p) {
                             let s = closest(&p)
                                 .map(|s| format!(" (did you mean `{}`?)", s.replace("[]", &format!("[{i}]"))))
                                 .unwrap_or_default();
-                            problems.push((format!("{generic}[{i}].{kk}"), format!("unknown key{s}")));
+                            problems.push((format!("{path}[{i}].{kk}"), format!("unknown key{s}")));
                         }
                     }
                 }
             }
-            _ if is_array => problems.push((
-                path,
-                format!("expected an array of tables ([[{generic}]] sections)"),
-            )),
+            _ if is_array => {
+                let why = format!("expected an array of tables ([[{path}]] sections)");
+                problems.push((path, why));
+            }
             _ => problems.push((path, "expected a table".into())),
         }
     }
