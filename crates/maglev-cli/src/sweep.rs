@@ -3,8 +3,9 @@
 //!
 //! The table is written in grid order whatever the thread count: every run is single-threaded
 //! and deterministic, finished rows are appended to a scratch file in the order they complete,
-//! and the table is written from it in grid order at the end (memory stays flat: one row per
-//! run is kept as a file offset, never a run's time series).
+//! and the table is written from it in grid order at the end. No run's time series stays in
+//! memory: per run only its row's offset in the scratch file is kept while the runs go, and, for
+//! a complete table, the report's few figures (status, reason, varied values, key metrics).
 
 mod grid;
 mod parquet;
@@ -335,18 +336,22 @@ impl Columns {
         }
     }
 
-    /// The full header: run, varied keys, status, reason, then the summary columns in order.
-    fn header(&self, grid: &Grid) -> Vec<String> {
-        let mut h = vec![RUN.to_string()];
-        h.extend(grid.axes.iter().map(|a| a.key.clone()));
-        h.push(STATUS.into());
-        h.push(REASON.into());
-        let fixed: HashSet<String> = h.iter().cloned().collect();
+    /// The full header: the [`fixed_columns`], then the summary columns in order.
+    fn header(&self, fixed: &[String]) -> Vec<String> {
+        let mut h = fixed.to_vec();
         let mut rest: Vec<&String> = self.seen.iter().filter(|c| !fixed.contains(*c)).collect();
         rest.sort_by(|a, b| column_order(a, b));
         h.extend(rest.into_iter().cloned());
         h
     }
+}
+
+/// The columns every table starts with: run, the varied keys, status, reason.
+fn fixed_columns(grid: &Grid) -> Vec<String> {
+    std::iter::once(RUN.to_string())
+        .chain(grid.axes.iter().map(|a| a.key.clone()))
+        .chain([STATUS.to_string(), REASON.to_string()])
+        .collect()
 }
 
 /// `maglev sweep`.
@@ -384,10 +389,11 @@ pub fn sweep(a: &SweepArgs) -> Result<Outcome> {
         allow_unstable: a.allow_unstable,
         series: None,
     };
-    let name = base
-        .load(0)
-        .map(|l| l.scenario.name)
-        .unwrap_or_else(|_| stem.clone());
+    // Point 0 names the sweep and is the first candidate for the resonance basis.
+    let mut first = base.load(0).ok();
+    let name = first
+        .as_ref()
+        .map_or_else(|| stem.clone(), |l| l.scenario.name.clone());
     let target = a.out.clone().unwrap_or_else(|| match shard {
         Some(s) => PathBuf::from(format!("{name}-sweep-shard-{}-of-{}", s.index, s.count)),
         None => PathBuf::from(format!("{name}-sweep")),
@@ -404,7 +410,12 @@ pub fn sweep(a: &SweepArgs) -> Result<Outcome> {
         .axes
         .iter()
         .any(|x| x.key == "motion.speed")
-        .then(|| Basis::of_first_valid(&grid, |r| base.load(r).ok()))
+        .then(|| {
+            Basis::of_first_valid(&grid, |r| match r {
+                0 => first.take(),
+                _ => base.load(r).ok(),
+            })
+        })
         .flatten();
     let mut fp_parts: Vec<&str> = vec![&text, &stem, env!("CARGO_PKG_VERSION")];
     fp_parts.push(if a.allow_unstable { "allow_unstable" } else { "" });
@@ -446,7 +457,7 @@ pub fn sweep(a: &SweepArgs) -> Result<Outcome> {
     // Rows in grid order from the scratch file.
     let mut file =
         std::fs::File::open(&scratch).with_context(|| format!("cannot read {}", scratch.display()))?;
-    let header = columns.header(&grid);
+    let header = columns.header(&fixed_columns(&grid));
     let rows = runs.iter().zip(&offsets).map(|(&run, &(off, len))| {
         let mut buf = vec![0; len];
         file.seek(SeekFrom::Start(off))?;
@@ -509,9 +520,8 @@ fn execute(
                     if stop.load(Ordering::Relaxed) {
                         return;
                     }
-                    if tx.send((run, run_point(base, run))).is_err() {
-                        stop.store(true, Ordering::Relaxed);
-                    }
+                    // The receiver below drains until every sender is dropped.
+                    let _ = tx.send((run, run_point(base, run)));
                 });
             });
         });
@@ -568,16 +578,26 @@ fn finish(
         std::fs::File::create(&csv_path).with_context(|| format!("cannot create {}", csv_path.display()))?;
     let mut w = BufWriter::new(f);
     w.write_all(csv_line(header.iter().map(String::as_str)).as_bytes())?;
-    let axes: Vec<String> = meta.grid.axes.iter().map(|a| a.key.clone()).collect();
-    let mut study = Study::new(header, &axes);
+    // A shard's partial table has neither report nor Parquet file.
+    let mut study = meta.complete.then(|| {
+        let axes: Vec<String> = meta.grid.axes.iter().map(|a| a.key.clone()).collect();
+        Study::new(header, &axes)
+    });
+    let mut kinds = (meta.complete && format != Format::Csv).then(|| parquet::Kinds::new(header.len()));
     let mut counts = [0usize; 4];
     let mut n = 0;
     for row in rows {
         let row = row?;
-        w.write_all(csv_line(header.iter().map(|c| row.get(c))).as_bytes())?;
+        let cells = header.iter().map(|c| row.get(c));
+        w.write_all(csv_line(cells.clone()).as_bytes())?;
+        if let Some(k) = &mut kinds {
+            k.add(cells);
+        }
         let status = Status::parse(row.get(STATUS))?;
         counts[status as usize] += 1;
-        study.add(&row, status);
+        if let Some(s) = &mut study {
+            s.add(&row, status);
+        }
         n += 1;
     }
     w.flush()
@@ -591,7 +611,7 @@ fn finish(
         invalid: counts[Status::Invalid as usize],
         error: counts[Status::Error as usize],
     });
-    let report = if meta.complete {
+    let report = if let Some(study) = study {
         let report = study.report(meta.resonance_basis.as_ref());
         // A figure that cannot be drawn does not cost the table.
         let plots = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| study.plots(&report)))
@@ -615,8 +635,8 @@ fn finish(
             &plots,
         );
         std::fs::write(staging.path("sweep.html"), html).context("cannot write sweep.html")?;
-        if format != Format::Csv {
-            parquet::write(&csv_path, &staging.path("sweep.parquet"))?;
+        if let Some(kinds) = kinds {
+            parquet::write(&csv_path, kinds, &staging.path("sweep.parquet"))?;
         }
         if format == Format::Parquet {
             std::fs::remove_file(&csv_path).ok();
@@ -826,17 +846,14 @@ pub fn merge(a: &MergeArgs) -> Result<Outcome> {
     // Pass 1: headers, run numbers, coverage; nothing is written before it passes.
     let mut owner: Vec<Option<usize>> = vec![None; grid.len()];
     let mut columns = Columns::default();
+    let fixed = fixed_columns(&grid);
     for (i, d) in a.dirs.iter().enumerate() {
         let mut p = Partial::open(d)?;
-        let expected: Vec<String> = std::iter::once(RUN.to_string())
-            .chain(grid.axes.iter().map(|x| x.key.clone()))
-            .chain([STATUS.to_string(), REASON.to_string()])
-            .collect();
-        if p.header.len() < expected.len() || p.header[..expected.len()] != expected[..] {
+        if p.header.len() < fixed.len() || p.header[..fixed.len()] != fixed[..] {
             bail!(
                 "{}: sweep.csv does not start with the columns {}",
                 d.display(),
-                expected.join(",")
+                fixed.join(",")
             );
         }
         for c in &p.header {
@@ -911,7 +928,7 @@ pub fn merge(a: &MergeArgs) -> Result<Outcome> {
         .clone()
         .unwrap_or_else(|| PathBuf::from(format!("{}-sweep", first.scenario.name)));
     let staging = Staging::new(&target, a.force)?;
-    let header = columns.header(&grid);
+    let header = columns.header(&fixed);
     let mut partials = a
         .dirs
         .iter()

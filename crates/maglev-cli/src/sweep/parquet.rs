@@ -1,7 +1,8 @@
 //! `sweep.parquet`: the table of `sweep.csv` with typed, nullable columns, written from the CSV
 //! (so both hold the same cells). A column is INT64 if every cell is an integer, DOUBLE if every
 //! cell is a number, BOOLEAN if every cell is `true` or `false`, and UTF-8 text otherwise; an
-//! empty cell is null. Uncompressed, row groups of [`ROW_GROUP`] rows.
+//! empty cell is null. The kinds are gathered ([`Kinds`]) while the CSV is written, so the CSV
+//! is read once. Uncompressed, row groups of [`ROW_GROUP`] rows.
 
 use super::table::parse_csv_line;
 use anyhow::{anyhow, Context, Result};
@@ -45,6 +46,35 @@ impl Kind {
     }
 }
 
+/// The column kinds of a table, gathered row by row (a column starts as whatever its first
+/// non-empty cell is).
+pub struct Kinds(Vec<Option<Kind>>);
+
+impl Kinds {
+    pub fn new(columns: usize) -> Self {
+        Self(vec![None; columns])
+    }
+
+    /// Take one row's cells, in column order.
+    pub fn add<'a>(&mut self, cells: impl IntoIterator<Item = &'a str>) {
+        for (k, cell) in self.0.iter_mut().zip(cells) {
+            if cell.is_empty() {
+                continue;
+            }
+            let start = match cell {
+                "true" | "false" => Kind::Bool,
+                _ => Kind::Int,
+            };
+            *k = Some(k.unwrap_or(start).widen(cell));
+        }
+    }
+
+    /// A column without a non-empty cell is text.
+    fn resolve(self) -> Vec<Kind> {
+        self.0.into_iter().map(|k| k.unwrap_or(Kind::Text)).collect()
+    }
+}
+
 fn rows(csv: &Path) -> Result<(Vec<String>, impl Iterator<Item = Result<Vec<String>>>)> {
     let f = std::fs::File::open(csv).with_context(|| format!("cannot read {}", csv.display()))?;
     let mut lines = std::io::BufReader::new(f).lines();
@@ -55,24 +85,11 @@ fn rows(csv: &Path) -> Result<(Vec<String>, impl Iterator<Item = Result<Vec<Stri
     ))
 }
 
-/// Write the table at `csv` as Parquet at `out`.
-pub fn write(csv: &Path, out: &Path) -> Result<()> {
-    // Pass 1: column kinds (a column starts as whatever its first non-empty cell is).
+/// Write the table at `csv`, whose cells `kinds` has seen, as Parquet at `out`.
+pub fn write(csv: &Path, kinds: Kinds, out: &Path) -> Result<()> {
+    let kinds = kinds.resolve();
     let (header, body) = rows(csv)?;
-    let mut kinds: Vec<Option<Kind>> = vec![None; header.len()];
-    for row in body {
-        for (k, cell) in kinds.iter_mut().zip(row?.iter()) {
-            if cell.is_empty() {
-                continue;
-            }
-            let start = match cell.as_str() {
-                "true" | "false" => Kind::Bool,
-                _ => Kind::Int,
-            };
-            *k = Some(k.unwrap_or(start).widen(cell));
-        }
-    }
-    let kinds: Vec<Kind> = kinds.into_iter().map(|k| k.unwrap_or(Kind::Text)).collect();
+    debug_assert_eq!(header.len(), kinds.len());
     let fields = header
         .iter()
         .zip(&kinds)
@@ -93,8 +110,6 @@ pub fn write(csv: &Path, out: &Path) -> Result<()> {
     let schema = Arc::new(Type::group_type_builder("sweep").with_fields(fields).build()?);
     let file = std::fs::File::create(out).with_context(|| format!("cannot create {}", out.display()))?;
     let mut writer = SerializedFileWriter::new(file, schema, Arc::new(WriterProperties::builder().build()))?;
-    // Pass 2: row groups.
-    let (_, body) = rows(csv)?;
     let mut body = body.peekable();
     while body.peek().is_some() {
         let chunk: Vec<Vec<String>> = body.by_ref().take(ROW_GROUP).collect::<Result<_>>()?;

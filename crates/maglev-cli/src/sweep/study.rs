@@ -94,8 +94,8 @@ impl Basis {
     }
 
     /// The figures of the first grid point that loads (`load(run)`), in grid order, so every
-    /// shard finds the same.
-    pub fn of_first_valid(grid: &Grid, load: impl Fn(usize) -> Option<Loaded>) -> Option<Self> {
+    /// shard finds the same; `load` is called at most once per point.
+    pub fn of_first_valid(grid: &Grid, mut load: impl FnMut(usize) -> Option<Loaded>) -> Option<Self> {
         (0..grid.len().min(1000)).find_map(|r| load(r).and_then(|l| Self::of(&l.scenario)))
     }
 
@@ -595,7 +595,6 @@ fn significant(v: f64) -> String {
     format!("{v:.decimals$}")
 }
 
-/// HTML text escaping.
 /// Line colours (colour-blind friendly, Okabe-Ito), cycled.
 const COLORS: [(u8, u8, u8); 8] = [
     (0, 114, 178),
@@ -767,8 +766,8 @@ mod tests {
         assert!(all.windows(2).all(|w| w[0].speed <= w[1].speed));
         let some = b.speeds(20.0, 50.0);
         assert!(some.iter().all(|r| (20.0..=50.0).contains(&r.speed)));
+        // f_1 L / 2 = 45.9 m/s.
         assert!(some.iter().any(|r| r.excitation == "span_passing" && r.k == 2));
-        // 45.9 m/s
     }
 
     #[test]
