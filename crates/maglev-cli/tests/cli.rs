@@ -1,40 +1,18 @@
 //! The real `maglev` binary: outputs, messages and exit codes.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
 
-fn maglev(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_maglev"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("run maglev")
-}
-
-fn scenario(name: &str) -> String {
-    format!("{}/../../scenarios/{name}", env!("CARGO_MANIFEST_DIR"))
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("maglev-cli-test-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+use common::{assert_no_staging_folder, maglev, read_json, scenario_path, stderr, tmp};
 
 #[test]
 fn run_writes_timeseries_and_summary() {
-    let d = tmp("run");
+    let d = tmp("cli", "run");
     let o = maglev(
         &[
             "run",
             "--quiet",
             "--scenario",
-            &scenario("moving_force.toml"),
+            &scenario_path("moving_force.toml"),
             "--out",
             "mf",
         ],
@@ -46,23 +24,18 @@ fn run_writes_timeseries_and_summary() {
     assert_eq!(header, ["time", "position", "speed", "deflection_mid_1"]);
     let rows = csv.lines().count() - 1;
     assert_eq!(rows, 601, "0.6 s at 1 ms plus t = 0");
-    let s: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(d.join("mf/summary.json")).unwrap()).unwrap();
+    let s = read_json(&d.join("mf/summary.json"));
     assert_eq!(s["status"], "ok");
     let daf = s["spans"][0]["dynamic_amplification"].as_f64().unwrap();
     // Fryba, alpha = 0.5 undamped: 1.7054 (shared/notes/benchmarks.md, B1).
     assert!((daf - 1.7054).abs() < 0.005, "DAF {daf}");
     // No staging folder left behind.
-    assert!(std::fs::read_dir(&d).unwrap().all(|e| !e
-        .unwrap()
-        .file_name()
-        .to_string_lossy()
-        .contains("partial")));
+    assert_no_staging_folder(&d);
 }
 
 #[test]
 fn modes_json_has_ascending_guideway_and_labelled_vehicle_modes() {
-    let d = tmp("modes");
+    let d = tmp("cli", "modes");
     let o = maglev(&["modes", "--json"], &d);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
@@ -102,7 +75,7 @@ fn readme_scenario_reference_matches_the_parser() {
 
 #[test]
 fn bad_input_names_the_key_and_exits_2() {
-    let d = tmp("bad");
+    let d = tmp("cli", "bad");
     std::fs::write(d.join("syntax.toml"), "[guideway]\nspans = [27.0\n").unwrap();
     let o = maglev(&["run", "--scenario", "syntax.toml"], &d);
     assert_eq!(o.status.code(), Some(2));
@@ -116,7 +89,7 @@ fn bad_input_names_the_key_and_exits_2() {
         &[
             "run",
             "--scenario",
-            &scenario("moving_force.toml"),
+            &scenario_path("moving_force.toml"),
             "--set",
             "guideway.area=0.0",
             "--set",
@@ -135,7 +108,7 @@ fn bad_input_names_the_key_and_exits_2() {
         &[
             "run",
             "--scenario",
-            &scenario("moving_force.toml"),
+            &scenario_path("moving_force.toml"),
             "--set",
             "guideway.area=0.0",
         ],
@@ -165,70 +138,15 @@ fn bad_input_names_the_key_and_exits_2() {
 }
 
 #[test]
-fn unstable_gains_are_refused_unless_allowed_then_fail_physically() {
-    let d = tmp("unstable");
-    // kp below I0 / g0 (about 2000 A/m here): control stiffness below the negative stiffness.
-    let o = maglev(
-        &[
-            "run",
-            "--quiet",
-            "--set",
-            "levitation.proportional_gain=500.0",
-            "--out",
-            "u",
-        ],
-        &d,
-    );
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    assert!(
-        stderr(&o).contains("levitation.proportional_gain"),
-        "{}",
-        stderr(&o)
-    );
-    assert!(!d.join("u").exists());
-    let o = maglev(
-        &[
-            "run",
-            "--quiet",
-            "--allow-unstable",
-            "--set",
-            "levitation.proportional_gain=500.0",
-            "--set",
-            "run.duration=2.0",
-            "--out",
-            "u",
-        ],
-        &d,
-    );
-    assert_eq!(
-        o.status.code(),
-        Some(1),
-        "{}{}",
-        stderr(&o),
-        String::from_utf8_lossy(&o.stdout)
-    );
-    let s: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(d.join("u/summary.json")).unwrap()).unwrap();
-    assert_eq!(s["status"], "failed");
-    assert!(
-        s["failure"]["reason"].as_str().unwrap().contains("magnet"),
-        "{}",
-        s["failure"]
-    );
-    let csv = std::fs::read_to_string(d.join("u/timeseries.csv")).unwrap();
-    assert!(!csv.contains("NaN") && !csv.contains("inf"));
-}
-
-#[test]
 fn existing_foreign_folder_is_not_overwritten_without_force() {
-    let d = tmp("foreign");
+    let d = tmp("cli", "foreign");
     std::fs::create_dir_all(d.join("keep")).unwrap();
     std::fs::write(d.join("keep/notes.txt"), "mine").unwrap();
     let args = [
         "run",
         "--quiet",
         "--scenario",
-        &scenario("moving_force.toml"),
+        &scenario_path("moving_force.toml"),
         "--out",
         "keep",
     ];

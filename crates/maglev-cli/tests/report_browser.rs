@@ -9,18 +9,15 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
+mod common;
+
+use common::{maglev, stderr, tmp};
+
 /// How long one browser invocation may take before the test fails.
 const BROWSER_TIMEOUT: Duration = Duration::from_secs(90);
 
 /// Counts the images that loaded and writes the count into the page, for `--dump-dom`.
 const PROBE: &str = "<script>window.addEventListener('load',function(){var i=Array.prototype.slice.call(document.images);var ok=i.filter(function(x){return x.complete&&x.naturalWidth>0;}).length;document.body.setAttribute('data-figures-loaded',ok+'/'+i.length);});</script>";
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("maglev-browser-test-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
 
 fn chromium() -> Option<PathBuf> {
     if let Some(p) = std::env::var_os("MAGLEV_CHROMIUM") {
@@ -95,13 +92,9 @@ fn report_renders_in_headless_chromium() {
         }
         panic!("chromium not found: install it (apt-get install chromium), set MAGLEV_CHROMIUM, or set MAGLEV_SKIP_BROWSER=1 to skip this test explicitly");
     };
-    let d = tmp("report");
-    let o = Command::new(env!("CARGO_BIN_EXE_maglev"))
-        .args(["run", "--quiet", "--out", "r"])
-        .current_dir(&d)
-        .output()
-        .unwrap();
-    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let d = tmp("browser", "report");
+    let o = maglev(&["run", "--quiet", "--out", "r"], &d);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let report = d.join("r/report.html");
     let html = std::fs::read_to_string(&report).unwrap();
     let figures = html.matches("<img ").count();

@@ -4,31 +4,16 @@
 use std::f64::consts::PI;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
 use serde_json::Value;
 
+mod common;
+
+use common::{maglev, stderr, tmp};
+
 /// Standard gravity (m/s^2), as in the notes §7.2.
 const G: f64 = 9.80665;
-
-fn maglev(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_maglev"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("run maglev")
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("maglev-ride-test-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
 
 fn json(o: &Output) -> Value {
     assert_eq!(o.status.code(), Some(0), "{}", stderr(o));
@@ -72,7 +57,7 @@ fn write(dir: &Path, name: &str, text: &str) -> String {
 /// (Parseval, notes §7.2).
 #[test]
 fn sine_5hz_values() {
-    let d = tmp("sine");
+    let d = tmp("ride", "sine");
     sine_csv(&d, "sine.csv", 1.0, 5.0, 500.0, 20.0, true);
     let v = json(&maglev(&["ride", "sine.csv", "--column", "a", "--json"], &d));
 
@@ -134,7 +119,7 @@ fn sine_5hz_values() {
 /// `--rate` on a file without a time column gives the same results as the time column.
 #[test]
 fn rate_equals_time_column() {
-    let d = tmp("rate");
+    let d = tmp("ride", "rate");
     sine_csv(&d, "t.csv", 0.3, 3.0, 250.0, 6.0, true);
     sine_csv(&d, "r.csv", 0.3, 3.0, 250.0, 6.0, false);
     let a = json(&maglev(&["ride", "t.csv", "--column", "a", "--json"], &d));
@@ -170,7 +155,7 @@ fn rate_equals_time_column() {
 /// Text output names the values, the conventions and the missing UTACV curve.
 #[test]
 fn text_output() {
-    let d = tmp("text");
+    let d = tmp("ride", "text");
     sine_csv(&d, "sine.csv", 1.0, 5.0, 500.0, 20.0, true);
     let o = maglev(&["ride", "sine.csv", "--column", "a"], &d);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
@@ -191,7 +176,7 @@ fn text_output() {
 /// Welch options are used and reported; `--axis lateral` switches to Wd and B_y.
 #[test]
 fn options_and_lateral_axis() {
-    let d = tmp("opts");
+    let d = tmp("ride", "opts");
     sine_csv(&d, "sine.csv", 1.0, 5.0, 500.0, 20.0, true);
     let v = json(&maglev(
         &[
@@ -240,7 +225,7 @@ fn options_and_lateral_axis() {
 /// sloped curve is interpolated log-log. `--fail-on-criterion` turns a failure into exit 3.
 #[test]
 fn criteria_ratios_and_exit_code() {
-    let d = tmp("crit");
+    let d = tmp("ride", "crit");
     // 0.1 m/s^2 keeps the peak within 0.05 g, so only the PSD curve decides.
     sine_csv(&d, "sine.csv", 0.1, 5.0, 500.0, 20.0, true);
     let df = 0.125;
@@ -319,7 +304,7 @@ fn criteria_ratios_and_exit_code() {
 /// A curve named UTACV is recognised; the "not supplied" note disappears.
 #[test]
 fn utacv_named_curve() {
-    let d = tmp("utacv");
+    let d = tmp("ride", "utacv");
     sine_csv(&d, "sine.csv", 0.1, 5.0, 500.0, 20.0, true);
     write(
         &d,
@@ -353,7 +338,7 @@ fn bad(dir: &Path, args: &[&str], needle: &str) {
 /// Every bad input: a message naming file, line and column, exit 2, no panic.
 #[test]
 fn bad_input_messages() {
-    let d = tmp("bad");
+    let d = tmp("ride", "bad");
     let r = |f: &str| ["ride", f, "--column", "a"].map(String::from);
     let run = |f: &str, extra: &[&str], needle: &str| {
         let mut a: Vec<String> = r(f).to_vec();

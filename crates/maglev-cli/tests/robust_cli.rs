@@ -5,35 +5,12 @@
 use maglev_cli::scenario;
 use maglev_core::vehicle::{Vehicle, G};
 use serde_json::Value;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::path::Path;
+use std::process::Output;
 
-fn maglev(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_maglev"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("run maglev")
-}
+mod common;
 
-fn scenario_path(name: &str) -> String {
-    format!("{}/../../scenarios/{name}", env!("CARGO_MANIFEST_DIR"))
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("maglev-robust-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
+use common::{assert_nothing_written, maglev, read_json, scenario_path, stderr, stdout, tmp};
 
 /// Exit code, with both streams in the failure message.
 fn code(o: &Output) -> i32 {
@@ -67,25 +44,12 @@ fn json_of(o: &Output) -> Value {
     serde_json::from_slice(&o.stdout).unwrap_or_else(|e| panic!("{e}: {}", stdout(o)))
 }
 
-fn read_json(p: &Path) -> Value {
-    serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
-}
-
-/// No staging folder and no target left in `dir`.
-fn assert_nothing_written(dir: &Path, target: &str) {
-    assert!(!dir.join(target).exists(), "{target} was written");
-    for e in std::fs::read_dir(dir).unwrap() {
-        let n = e.unwrap().file_name().to_string_lossy().into_owned();
-        assert!(!n.contains("partial"), "staging folder {n} left behind");
-    }
-}
-
 // ---------------------------------------------------------------------------------------
 // Bad input: exit 2, the key named, nothing written.
 
 #[test]
 fn unknown_key_in_a_file_suggests_the_closest_key() {
-    let d = tmp("unknown");
+    let d = tmp("robust", "unknown");
     let text = std::fs::read_to_string(scenario_path("moving_force.toml"))
         .unwrap()
         .replace("second_moment", "second_momnet");
@@ -105,7 +69,7 @@ fn unknown_key_in_a_file_suggests_the_closest_key() {
 
 #[test]
 fn syntax_error_names_file_and_line() {
-    let d = tmp("syntax");
+    let d = tmp("robust", "syntax");
     std::fs::write(
         d.join("bad.toml"),
         "name = \"x\"\n[guideway]\nspans = [27.0,\ndensity = \n",
@@ -119,7 +83,7 @@ fn syntax_error_names_file_and_line() {
 
 #[test]
 fn non_positive_masses_are_all_reported_at_once() {
-    let d = tmp("mass");
+    let d = tmp("robust", "mass");
     let o = maglev(
         &[
             "run",
@@ -149,7 +113,7 @@ fn non_positive_masses_are_all_reported_at_once() {
 
 #[test]
 fn magnet_on_a_bogie_that_does_not_exist() {
-    let d = tmp("bogie");
+    let d = tmp("robust", "bogie");
     let o = check_set(&["vehicle.magnets[2].bogie=7"], &d);
     assert_exit(&o, 2);
     assert!(
@@ -170,7 +134,7 @@ fn magnet_on_a_bogie_that_does_not_exist() {
 
 #[test]
 fn zero_gap_and_zero_magnet_constant() {
-    let d = tmp("gap");
+    let d = tmp("robust", "gap");
     let o = check_set(&["levitation.nominal_gap=0.0"], &d);
     assert_exit(&o, 2);
     assert!(
@@ -196,7 +160,7 @@ fn zero_gap_and_zero_magnet_constant() {
 
 #[test]
 fn bad_set_arguments() {
-    let d = tmp("set");
+    let d = tmp("robust", "set");
     let cases = [
         ("motion.speed", "--set motion.speed: expected KEY=VALUE"),
         (
@@ -258,7 +222,7 @@ fn bad_set_arguments() {
 
 #[test]
 fn unstable_gains_exit_2_unless_allowed_then_the_run_fails_with_exit_1() {
-    let d = tmp("unstable");
+    let d = tmp("robust", "unstable");
     // kp well below I0 / g0 (about 2000 A/m for the ODU): control stiffness below the
     // open-loop negative stiffness.
     let kp = "levitation.proportional_gain=500.0";
@@ -292,6 +256,11 @@ fn unstable_gains_exit_2_unless_allowed_then_the_run_fails_with_exit_1() {
 
     let o = maglev(&["run", "--quiet", "--set", kp, "--out", "u"], &d);
     assert_exit(&o, 2);
+    assert!(
+        stderr(&o).contains("levitation.proportional_gain"),
+        "{}",
+        stderr(&o)
+    );
     assert_nothing_written(&d, "u");
     let o = maglev(
         &["run", "--quiet", "--allow-unstable", "--set", kp, "--out", "u"],
@@ -301,6 +270,8 @@ fn unstable_gains_exit_2_unless_allowed_then_the_run_fails_with_exit_1() {
     let s = assert_failed_run(&d.join("u"), &o);
     // The nonlinear force grows as 1/gap^2: the gap closes and the magnet strikes the guideway.
     assert_eq!(s["failure"]["quantity"], "gap", "{}", s["failure"]);
+    // Well within the first 2 s of the run.
+    assert!(s["failure"]["time"].as_f64().unwrap() < 2.0, "{}", s["failure"]);
     assert!(s["failure"]["value"].as_f64().unwrap() < 0.1 * 0.00762);
     assert!(s["failure"]["reason"]
         .as_str()
@@ -369,7 +340,7 @@ fn assert_failed_run(out: &Path, o: &Output) -> Value {
 
 #[test]
 fn current_limit_set_low_fails_the_run() {
-    let d = tmp("current");
+    let d = tmp("robust", "current");
     // The ODU's static currents are 14.3-16.5 A; 17 A is exceeded once the vehicle moves.
     let o = maglev(
         &[
@@ -418,7 +389,7 @@ fn current_limit_set_low_fails_the_run() {
 
 #[test]
 fn max_gap_set_tiny_fails_the_run() {
-    let d = tmp("maxgap");
+    let d = tmp("robust", "maxgap");
     // Nominal gap 7.62 mm; the ODU run opens the gaps to about 7.9 mm.
     let o = maglev(
         &[
@@ -446,7 +417,7 @@ fn max_gap_set_tiny_fails_the_run() {
 
 #[test]
 fn levitation_too_soft_to_hold_passes_the_stability_check_then_fails() {
-    let d = tmp("soft");
+    let d = tmp("robust", "soft");
     // Just above the stability bound kp = I0 / g0 (about 2165 A/m for the heaviest magnet),
     // and no derivative gain: stable on paper, but the gaps swing past levitation.max_gap.
     let sets = [
@@ -471,7 +442,7 @@ fn levitation_too_soft_to_hold_passes_the_stability_check_then_fails() {
 
 #[test]
 fn gap_closing_to_zero_fails_the_run() {
-    let d = tmp("closed");
+    let d = tmp("robust", "closed");
     // The linearized law stays finite at any gap, so the gap itself reaches zero.
     let o = maglev(
         &[
@@ -502,7 +473,7 @@ fn gap_closing_to_zero_fails_the_run() {
 
 #[test]
 fn check_prints_the_derived_figures_of_the_odu_scenario() {
-    let d = tmp("check");
+    let d = tmp("robust", "check");
     let o = maglev(&["check", "--json"], &d);
     assert_exit(&o, 0);
     let v = json_of(&o);
@@ -576,7 +547,7 @@ fn check_prints_the_derived_figures_of_the_odu_scenario() {
 
 #[test]
 fn check_lists_every_default_filled_in() {
-    let d = tmp("defaults");
+    let d = tmp("robust", "defaults");
     let o = maglev(
         &[
             "check",
@@ -636,7 +607,7 @@ fn check_lists_every_default_filled_in() {
 
 #[test]
 fn check_of_an_invalid_scenario_exits_2_with_every_problem() {
-    let d = tmp("check-invalid");
+    let d = tmp("robust", "check-invalid");
     let o = maglev(
         &[
             "check",
@@ -677,7 +648,7 @@ const QUIET: [&str; 2] = ["run.time_step=0.001", "run.output_interval=0.002"];
 
 #[test]
 fn warnings_for_suspect_settings_and_none_otherwise() {
-    let d = tmp("warnings");
+    let d = tmp("robust", "warnings");
     let warnings = |sets: &[&str]| -> Value {
         let mut args = vec!["check", "--json"];
         for s in QUIET.iter().chain(sets) {
@@ -719,7 +690,7 @@ fn warnings_for_suspect_settings_and_none_otherwise() {
 
 #[test]
 fn run_warnings_go_to_stderr_and_summary_json() {
-    let d = tmp("run-warnings");
+    let d = tmp("robust", "run-warnings");
     let o = maglev(
         &[
             "run",
@@ -772,7 +743,7 @@ fn run_warnings_go_to_stderr_and_summary_json() {
 
 #[test]
 fn unwritable_output_folder_exits_2_and_leaves_nothing() {
-    let d = tmp("unwritable");
+    let d = tmp("robust", "unwritable");
     std::fs::write(d.join("plain-file"), "not a folder").unwrap();
     let mf = scenario_path("moving_force.toml");
     let o = maglev(
@@ -830,7 +801,7 @@ fn unwritable_output_folder_exits_2_and_leaves_nothing() {
 
 #[test]
 fn same_scenario_gives_byte_identical_outputs() {
-    let d = tmp("determinism");
+    let d = tmp("robust", "determinism");
     let args = |out: &'static str| -> Vec<&'static str> {
         vec![
             "run",
@@ -858,7 +829,7 @@ fn same_scenario_gives_byte_identical_outputs() {
 
 #[test]
 fn help_documents_the_exit_codes() {
-    let d = tmp("help");
+    let d = tmp("robust", "help");
     for args in [vec!["--help"], vec!["run", "--help"], vec!["check", "--help"]] {
         let o = maglev(&args, &d);
         assert_exit(&o, 0);

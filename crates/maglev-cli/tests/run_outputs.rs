@@ -2,36 +2,17 @@
 //! `report.html`, Parquet, `[ride]` scenario keys, determinism and the progress bar.
 
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::path::Path;
+use std::process::Command;
 
 use serde_json::Value;
 
-fn maglev(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_maglev"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("run maglev")
-}
+mod common;
 
-fn scenario(name: &str) -> String {
-    format!("{}/../../scenarios/{name}", env!("CARGO_MANIFEST_DIR"))
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("maglev-run-test-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+use common::{maglev, read_json, scenario_path, stderr, tmp};
 
 fn summary(dir: &Path) -> Value {
-    serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap()
+    read_json(&dir.join("summary.json"))
 }
 
 /// Header and columns of a CSV file of numbers.
@@ -81,7 +62,7 @@ const FIGURES: [&str; 5] = [
 /// a second run gives byte-identical files.
 #[test]
 fn odu_run_writes_ride_figures_and_report_deterministically() {
-    let d = tmp("odu");
+    let d = tmp("run", "odu");
     let o = maglev(&["run", "--quiet", "--out", "a"], &d);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let s = summary(&d.join("a"));
@@ -190,7 +171,7 @@ fn odu_run_writes_ride_figures_and_report_deterministically() {
 fn parquet_reads_back_equal_to_csv() {
     use parquet::file::reader::{FileReader, SerializedFileReader};
     use parquet::record::Field;
-    let d = tmp("parquet");
+    let d = tmp("run", "parquet");
     let o = maglev(&["run", "--quiet", "--format", "both", "--out", "both"], &d);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let (header, cols) = read_csv(&d.join("both/timeseries.csv"));
@@ -230,13 +211,13 @@ fn parquet_reads_back_equal_to_csv() {
 /// need them are skipped and the report says which and why; the others are drawn.
 #[test]
 fn moving_force_skips_body_figures() {
-    let d = tmp("mf");
+    let d = tmp("run", "mf");
     let o = maglev(
         &[
             "run",
             "--quiet",
             "--scenario",
-            &scenario("moving_force.toml"),
+            &scenario_path("moving_force.toml"),
             "--out",
             "mf",
         ],
@@ -265,7 +246,7 @@ fn moving_force_skips_body_figures() {
 /// figure is missing with that reason, and every number is still written.
 #[test]
 fn too_short_for_a_psd_still_writes_numbers() {
-    let d = tmp("short");
+    let d = tmp("run", "short");
     let o = maglev(
         &["run", "--quiet", "--set", "run.duration=0.002", "--out", "s"],
         &d,
@@ -293,7 +274,7 @@ fn too_short_for_a_psd_still_writes_numbers() {
 /// A run that fails physically (gains far too low) still writes its report, marked failed.
 #[test]
 fn failed_run_report() {
-    let d = tmp("fail");
+    let d = tmp("run", "fail");
     let o = maglev(
         &[
             "run",
@@ -317,9 +298,9 @@ fn failed_run_report() {
 /// worst ratio matches `psd.csv` read here; bad values name their key and exit 2.
 #[test]
 fn scenario_ride_keys() {
-    let d = tmp("keys");
+    let d = tmp("run", "keys");
     std::fs::create_dir_all(d.join("sc")).unwrap();
-    let base = std::fs::read_to_string(scenario("sprung_mass.toml")).unwrap();
+    let base = std::fs::read_to_string(scenario_path("sprung_mass.toml")).unwrap();
     std::fs::write(
         d.join("sc/curve.csv"),
         "# name: from file\nfrequency_hz,limit_g2_per_hz\n1,1e-2\n20,1e-2\n",
@@ -361,7 +342,7 @@ fn scenario_ride_keys() {
         "curves in the legend"
     );
 
-    let mf = scenario("moving_force.toml");
+    let mf = scenario_path("moving_force.toml");
     for (set, needle) in [
         ("ride.window=\"kaiser\"", "ride.window: `kaiser` is not a window"),
         (
@@ -416,7 +397,7 @@ fn scenario_ride_keys() {
 /// from `script`), and never with `--quiet` or when stderr is a pipe.
 #[test]
 fn progress_bar_only_on_a_terminal() {
-    let d = tmp("progress");
+    let d = tmp("run", "progress");
     let bin = env!("CARGO_BIN_EXE_maglev");
     let via_pty = |extra: &str| -> String {
         let cmd = format!("{bin} run --out p {extra}");

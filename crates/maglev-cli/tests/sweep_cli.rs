@@ -3,32 +3,12 @@
 
 use serde_json::Value;
 use std::collections::HashMap;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::path::Path;
+use std::process::Output;
 
-fn maglev(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_maglev"))
-        .args(args)
-        .current_dir(dir)
-        .env_remove("RAYON_NUM_THREADS")
-        .output()
-        .expect("run maglev")
-}
+mod common;
 
-fn scenario(name: &str) -> String {
-    format!("{}/../../scenarios/{name}", env!("CARGO_MANIFEST_DIR"))
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("maglev-sweep-test-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+use common::{maglev, read_json, scenario_path, stderr, tmp};
 
 fn ok(o: &Output) {
     assert_eq!(o.status.code(), Some(0), "stderr: {}", stderr(o));
@@ -65,10 +45,6 @@ fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
 
 fn row_map(header: &[String], row: &[String]) -> HashMap<String, String> {
     header.iter().cloned().zip(row.iter().cloned()).collect()
-}
-
-fn json(path: &Path) -> Value {
-    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
 }
 
 /// Nothing but `expected` in `dir`: no partial folder, no half-written output.
@@ -112,7 +88,7 @@ fn leaves(v: &Value, name: &str, out: &mut Vec<(String, Value)>) {
 
 #[test]
 fn one_point_sweep_equals_a_plain_run_number_for_number() {
-    let d = tmp("one-point");
+    let d = tmp("sweep", "one-point");
     // The built-in ODU maglev, shortened: gaps, accelerations and magnets are all tabulated.
     let set = ["--set", "run.duration=0.8"];
     ok(&maglev(&["run", "--quiet", set[0], set[1], "--out", "run"], &d));
@@ -129,7 +105,7 @@ fn one_point_sweep_equals_a_plain_run_number_for_number() {
         ],
         &d,
     ));
-    let summary = json(&d.join("run/summary.json"));
+    let summary = read_json(&d.join("run/summary.json"));
     let (header, rows) = read_csv(&d.join("sw/sweep.csv"));
     assert_eq!(rows.len(), 1);
     let row = row_map(&header, &rows[0]);
@@ -179,7 +155,7 @@ const GRID: [&str; 6] = [
 ];
 
 fn small_sweep(d: &Path, out: &str, extra: &[&str]) -> Output {
-    let sc = scenario("moving_force.toml");
+    let sc = scenario_path("moving_force.toml");
     let mut args = vec![
         "sweep",
         "--quiet",
@@ -197,7 +173,7 @@ fn small_sweep(d: &Path, out: &str, extra: &[&str]) -> Output {
 
 #[test]
 fn thread_count_does_not_change_the_table() {
-    let d = tmp("jobs");
+    let d = tmp("sweep", "jobs");
     ok(&small_sweep(&d, "j1", &["--jobs", "1"]));
     ok(&small_sweep(&d, "j2", &["--jobs", "2"]));
     for f in ["sweep.csv", "sweep.json", "sweep.html"] {
@@ -236,14 +212,14 @@ fn thread_count_does_not_change_the_table() {
             assert_eq!(r[4], "ok", "{}", r[5]);
         }
     }
-    let meta = json(&d.join("j1/sweep.json"));
+    let meta = read_json(&d.join("j1/sweep.json"));
     assert_eq!(meta["table"]["invalid"], 8);
     assert_eq!(meta["table"]["ok"], 8);
 }
 
 #[test]
 fn three_shards_merge_into_the_unsharded_table() {
-    let d = tmp("shards");
+    let d = tmp("sweep", "shards");
     ok(&small_sweep(&d, "full", &[]));
     for i in 1..=3 {
         ok(&small_sweep(
@@ -251,7 +227,7 @@ fn three_shards_merge_into_the_unsharded_table() {
             &format!("s{i}"),
             &["--shard", &format!("{i}/3")],
         ));
-        let meta = json(&d.join(format!("s{i}/sweep.json")));
+        let meta = read_json(&d.join(format!("s{i}/sweep.json")));
         assert_eq!(meta["complete"], false);
         assert_eq!(meta["shard"]["index"], i);
         // Interleaved: shard i holds runs i-1, i-1+3, ...
@@ -270,10 +246,10 @@ fn three_shards_merge_into_the_unsharded_table() {
     let a = std::fs::read(d.join("full/sweep.csv")).unwrap();
     let b = std::fs::read(d.join("merged/sweep.csv")).unwrap();
     assert!(a == b, "merged sweep.csv differs from the unsharded one");
-    let meta = json(&d.join("merged/sweep.json"));
+    let meta = read_json(&d.join("merged/sweep.json"));
     assert_eq!(meta["complete"], true);
     assert_eq!(meta["table"]["runs"], 16);
-    let full = json(&d.join("full/sweep.json"));
+    let full = read_json(&d.join("full/sweep.json"));
     assert_eq!(meta["study"], full["study"]);
     assert!(d.join("merged/sweep.html").exists());
 
@@ -305,7 +281,7 @@ fn three_shards_merge_into_the_unsharded_table() {
         "{}",
         stderr(&o)
     );
-    let sc = scenario("moving_force.toml");
+    let sc = scenario_path("moving_force.toml");
     let mut args = vec![
         "sweep",
         "--quiet",
@@ -376,7 +352,7 @@ fn fryba_daf(alpha: f64, t_end: f64) -> f64 {
 
 #[test]
 fn daf_against_speed_reproduces_frybas_curve() {
-    let d = tmp("fryba");
+    let d = tmp("sweep", "fryba");
     // Section of scenarios/moving_force.toml: closed-form first frequency of the 27 m span.
     let (l, e, rho, a, i): (f64, f64, f64, f64, f64) = (27.0, 3.498e10, 2409.0, 0.5203, 0.0895);
     let f1 = std::f64::consts::PI / (2.0 * l * l) * (e * i / (rho * a)).sqrt();
@@ -386,7 +362,7 @@ fn daf_against_speed_reproduces_frybas_curve() {
         .map(|al| format!("{:.6}", 2.0 * f1 * l * al))
         .collect();
     let duration = 0.9; // crossing plus at least one period of mode 1 at every speed
-    let sc = scenario("moving_force.toml");
+    let sc = scenario_path("moving_force.toml");
     let spec = format!("motion.speed={}", speeds.join(","));
     let dur = format!("run.duration={duration}");
     ok(&maglev(
@@ -436,7 +412,7 @@ fn daf_against_speed_reproduces_frybas_curve() {
     assert!((sim[ks] - reference[kr]).abs() <= 0.02 * reference[kr]);
     // The summary names that speed as the worst, and marks the span-passing resonance
     // v = f1 L (alpha = 0.5) inside the swept range.
-    let meta = json(&d.join("f/sweep.json"));
+    let meta = read_json(&d.join("f/sweep.json"));
     let worst = &meta["study"]["worst"];
     assert_eq!(worst["metric"], "max_dynamic_amplification");
     assert_eq!(worst["run"], ks);
@@ -464,8 +440,8 @@ fn daf_against_speed_reproduces_frybas_curve() {
 
 #[test]
 fn keep_series_and_parquet() {
-    let d = tmp("series");
-    let sc = scenario("moving_force.toml");
+    let d = tmp("sweep", "series");
+    let sc = scenario_path("moving_force.toml");
     ok(&maglev(
         &[
             "sweep",
@@ -547,8 +523,8 @@ fn keep_series_and_parquet() {
 /// Bad input: exit 2, a message naming the problem, and nothing written.
 #[test]
 fn bad_input_is_rejected_before_anything_runs() {
-    let d = tmp("bad");
-    let sc = scenario("moving_force.toml");
+    let d = tmp("sweep", "bad");
+    let sc = scenario_path("moving_force.toml");
     let cases: &[(&[&str], &str)] = &[
         (
             &["--vary", "motion.sped=10,20"],
@@ -629,8 +605,8 @@ fn bad_input_is_rejected_before_anything_runs() {
 /// runs end to end in a sweep, and every span, identical and starting at rest, responds alike.
 #[test]
 fn the_sixty_span_route_runs_end_to_end() {
-    let d = tmp("route");
-    let sc = scenario("odu_route.toml");
+    let d = tmp("sweep", "route");
+    let sc = scenario_path("odu_route.toml");
     ok(&maglev(
         &[
             "sweep",
@@ -680,14 +656,14 @@ fn the_sixty_span_route_runs_end_to_end() {
 /// `maglev run` finds them, for every grid point.
 #[test]
 fn criterion_files_are_found_beside_the_scenario() {
-    let d = tmp("criteria-dir");
+    let d = tmp("sweep", "criteria-dir");
     std::fs::create_dir_all(d.join("sc")).unwrap();
     std::fs::write(
         d.join("sc/curve.csv"),
         "# name: from file\nfrequency_hz,limit_g2_per_hz\n1,1e-2\n20,1e-2\n",
     )
     .unwrap();
-    let base = std::fs::read_to_string(scenario("sprung_mass.toml")).unwrap();
+    let base = std::fs::read_to_string(scenario_path("sprung_mass.toml")).unwrap();
     std::fs::write(
         d.join("sc/s.toml"),
         format!("{base}\n[[ride.criteria]]\nfile = \"curve.csv\"\n"),

@@ -98,11 +98,16 @@ fn odu_guideway(max_mode_frequency: f64) -> GuidewaySpec {
     )
 }
 
+/// The ODU vehicle with the nonlinear force law.
+fn odu_maglev() -> Vehicle {
+    Vehicle::Maglev(Box::new(odu_vehicle()), odu_levitation(ForceLaw::Nonlinear))
+}
+
 fn scenario(gw: GuidewaySpec, motion: SpeedProfile, duration: f64, dt: f64, out_dt: f64) -> Scenario {
     Scenario {
         name: "levitation".into(),
         guideway: gw,
-        vehicle: Vehicle::Maglev(Box::new(odu_vehicle()), odu_levitation(ForceLaw::Nonlinear)),
+        vehicle: odu_maglev(),
         motion,
         run: RunSettings {
             duration,
@@ -112,15 +117,9 @@ fn scenario(gw: GuidewaySpec, motion: SpeedProfile, duration: f64, dt: f64, out_
     }
 }
 
-fn run_ok(s: Scenario) -> RunOutput {
-    let out = Model::new(s).expect("model builds").run();
-    assert!(out.failure.is_none(), "run failed: {:?}", out.failure);
-    out
-}
-
 /// Single magnet under a mass `m` on rigid ground: 1-DOF dense block (u up), gravity in
-/// `f_ext`, one connector `r = g0 - u` (gap). Returns the magnet displacement history.
-fn single_magnet(m: f64, lev: &Levitation, u0: f64, dt: f64, steps: usize) -> (Vec<f64>, f64) {
+/// `f_ext`, one connector `r = g0 - u` (gap), at its static equilibrium.
+fn single_magnet_at_rest(m: f64, lev: &Levitation, dt: f64) -> CoupledSystem {
     let op = lev.operating_point(m * G);
     let law = lev.magnet_law(&op);
     let block = BlockSpec::Dense {
@@ -133,6 +132,13 @@ fn single_magnet(m: f64, lev: &Levitation, u0: f64, dt: f64, steps: usize) -> (V
     sys.connectors.begin(lev.nominal_gap, 0);
     sys.connectors.term(0, -1.0);
     sys.solve_static().expect("static equilibrium");
+    sys
+}
+
+/// The single magnet of [`single_magnet_at_rest`] released from `u0` above its equilibrium.
+/// Returns the magnet displacement history about the equilibrium, and the equilibrium.
+fn single_magnet(m: f64, lev: &Levitation, u0: f64, dt: f64, steps: usize) -> (Vec<f64>, f64) {
+    let mut sys = single_magnet_at_rest(m, lev, dt);
     let u_eq = sys.state.x[0];
     sys.state.x[0] += u0;
     sys.state.v[0] = 0.0;
@@ -155,17 +161,8 @@ fn single_magnet_static_equilibrium() {
     // Closed form I0 = g0 sqrt(F0 / C).
     let i0 = G0 * (m * G / lev.magnet_constant).sqrt();
     assert!((op.bias_current - i0).abs() <= 1e-12 * i0);
-    let law = lev.magnet_law(&op);
-    let block = BlockSpec::Dense {
-        m: DMatrix::from_element(1, 1, m),
-        c: DMatrix::zeros(1, 1),
-        k: DMatrix::zeros(1, 1),
-    };
-    let mut sys = CoupledSystem::new(vec![block], vec![Box::new(law)], 1e-4, 1);
-    sys.f_ext[0] = -m * G;
-    sys.connectors.begin(G0, 0);
-    sys.connectors.term(0, -1.0);
-    sys.solve_static().expect("static equilibrium");
+    assert_eq!(lev.nominal_gap, G0);
+    let sys = single_magnet_at_rest(m, &lev, 1e-4);
     let (f, gap) = (sys.lambda[0], sys.r[0]);
     println!("static force {f} N (m g = {}), gap {gap} m", m * G);
     assert!((f - m * G).abs() <= 1e-9 * m * G, "force {f}");
@@ -301,13 +298,14 @@ fn assert_at_rest(out: &RunOutput, label: &str) {
 /// Test 3a: A vehicle held at rest on the rigid approach stays exactly at rest for 1 s.
 #[test]
 fn parked_on_rigid_approach_stays_put() {
-    let out = run_ok(scenario(
+    let out = run(
         odu_guideway(100.0),
+        odu_maglev(),
         constant_speed(-1000.0, 0.0),
         1.0,
         1e-3,
-        1e-3,
-    ));
+        1,
+    );
     assert_at_rest(&out, "rigid approach");
     for g in 1..=12 {
         let gap = column(&out, &format!("gap_{g}"))[0];
@@ -360,13 +358,14 @@ fn parked_on_flexible_span_stays_put() {
 /// the guideway): a flat rigid surface excites nothing.
 #[test]
 fn moving_on_rigid_approach_stays_at_rest() {
-    let out = run_ok(scenario(
+    let out = run(
         odu_guideway(100.0),
+        odu_maglev(),
         constant_speed(-1000.0, 20.0),
         2.0,
         1e-3,
-        1e-3,
-    ));
+        1,
+    );
     assert_at_rest(&out, "moving on rigid approach");
     for j in 1..=12 {
         let g = column(&out, &format!("gap_{j}"));
@@ -417,7 +416,12 @@ fn vehicle_modes_and_stability() {
 /// 5e-4, 2.5e-4 against dt = 6.25e-5 (same retained modes, so only time-integration error is
 /// left), and the observed orders between successive levels.
 fn step_orders(motion: SpeedProfile, duration: f64) -> Vec<(&'static str, [f64; 3], [f64; 2])> {
-    let make = |dt: f64| run_ok(scenario(odu_guideway(100.0), motion, duration, dt, 1e-3));
+    let make = |dt: f64| {
+        // Samples every 1e-3 s at every dt (1e-3 / dt is a power of two).
+        let every = (1e-3 / dt).round() as usize;
+        assert_eq!(dt * every as f64, 1e-3);
+        run(odu_guideway(100.0), odu_maglev(), motion, duration, dt, every)
+    };
     let reference = make(6.25e-5);
     let outs: Vec<RunOutput> = [1e-3, 5e-4, 2.5e-4].iter().map(|&dt| make(dt)).collect();
     ["gap_1", "body_accel"]

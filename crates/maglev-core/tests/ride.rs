@@ -6,7 +6,7 @@ use std::f64::consts::{PI, SQRT_2};
 use maglev_core::ride::{
     assess, filter, filter_with, sperling_from_psd, sperling_sine, sperling_weighting, weighted_rms_from_psd,
     welch, Axis, Detrend, LimitCurve, Psd, RideError, Weighting, WelchOptions, Window, ISO_F_HI_HZ,
-    ISO_F_LO_HZ, PEAK_LIMIT_G, SPERLING_BAND_HZ, STANDARD_GRAVITY,
+    ISO_F_LO_HZ, SPERLING_BAND_HZ, STANDARD_GRAVITY,
 };
 
 // ---------------------------------------------------------------------------------------
@@ -62,10 +62,6 @@ fn rel_err(a: f64, b: f64) -> f64 {
     (a / b - 1.0).abs()
 }
 
-fn defaults() -> WelchOptions {
-    WelchOptions::default()
-}
-
 // ---------------------------------------------------------------------------------------
 // Welch PSD
 // ---------------------------------------------------------------------------------------
@@ -75,7 +71,7 @@ fn defaults() -> WelchOptions {
 #[test]
 fn parseval_white_noise() {
     let x = white_noise(1 << 16, 0x9E37_79B9_7F4A_7C15);
-    let psd = welch(&x, 1000.0, &defaults()).expect("valid input");
+    let psd = welch(&x, 1000.0, &WelchOptions::default()).expect("valid input");
     let var = variance(&x);
     assert!((var - 1.0).abs() < 0.02, "generator variance {var}");
     let err = rel_err(psd.total_power(), var);
@@ -107,7 +103,7 @@ fn parseval_exact_for_rectangular_tiling() {
 fn sine_power_and_peak() {
     let (a, f0, fs) = (2.0, 7.3, 500.0);
     let x = sine(a, f0, fs, 10_000);
-    let psd = welch(&x, fs, &defaults()).expect("valid input");
+    let psd = welch(&x, fs, &WelchOptions::default()).expect("valid input");
     assert!(rel_err(psd.total_power(), a * a / 2.0) < 0.01);
     let (k_max, _) = psd
         .density
@@ -125,7 +121,7 @@ fn sine_power_and_peak() {
 /// The default segment rule on a 4 s crossing at 500 Hz: 1333 samples, 2 segments.
 #[test]
 fn default_segment_for_short_crossing() {
-    let psd = welch(&white_noise(2000, 3), 500.0, &defaults()).expect("valid input");
+    let psd = welch(&white_noise(2000, 3), 500.0, &WelchOptions::default()).expect("valid input");
     assert_eq!(psd.segment_length, 1333);
     assert_eq!(psd.segments, 2);
     assert!((psd.resolution_hz - 500.0 / 1333.0).abs() < 1e-12);
@@ -233,7 +229,7 @@ fn welch_matches_scipy() {
     }
     // The default rule picks the segment of the last case (6 s at 500 Hz -> 2000 samples).
     let default_case = &cases[3];
-    let psd = welch(&x, 500.0, &defaults()).expect("valid input");
+    let psd = welch(&x, 500.0, &WelchOptions::default()).expect("valid input");
     assert_eq!(psd.segment_length, default_case.nperseg);
     let max_rel = psd
         .density
@@ -310,7 +306,7 @@ fn weighted_rms_time_vs_frequency_broadband() {
     let fs = 1000.0;
     let x = white_noise(70_000, 0xDEAD_BEEF);
     let skip = 10_000;
-    let psd = welch(&x[skip..], fs, &defaults()).expect("valid input");
+    let psd = welch(&x[skip..], fs, &WelchOptions::default()).expect("valid input");
     for w in [Weighting::Wk, Weighting::Wd] {
         let freq = weighted_rms_from_psd(&psd, w, 0.0, fs / 2.0).expect("band has bins");
         for prewarp in [false, true] {
@@ -342,7 +338,7 @@ fn weighted_rms_time_vs_frequency_multisine() {
         })
         .collect();
     let skip = 10_000;
-    let psd = welch(&x[skip..], fs, &defaults()).expect("valid input");
+    let psd = welch(&x[skip..], fs, &WelchOptions::default()).expect("valid input");
     let w = Weighting::Wk;
     let exact = components
         .iter()
@@ -368,7 +364,7 @@ fn weighted_rms_sines() {
         for f in [1.0, 4.0, 8.0, 16.0, 31.5, 63.0] {
             let x = sine(1.0, f, fs, n);
             let exact = analytic_weighted_rms(1.0, f, w);
-            let psd = welch(&x, fs, &defaults()).expect("valid input");
+            let psd = welch(&x, fs, &WelchOptions::default()).expect("valid input");
             let freq = weighted_rms_from_psd(&psd, w, ISO_F_LO_HZ, ISO_F_HI_HZ).expect("bins");
             assert!(rel_err(freq, exact) < 0.01, "{w:?} {f} Hz PSD: {freq} vs {exact}");
             let plain = rms(&filter(&x, fs, w).expect("valid")[skip..]);
@@ -396,7 +392,7 @@ fn sperling_5hz_sine() {
     let wz_sine = sperling_sine(1.0, 5.0, Axis::Vertical).expect("valid sine");
     assert!((wz_sine - 3.74).abs() <= 0.01, "{wz_sine}");
     let fs = 500.0;
-    let psd = welch(&sine(1.0, 5.0, fs, 10_000), fs, &defaults()).expect("valid input");
+    let psd = welch(&sine(1.0, 5.0, fs, 10_000), fs, &WelchOptions::default()).expect("valid input");
     let (lo, hi) = SPERLING_BAND_HZ;
     let wz_psd = sperling_from_psd(&psd, Axis::Vertical, lo, hi).expect("bins");
     assert!(rel_err(wz_psd, wz_sine) < 0.01, "{wz_psd} vs {wz_sine}");
@@ -521,8 +517,8 @@ fn assess_sine_crossing() {
         LimitCurve::new("tight", vec![(0.5, 1e-9), (50.0, 1e-9)]).expect("valid"),
     ];
     let x = sine(0.3, 5.0, fs, 2000);
-    let r = assess(&x, fs, Axis::Vertical, &defaults(), &curves).expect("valid input");
-    assert_eq!(r.peak_limit, PEAK_LIMIT_G * STANDARD_GRAVITY);
+    let r = assess(&x, fs, Axis::Vertical, &WelchOptions::default(), &curves).expect("valid input");
+    // 0.05 g with standard gravity 9.80665 m/s^2.
     assert!((r.peak_limit - 0.4903325).abs() < 1e-12);
     assert!((r.max_abs_accel - 0.3).abs() < 1e-3 && r.peak_ok);
     assert!((r.max_abs_accel_g - r.max_abs_accel / 9.80665).abs() < 1e-15);
@@ -544,7 +540,7 @@ fn assess_sine_crossing() {
     assert!(r.criteria[0].pass && !r.criteria[1].pass);
 
     let loud = sine(0.6, 5.0, fs, 2000);
-    let r = assess(&loud, fs, Axis::Lateral, &defaults(), &[]).expect("valid input");
+    let r = assess(&loud, fs, Axis::Lateral, &WelchOptions::default(), &[]).expect("valid input");
     assert!(!r.peak_ok && r.peak_ratio > 1.2);
     assert_eq!(r.iso_weighting, Weighting::Wd);
 }
@@ -554,7 +550,7 @@ fn assess_sine_crossing() {
 #[test]
 fn bad_input_is_an_error() {
     let good = sine(1.0, 5.0, 500.0, 1000);
-    let o = defaults();
+    let o = WelchOptions::default();
     assert_eq!(
         welch(&[1.0], 500.0, &o),
         Err(RideError::TooFewSamples { got: 1, needed: 2 })

@@ -218,7 +218,7 @@ fn three_span_mode_shapes_have_the_midspan_pattern() {
 }
 
 // ---------------------------------------------------------------------------------------
-// 3. Static deflections
+// 2. Static deflections
 // ---------------------------------------------------------------------------------------
 
 /// Static deflection under a midspan point load (notes B4, "Static checks for continuous
@@ -280,7 +280,7 @@ fn static_deflections_match_exact_fractions() {
 }
 
 // ---------------------------------------------------------------------------------------
-// 4. ODU paper: Table 1 does not reproduce Table 2
+// 3. ODU paper: Table 1 does not reproduce Table 2
 // ---------------------------------------------------------------------------------------
 
 /// Pins the known inconsistency of the ODU paper (notes `odu-model.md`, "Where the paper is
@@ -323,7 +323,7 @@ fn odu_table1_properties_do_not_reproduce_table2() {
 }
 
 // ---------------------------------------------------------------------------------------
-// 5-6. Constant force crossing a simply supported span (Fryba)
+// 4-5. Constant force crossing a simply supported span (Fryba)
 // ---------------------------------------------------------------------------------------
 
 /// Response from rest of `q'' + 2 zeta w q' + w^2 q = f sin(om t)`: `(q, q')` at `t`.
@@ -692,8 +692,29 @@ fn simply_supported_spans_respond_identically_and_output_stride_is_transparent()
 }
 
 // ---------------------------------------------------------------------------------------
-// 7. Loads off the guideway
+// 6. Loads off the guideway
 // ---------------------------------------------------------------------------------------
+
+/// A load crossing two simply supported ODU spans from `x < 0` (reference-point positions
+/// `x`, mid-span deflections `w1`, `w2`): span 1 is exactly undeflected until the load reaches
+/// `x = 0`, span 2 exactly undeflected while the load is on span 1, and span 1 deflects once
+/// loaded.
+fn assert_spans_undeflected_until_loaded(x: &[f64], w1: &[f64], w2: &[f64]) {
+    for i in 0..x.len() {
+        if x[i] <= 0.0 {
+            assert_eq!(
+                w1[i], 0.0,
+                "span 1 deflects at x = {} (before the guideway)",
+                x[i]
+            );
+        }
+        if x[i] <= ODU_L {
+            assert_eq!(w2[i], 0.0, "span 2 deflects at x = {} (load on span 1)", x[i]);
+        }
+    }
+    let on = (0..x.len()).find(|&i| x[i] > 0.1 * ODU_L).unwrap();
+    assert!(w1[on] > 0.0, "span 1 does not deflect once loaded");
+}
 
 /// The ground before `x = 0` and after the last span is rigid (guideway module docs): a
 /// constant force approaching from `start < 0` deflects nothing until it reaches `x = 0`, and a
@@ -728,20 +749,7 @@ fn moving_force_off_the_guideway_at_start_deflects_nothing() {
         column(&out, "deflection_mid_2"),
     );
     assert!(x.iter().filter(|&&x| x < 0.0).count() > 200);
-    for i in 0..x.len() {
-        if x[i] <= 0.0 {
-            assert_eq!(
-                w1[i], 0.0,
-                "span 1 deflects at x = {} (before the guideway)",
-                x[i]
-            );
-        }
-        if x[i] <= ODU_L {
-            assert_eq!(w2[i], 0.0, "span 2 deflects at x = {} (load on span 1)", x[i]);
-        }
-    }
-    let on = (0..x.len()).find(|&i| x[i] > 0.1 * ODU_L).unwrap();
-    assert!(w1[on] > 0.0, "span 1 does not deflect once loaded");
+    assert_spans_undeflected_until_loaded(&x, &w1, &w2);
     // A force beyond the last span for the whole run.
     let out = run(
         spec2,
@@ -791,20 +799,7 @@ fn loads_off_the_guideway_deflect_nothing() {
     );
     let before = x.iter().filter(|&&x| x < 0.0).count();
     assert!(before > 200, "{before} rows before the guideway");
-    for i in 0..x.len() {
-        if x[i] <= 0.0 {
-            assert_eq!(
-                w1[i], 0.0,
-                "span 1 deflects at x = {} (before the guideway)",
-                x[i]
-            );
-        }
-        if x[i] <= ODU_L {
-            assert_eq!(w2[i], 0.0, "span 2 deflects at x = {} (load on span 1)", x[i]);
-        }
-    }
-    let on = (0..x.len()).find(|&i| x[i] > 0.1 * ODU_L).unwrap();
-    assert!(w1[on] > 0.0, "span 1 does not deflect once loaded");
+    assert_spans_undeflected_until_loaded(&x, &w1, &w2);
     assert!(max_abs(&w2) > 0.0, "span 2 never deflects");
     // Before the guideway the mass sits still on its statically compressed spring.
     let z = column(&out, "body_displacement");
@@ -882,7 +877,7 @@ fn loads_off_the_guideway_deflect_nothing() {
 }
 
 // ---------------------------------------------------------------------------------------
-// 8. Moving sprung mass against an independent modal reference
+// 7. Moving sprung mass against an independent modal reference
 // ---------------------------------------------------------------------------------------
 
 /// Independent reference for a sprung mass (quarter car) crossing a simply supported span:
@@ -1206,8 +1201,9 @@ fn sprung_mass_one_mode_limit() {
 /// The one-mode model is not enough for the vehicle response (notes, sprung-mass paragraph:
 /// "the one-mode answer differs noticeably in vehicle acceleration"): the one-mode and the
 /// many-mode library histories of the body acceleration differ by more than 5 % of the
-/// many-mode max, while the mid-span deflections agree within a few percent. The same holds
-/// for the reference (N = 1 vs N = 20), so this is physics, not a numerical artefact.
+/// many-mode max, and so do the reference's (N = 1 vs N = 20), so this is physics, not a
+/// numerical artefact. The mid-span deflection difference and the peak acceleration ratio are
+/// printed, not asserted.
 #[test]
 fn one_mode_and_many_mode_vehicle_accelerations_differ() {
     for case in [case_yang_yau(), case_odu_damped()] {
