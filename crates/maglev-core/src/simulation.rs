@@ -9,7 +9,7 @@ use crate::guideway::{Guideway, GuidewaySpec, Location};
 use crate::levitation::{Levitation, MagnetLaw, OperatingPoint};
 use crate::motion::SpeedProfile;
 use crate::problem::{Checker, Problem};
-use crate::solver::{BlockSpec, ConnectorLaw, CoupledSystem, SpringDamper, StepError};
+use crate::solver::{BlockSpec, CoupledSystem, SpringDamper, StepError};
 use crate::vehicle::{MaglevVehicle, PointForce, Vehicle, G};
 
 mod failure;
@@ -243,7 +243,7 @@ impl Model {
             })
             .collect();
         let vehicle_offset = guideway.n_modes();
-        let mut laws: Vec<Box<dyn ConnectorLaw>> = Vec::new();
+        let mut spring_laws = Vec::new();
         let mut gravity = Vec::new();
         let mut operating_points = Vec::new();
         let mut magnet_laws = Vec::new();
@@ -257,11 +257,11 @@ impl Model {
                     k: nalgebra::DMatrix::zeros(1, 1),
                 });
                 gravity = vec![-s.mass * G];
-                laws.push(Box::new(SpringDamper {
+                spring_laws.push(SpringDamper {
                     k: s.stiffness,
                     c: s.damping,
                     r_free: 0.0,
-                }));
+                });
             }
             Vehicle::Maglev(v, lev) => {
                 let mats = v.matrices()?;
@@ -269,7 +269,6 @@ impl Model {
                 for (j, &f0) in shares.iter().enumerate() {
                     let op = lev.operating_point(f0);
                     let law = lev.magnet_law(&op);
-                    laws.push(Box::new(law));
                     magnet_laws.push(law);
                     operating_points.push(op);
                     let mut p = magnet_points_of(v, j, lev);
@@ -286,7 +285,12 @@ impl Model {
                 });
             }
         }
-        let mut system = CoupledSystem::new(blocks, laws, run.time_step, stride as u64);
+        let dt = run.time_step;
+        let mut system = if magnet_laws.is_empty() {
+            CoupledSystem::new(blocks, spring_laws, dt, stride as u64)
+        } else {
+            CoupledSystem::new(blocks, magnet_laws.clone(), dt, stride as u64)
+        };
         for (i, g) in gravity.iter().enumerate() {
             system.f_ext[vehicle_offset + i] = *g;
         }

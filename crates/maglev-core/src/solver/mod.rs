@@ -27,6 +27,9 @@
 //! exact Newmark recurrence only when their state is read, so the cost of a step does not grow
 //! with unloaded structures.
 
+mod kernels;
+
+use kernels::{ColumnQuads, Quad};
 use nalgebra::{DMatrix, DVector};
 
 /// Newmark average-acceleration constants.
@@ -75,6 +78,33 @@ impl BlockSpec {
 pub trait ConnectorLaw {
     /// `(lambda, d lambda / d r, d lambda / d r')`.
     fn force(&self, r: f64, rdot: f64) -> (f64, f64, f64);
+}
+
+impl<L: ConnectorLaw + ?Sized> ConnectorLaw for Box<L> {
+    fn force(&self, r: f64, rdot: f64) -> (f64, f64, f64) {
+        (**self).force(r, rdot)
+    }
+}
+
+/// The force laws of a system's connectors, numbered from 0 (each connector names its law).
+/// Any `Vec` of [`ConnectorLaw`]s is one; the solver evaluates all connectors in one call per
+/// Newton iteration, so a `Vec` of one concrete law type runs without dynamic dispatch.
+pub trait ConnectorLaws {
+    /// Law `k` at `(r, r')`: see [`ConnectorLaw::force`].
+    fn force(&self, k: usize, r: f64, rdot: f64) -> (f64, f64, f64);
+    /// `(f[j], kr[j], kv[j]) = force(law[j], r[j], rdot[j])` for every connector `j`.
+    fn forces(&self, law: &[usize], r: &[f64], rdot: &[f64], out: (&mut [f64], &mut [f64], &mut [f64])) {
+        let (f, kr, kv) = out;
+        for (j, &k) in law.iter().enumerate() {
+            (f[j], kr[j], kv[j]) = self.force(k, r[j], rdot[j]);
+        }
+    }
+}
+
+impl<L: ConnectorLaw> ConnectorLaws for Vec<L> {
+    fn force(&self, k: usize, r: f64, rdot: f64) -> (f64, f64, f64) {
+        self[k].force(r, rdot)
+    }
 }
 
 /// Linear spring-damper law `lambda = k (r - r_free) + c r'` (N; tension positive).
@@ -143,8 +173,10 @@ enum Kind {
         k: Vec<f64>,
         /// S^{-1}, S = M + gamma dt C + beta dt^2 K, row-major.
         p: Vec<f64>,
-        /// `[S^{-1} C | S^{-1} K]`, row-major (`len x 2 len`).
-        pck: Vec<f64>,
+        /// `[S^{-1} C | S^{-1} K]` (`len x 2 len`), by columns of quads.
+        pck: ColumnQuads,
+        /// Scratch for `pck [v~ | x~]`.
+        pck_acc: Vec<Quad>,
         /// Scratch `[v~ | x~]` (predicted velocities and displacements).
         vx: Vec<f64>,
         /// S^{-1} f for the force `f_seen` last applied to the block.
@@ -406,6 +438,7 @@ impl Connectors {
 }
 
 /// Dot product with four accumulators (vectorises; fixed order, so deterministic).
+#[inline(always)]
 fn dot(a: &[f64], b: &[f64]) -> f64 {
     let n = a.len().min(b.len());
     let (a, b) = (&a[..n], &b[..n]);
@@ -427,6 +460,7 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 }
 
 /// `y += alpha x`.
+#[inline(always)]
 fn axpy(alpha: f64, x: &[f64], y: &mut [f64]) {
     let n = x.len().min(y.len());
     let (x, y) = (&x[..n], &mut y[..n]);
@@ -436,6 +470,7 @@ fn axpy(alpha: f64, x: &[f64], y: &mut [f64]) {
 }
 
 /// `(a . x, a . y)` in one pass.
+#[inline(always)]
 fn dot2(a: &[f64], x: &[f64], y: &[f64]) -> (f64, f64) {
     let n = a.len().min(x.len()).min(y.len());
     let (a, x, y) = (&a[..n], &x[..n], &y[..n]);
@@ -458,6 +493,7 @@ fn dot2(a: &[f64], x: &[f64], y: &[f64]) -> (f64, f64) {
 }
 
 /// `sum coefs[i] * y[i]` over the overlap of a coefficient run and a y run.
+#[inline(always)]
 fn overlap_dot(c: &[f64], cs: usize, y: &[f64], ys: usize) -> f64 {
     let lo = cs.max(ys);
     let hi = (cs + c.len()).min(ys + y.len());
@@ -492,7 +528,7 @@ pub struct CoupledSystem {
     pub f_ext: Vec<f64>,
     /// Connectors of the step being taken.
     pub connectors: Connectors,
-    laws: Vec<Box<dyn ConnectorLaw>>,
+    laws: Box<dyn ConnectorLaws>,
     /// Connector forces of the last step (N), in connector order.
     pub lambda: Vec<f64>,
     /// Connector relative coordinates `r` of the last step.
@@ -539,6 +575,10 @@ struct Scratch {
     rhat: Vec<f64>,
     rdhat: Vec<f64>,
     res: Vec<f64>,
+    /// Each connector's law, and the laws' forces, stiffnesses and dampings at the current
+    /// iterate.
+    law_of: Vec<usize>,
+    f: Vec<f64>,
     kr: Vec<f64>,
     kv: Vec<f64>,
     /// Connector layout of the last step (its version, runs and each connector's range of them).
@@ -581,6 +621,17 @@ struct Scratch {
     /// and the columns `S^{-1} ad_k` as runs (start, len, offset into `yd_val`) per connector.
     gd: Vec<f64>,
     hd: Vec<f64>,
+    /// `gd`, `hd` by columns of quads, and their products with the trial forces.
+    gd_q: ColumnQuads,
+    hd_q: ColumnQuads,
+    gd_l: Vec<Quad>,
+    hd_l: Vec<Quad>,
+    /// When every connector's dense columns are one run over the same dense block (offset,
+    /// length): those columns `S^{-1} ad_k` side by side, by quads, so the forces are applied
+    /// to the block as one product.
+    yd_block: Option<(usize, usize)>,
+    yd_q: ColumnQuads,
+    yd_l: Vec<Quad>,
     dense_rate: bool,
     yd_seg: Vec<(usize, usize, usize)>,
     yd_val: Vec<f64>,
@@ -601,7 +652,7 @@ impl CoupledSystem {
     /// Build the system from its blocks; `dt` is the time step (s) and `stride` the number of
     /// steps between reads of inactive blocks (the output stride), used to precompute their
     /// free-vibration transition.
-    pub fn new(blocks: Vec<BlockSpec>, laws: Vec<Box<dyn ConnectorLaw>>, dt: f64, stride: u64) -> Self {
+    pub fn new(blocks: Vec<BlockSpec>, laws: impl ConnectorLaws + 'static, dt: f64, stride: u64) -> Self {
         let mut out = Vec::with_capacity(blocks.len());
         let mut offset = 0;
         let mut block_of = Vec::new();
@@ -658,7 +709,9 @@ impl CoupledSystem {
                         pck.extend((0..len).map(|col| pc[(r, col)]));
                         pck.extend((0..len).map(|col| pk[(r, col)]));
                     }
+                    let pck = ColumnQuads::from_row_major(len, 2 * len, &pck);
                     Kind::Dense {
+                        pck_acc: vec![[0.0; 4]; pck.groups],
                         pck,
                         vx: vec![0.0; 2 * len],
                         pf: vec![0.0; len],
@@ -695,7 +748,7 @@ impl CoupledSystem {
             },
             f_ext: vec![0.0; n],
             connectors: Connectors::default(),
-            laws,
+            laws: Box::new(laws),
             lambda: Vec::new(),
             r: Vec::new(),
             rdot: Vec::new(),
@@ -850,7 +903,31 @@ impl CoupledSystem {
     }
 
     /// Take one step of `dt`: `f_ext` and `connectors` must describe time `time + dt`.
+    ///
+    /// On x86-64 CPUs with AVX2 the step runs as code compiled for it (four-wide vectors instead
+    /// of two). The results are the same bit for bit: no operation is fused into a multiply-add
+    /// or reordered (tested).
     pub fn step(&mut self) -> Result<(), StepError> {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2, checked just above.
+            return unsafe { self.step_avx2() };
+        }
+        self.step_portable()
+    }
+
+    /// [`CoupledSystem::step`] compiled for AVX2.
+    ///
+    /// # Safety
+    /// The CPU must have AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn step_avx2(&mut self) -> Result<(), StepError> {
+        self.step_portable()
+    }
+
+    #[inline(always)]
+    fn step_portable(&mut self) -> Result<(), StepError> {
         let t_new = self.time + self.dt;
         self.predict();
         if self.connectors.is_empty() {
@@ -874,6 +951,7 @@ impl CoupledSystem {
 
     /// Newmark predictors `x~`, `v~` of the active blocks and their accelerations `a0` with
     /// the connector forces left out.
+    #[inline(always)]
     fn predict(&mut self) {
         self.refresh_active_list();
         let dt = self.dt;
@@ -911,6 +989,7 @@ impl CoupledSystem {
                 Kind::Dense {
                     p,
                     pck,
+                    pck_acc,
                     vx,
                     pf,
                     f_seen,
@@ -924,8 +1003,9 @@ impl CoupledSystem {
                     }
                     vx[..len].copy_from_slice(vt);
                     vx[len..].copy_from_slice(xt);
-                    for ((a0, pf), row) in a0.iter_mut().zip(pf.iter()).zip(pck.chunks_exact(2 * len)) {
-                        *a0 = pf - dot(row, vx);
+                    pck.mul_into(vx, pck_acc);
+                    for (i, (a0, pf)) in a0.iter_mut().zip(pf.iter()).enumerate() {
+                        *a0 = pf - pck_acc[i / 4][i % 4];
                     }
                 }
             }
@@ -934,6 +1014,7 @@ impl CoupledSystem {
 
     /// Connector forces of the step by Newton's method, and `a0` corrected by them. On failure
     /// `lambda`, `r` and `rdot` keep their values of the last step that converged.
+    #[inline(always)]
     fn solve_connectors(&mut self, t_new: f64) -> Result<(), StepError> {
         let sc = &mut self.scratch;
         sc.accepted.clear();
@@ -955,6 +1036,7 @@ impl CoupledSystem {
         res
     }
 
+    #[inline(always)]
     fn newton(&mut self, t_new: f64) -> Result<(), StepError> {
         let dt = self.dt;
         let n = self.n_dofs();
@@ -1045,6 +1127,9 @@ impl CoupledSystem {
         sc.res.resize(nc, 0.0);
         sc.kr.resize(nc, 0.0);
         sc.kv.resize(nc, 0.0);
+        sc.f.resize(nc, 0.0);
+        sc.law_of.clear();
+        sc.law_of.extend(conn.entries.iter().map(|e| e.law));
         sc.w.resize(n, 0.0);
         sc.z.resize(n, 0.0);
         let mut it = 0;
@@ -1052,18 +1137,20 @@ impl CoupledSystem {
         loop {
             // z = S^{-1} A^T lambda: the accelerations the connector forces take away.
             compliance(&self.blocks, &self.block_of, conn, &self.lambda, sc);
+
+            // Three passes (coordinates, laws, residuals), so the first and last vectorise.
+            for j in 0..nc {
+                let (g, h) = linear_response(j, sc);
+                self.r[j] = sc.rhat[j] - bdt2 * g;
+                self.rdot[j] = sc.rdhat[j] - gdt * g - bdt2 * h;
+            }
+            let out = (&mut sc.f[..], &mut sc.kr[..], &mut sc.kv[..]);
+            self.laws.forces(&sc.law_of, &self.r, &self.rdot, out);
             let mut worst = (0.0, 0);
             for j in 0..nc {
-                let (g, h) = linear_response(&self.lambda, j, sc);
-                let r = sc.rhat[j] - bdt2 * g;
-                let rd = sc.rdhat[j] - gdt * g - bdt2 * h;
-                self.r[j] = r;
-                self.rdot[j] = rd;
-                let (f, kr, kv) = self.laws[conn.entries[j].law].force(r, rd);
-                sc.res[j] = self.lambda[j] - f;
-                sc.kr[j] = kr;
-                sc.kv[j] = kv;
-                let tol = NEWTON_TOL * f.abs().max(self.lambda[j].abs()) + 1e-12;
+                let (f, l) = (sc.f[j], self.lambda[j]);
+                sc.res[j] = l - f;
+                let tol = NEWTON_TOL * f.abs().max(l.abs()) + 1e-12;
                 let ratio = sc.res[j].abs() / tol;
                 if !ratio.is_finite() {
                     return Err(StepError::NonFinite { time: t_new });
@@ -1107,6 +1194,7 @@ impl CoupledSystem {
     }
 
     /// Newmark correctors: the new state of the active blocks from `a0`.
+    #[inline(always)]
     fn correct(&mut self, t_new: f64) -> Result<(), StepError> {
         let bdt2 = BETA * self.dt * self.dt;
         let gdt = GAMMA * self.dt;
@@ -1190,7 +1278,7 @@ impl CoupledSystem {
                 let e = self.connectors.entries[j];
                 // Velocities are zero: r' = a'(t) . x.
                 let (r, rd) = self.connectors.evaluate(j, &self.state.x, &self.state.v);
-                let (f, kr, kv) = self.laws[e.law].force(r, rd);
+                let (f, kr, kv) = self.laws.force(e.law, r, rd);
                 self.lambda[j] = f;
                 self.r[j] = r;
                 self.rdot[j] = rd;
@@ -1256,7 +1344,7 @@ impl CoupledSystem {
         for j in 0..nc {
             let e = self.connectors.entries[j];
             let (r, rd) = self.connectors.evaluate(j, &self.state.x, &self.state.v);
-            let (f, _, _) = self.laws[e.law].force(r, rd);
+            let (f, _, _) = self.laws.force(e.law, r, rd);
             self.lambda[j] = f;
             self.r[j] = r;
             self.rdot[j] = rd;
@@ -1457,6 +1545,7 @@ fn analyse_layout(blocks: &[Block], block_of: &[usize], conn: &Connectors, sc: &
 
 /// `rhat = r0 + a . xp` and `rdhat = a . vp + adot . xp`: the connector coordinates and rates
 /// with the connector forces of this step still zero.
+#[inline(always)]
 fn predicted_gaps(conn: &Connectors, sc: &mut Scratch) {
     let nc = conn.len();
     let c = &conn.coefs;
@@ -1564,18 +1653,38 @@ fn dense_schur(blocks: &[Block], block_of: &[usize], conn: &Connectors, sc: &mut
             sc.hd[j * nc + k] = h;
         }
     }
+    sc.gd_q = ColumnQuads::from_row_major(nc, nc, &sc.gd);
+    sc.hd_q = ColumnQuads::from_row_major(nc, nc, &sc.hd);
+    for v in [&mut sc.gd_l, &mut sc.hd_l] {
+        v.resize(sc.gd_q.groups, [0.0; 4]);
+    }
+    // One run per connector, all over the same block: the columns side by side.
+    let first = sc.yd_seg.first().map(|&(st, len, _)| (st, len));
+    sc.yd_block = first.filter(|&(st, len)| {
+        sc.yd_range
+            .iter()
+            .all(|&(a, b)| b == a + 1 && (sc.yd_seg[a].0, sc.yd_seg[a].1) == (st, len))
+    });
+    if let Some((_, len)) = sc.yd_block {
+        // Row-major len x nc: entry (i, k) is row i of connector k's column.
+        let mut a = vec![0.0; len * nc];
+        for (k, &(a0, _)) in sc.yd_range.iter().enumerate() {
+            let at = sc.yd_seg[a0].2;
+            for i in 0..len {
+                a[i * nc + k] = sc.yd_val[at + i];
+            }
+        }
+        sc.yd_q = ColumnQuads::from_row_major(len, nc, &a);
+        sc.yd_l.resize(sc.yd_q.groups, [0.0; 4]);
+    }
 }
 
-/// `(a_j . S^{-1} A^T lambda, adot_j . S^{-1} A^T lambda)`: the modal part from the rows (see
-/// [`compliance`]), the dense part from the Schur matrices.
-fn linear_response(lambda: &[f64], j: usize, sc: &Scratch) -> (f64, f64) {
-    let nc = lambda.len();
-    let mut g = dot(&sc.gd[j * nc..(j + 1) * nc], lambda);
-    let mut h = if sc.dense_rate {
-        dot(&sc.hd[j * nc..(j + 1) * nc], lambda)
-    } else {
-        0.0
-    };
+/// `(a_j . S^{-1} A^T lambda, adot_j . S^{-1} A^T lambda)` for the forces of the last
+/// [`compliance`] call: the modal part from its rows, the dense part from its Schur products.
+#[inline(always)]
+fn linear_response(j: usize, sc: &Scratch) -> (f64, f64) {
+    let mut g = sc.gd_l[j / 4][j % 4];
+    let mut h = if sc.dense_rate { sc.hd_l[j / 4][j % 4] } else { 0.0 };
     if let Some(s) = sc.simple.get(j) {
         if s.row != NONE {
             g += sc.row_g[s.row];
@@ -1633,6 +1742,7 @@ fn condense(blocks: &[Block], block_of: &[usize], conn: &Connectors, sc: &mut Sc
 }
 
 /// `mu`: the summed force of the connectors on each modal row.
+#[inline(always)]
 fn row_forces(lambda: &[f64], sc: &mut Scratch) {
     sc.mu.iter_mut().for_each(|m| *m = 0.0);
     for (&(a, b), &l) in sc.conn_rows.iter().zip(lambda) {
@@ -1645,12 +1755,29 @@ fn row_forces(lambda: &[f64], sc: &mut Scratch) {
 /// `w = A_m^T lambda` and `z = S^{-1} w` on the modal touched ranges (the dense blocks are
 /// handled through their Schur part), then `c . z` for every row: the linear response of the
 /// modal blocks to trial connector forces, matrix-free.
+#[inline(always)]
 fn compliance(blocks: &[Block], block_of: &[usize], conn: &Connectors, lambda: &[f64], sc: &mut Scratch) {
-    for &(lo, hi) in &sc.touched {
-        sc.w[lo..hi].iter_mut().for_each(|w| *w = 0.0);
+    sc.gd_q.mul_into(lambda, &mut sc.gd_l);
+    if sc.dense_rate {
+        sc.hd_q.mul_into(lambda, &mut sc.hd_l);
     }
     row_forces(lambda, sc);
     let c = &conn.coefs;
+    modal_compliance(blocks, block_of, c, sc);
+    for (g, &(st, len, at)) in sc.row_g.iter_mut().zip(&sc.rows) {
+        *g = dot(&c[at..at + len], &sc.z[st..st + len]);
+    }
+    for (h, &(st, len, at)) in sc.rate_row_h.iter_mut().zip(&sc.rate_rows) {
+        *h = dot(&c[at..at + len], &sc.z[st..st + len]);
+    }
+}
+
+/// `z = S^{-1} A_m^T lambda` on the modal touched ranges from the row forces `mu`, row by row.
+#[inline(always)]
+fn modal_compliance(blocks: &[Block], block_of: &[usize], c: &[f64], sc: &mut Scratch) {
+    for &(lo, hi) in &sc.touched {
+        sc.w[lo..hi].iter_mut().for_each(|w| *w = 0.0);
+    }
     for (&(st, len, at), &m) in sc.rows.iter().zip(&sc.mu) {
         axpy(m, &c[at..at + len], &mut sc.w[st..st + len]);
     }
@@ -1663,12 +1790,6 @@ fn compliance(blocks: &[Block], block_of: &[usize], conn: &Connectors, lambda: &
                 z[i] = s[i] * w[i];
             }
         }
-    }
-    for (g, &(st, len, at)) in sc.row_g.iter_mut().zip(&sc.rows) {
-        *g = dot(&c[at..at + len], &sc.z[st..st + len]);
-    }
-    for (h, &(st, len, at)) in sc.rate_row_h.iter_mut().zip(&sc.rate_rows) {
-        *h = dot(&c[at..at + len], &sc.z[st..st + len]);
     }
 }
 
@@ -1705,9 +1826,17 @@ fn newton_matrix(nc: usize, dt: f64, sc: &Scratch) -> DMatrix<f64> {
 /// `a0 -= S^{-1} A^T lambda` for the forces of the last [`compliance`] call: the accelerations
 /// the connector forces take away (modal blocks through `z`, dense blocks through the columns
 /// `S^{-1} ad_k`).
+#[inline(always)]
 fn apply_forces(lambda: &[f64], sc: &mut Scratch) {
     for &(lo, hi) in &sc.touched {
         axpy(-1.0, &sc.z[lo..hi], &mut sc.a0[lo..hi]);
+    }
+    if let Some((st, len)) = sc.yd_block {
+        sc.yd_q.mul_into(lambda, &mut sc.yd_l);
+        for (i, a) in sc.a0[st..st + len].iter_mut().enumerate() {
+            *a -= sc.yd_l[i / 4][i % 4];
+        }
+        return;
     }
     for (k, &l) in lambda.iter().enumerate() {
         for &(st, len, at) in &sc.yd_seg[sc.yd_range[k].0..sc.yd_range[k].1] {
@@ -1731,7 +1860,7 @@ mod tests {
                 omega: vec![w],
                 zeta: 0.0,
             }],
-            vec![],
+            Vec::<SpringDamper>::new(),
             dt,
             1,
         );
@@ -1776,7 +1905,12 @@ mod tests {
         let m = DMatrix::identity(2, 2);
         let kk = DMatrix::from_row_slice(2, 2, &[100.0 + k, -k, -k, k]);
         let cc = DMatrix::from_row_slice(2, 2, &[1.0 + c, -c, -c, c]);
-        let mut b = CoupledSystem::new(vec![BlockSpec::Dense { m, c: cc, k: kk }], vec![], dt, 1);
+        let mut b = CoupledSystem::new(
+            vec![BlockSpec::Dense { m, c: cc, k: kk }],
+            Vec::<SpringDamper>::new(),
+            dt,
+            1,
+        );
         for s in [&mut a, &mut b] {
             s.state.x[0] = 0.01;
             s.f_ext[1] = 2.0;
@@ -1882,14 +2016,91 @@ mod tests {
     }
 
     /// An inactive block synced later equals one stepped every step.
+    /// A cubic spring, `k r + k3 r^3`, for a nonlinear connector.
+    struct Cubic {
+        k: f64,
+        k3: f64,
+    }
+
+    impl ConnectorLaw for Cubic {
+        fn force(&self, r: f64, rdot: f64) -> (f64, f64, f64) {
+            (
+                self.k * r + self.k3 * r * r * r + 3.0 * rdot,
+                self.k + 3.0 * self.k3 * r * r,
+                3.0,
+            )
+        }
+    }
+
+    /// The step compiled for AVX2 and the portable one give the same state bit for bit, on a
+    /// modal block and a coupled dense block joined by three nonlinear connectors with moving
+    /// coefficients (all the kernels of a step).
+    #[test]
+    fn avx2_step_equals_portable_step_bit_for_bit() {
+        #[cfg(target_arch = "x86_64")]
+        if !std::arch::is_x86_feature_detected!("avx2") {
+            eprintln!("no AVX2 on this CPU: both calls take the portable path");
+        }
+        let make = || {
+            let m = DMatrix::from_diagonal(&DVector::from_vec(vec![3.0, 2.0, 1.5, 1.0, 0.8]));
+            let mut k = DMatrix::from_diagonal(&DVector::from_vec(vec![400.0, 900.0, 700.0, 500.0, 600.0]));
+            for (i, j) in [(0, 1), (1, 2), (2, 3), (3, 4), (0, 4)] {
+                k[(i, j)] -= 150.0;
+                k[(j, i)] -= 150.0;
+                k[(i, i)] += 150.0;
+                k[(j, j)] += 150.0;
+            }
+            let c = &k * 0.004;
+            let omega: Vec<f64> = (1..=11).map(|i| 9.0 * i as f64).collect();
+            let blocks = vec![
+                BlockSpec::Modal { omega, zeta: 0.02 },
+                BlockSpec::Dense { m, c, k },
+            ];
+            let laws: Vec<Cubic> = (0..3)
+                .map(|j| Cubic {
+                    k: 2e3 + 500.0 * j as f64,
+                    k3: 4e6,
+                })
+                .collect();
+            let mut s = CoupledSystem::new(blocks, laws, 0.001, 1);
+            s.f_ext[11] = -30.0;
+            s.f_ext[14] = 12.0;
+            s
+        };
+        let (mut a, mut b) = (make(), make());
+        for step in 0..600 {
+            let t = (step + 1) as f64 * 0.001;
+            for s in [&mut a, &mut b] {
+                s.connectors.clear();
+                for j in 0..3 {
+                    let x = 0.4 * j as f64 + 3.0 * t;
+                    let val: Vec<f64> = (1..=11).map(|m| (m as f64 * x).sin()).collect();
+                    let rate: Vec<f64> = (1..=11).map(|m| 3.0 * m as f64 * (m as f64 * x).cos()).collect();
+                    s.connectors.begin(0.0, j);
+                    s.connectors.term(11 + j, 1.0);
+                    s.connectors.terms(0, 1.0, &val);
+                    s.connectors.rate_terms(0, 1.0, &rate);
+                }
+            }
+            a.step().unwrap();
+            b.step_portable().unwrap();
+        }
+        assert!(a.state.x[11].abs() > 1e-3, "the vehicle moved: {}", a.state.x[11]);
+        let bits = |s: &CoupledSystem| {
+            let st = &s.state;
+            [&st.x, &st.v, &st.a, &s.lambda].map(|v| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>())
+        };
+        assert_eq!(bits(&a), bits(&b));
+    }
+
     #[test]
     fn lazy_free_vibration_is_exact() {
         let spec = vec![BlockSpec::Modal {
             omega: vec![30.0, 70.0],
             zeta: 0.02,
         }];
-        let mut a = CoupledSystem::new(spec.clone(), vec![], 0.001, 4);
-        let mut b = CoupledSystem::new(spec, vec![], 0.001, 4);
+        let mut a = CoupledSystem::new(spec.clone(), Vec::<SpringDamper>::new(), 0.001, 4);
+        let mut b = CoupledSystem::new(spec, Vec::<SpringDamper>::new(), 0.001, 4);
         for s in [&mut a, &mut b] {
             s.state.x = vec![1e-3, -2e-3];
             s.state.v = vec![0.1, 0.0];
