@@ -396,6 +396,27 @@ impl Model {
 
     /// Set loads, connectors and active structures for time `t`.
     fn prepare(&mut self, t: f64) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2, checked just above.
+            return unsafe { self.prepare_avx2(t) };
+        }
+        self.prepare_portable(t)
+    }
+
+    /// [`Model::prepare`] compiled for AVX2: the same results bit for bit (see
+    /// [`CoupledSystem::step`]).
+    ///
+    /// # Safety
+    /// The CPU must have AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn prepare_avx2(&mut self, t: f64) {
+        self.prepare_portable(t)
+    }
+
+    #[inline(always)]
+    fn prepare_portable(&mut self, t: f64) {
         let motion = self.scenario.motion;
         let x_ref = motion.position(t);
         let v = motion.speed_at(t);
@@ -483,12 +504,13 @@ impl Model {
                                 rewritten = false;
                                 break 'magnets;
                             };
-                            // Points on one structure share its runs: zero them at the first.
-                            if !points[..i].iter().flatten().any(|q| q.structure == l.structure) {
-                                val.fill(0.0);
-                                rate.fill(0.0);
+                            // Points on one structure share its runs: written by the first, added
+                            // to by the others.
+                            if points[..i].iter().flatten().any(|q| q.structure == l.structure) {
+                                g.add_mode_values_and_slopes(l, -p.weight, val, -p.weight * v, rate);
+                            } else {
+                                g.set_mode_values_and_slopes(l, -p.weight, val, -p.weight * v, rate);
                             }
-                            g.add_mode_values_and_slopes(l, -p.weight, val, -p.weight * v, rate);
                         }
                     }
                 }
@@ -533,6 +555,8 @@ impl Model {
         let report_every = (self.n_steps / 100).max(1);
         let dt = self.scenario.run.time_step;
         let mut step = 0;
+        // Steps to the next output row and the next progress report (no division per step).
+        let (mut to_row, mut to_report) = (self.stride, report_every);
         while failure.is_none() && step < self.n_steps {
             let t_new = (step + 1) as f64 * dt;
             self.prepare(t_new);
@@ -544,13 +568,17 @@ impl Model {
             self.system.time = t_new;
             step += 1;
             failure = self.check_failure();
-            if step % self.stride == 0 || failure.is_some() {
+            to_row -= 1;
+            if to_row == 0 || failure.is_some() {
+                to_row = self.stride;
                 self.snapshot(&mut row);
                 if row.iter().all(|v| v.is_finite()) {
                     data.extend_from_slice(&row);
                 }
             }
-            if step % report_every == 0 {
+            to_report -= 1;
+            if to_report == 0 {
+                to_report = report_every;
                 observer(Progress {
                     time: t_new,
                     duration: self.scenario.run.duration,

@@ -332,7 +332,8 @@ impl Guideway {
         let sp = &self.spans[span];
         let n_e = self.spec.elements_per_span;
         let u = (x - sp.start) / sp.element_length;
-        let local = (u.floor() as usize).min(n_e - 1);
+        // u >= 0 here (x is in the span), so truncation is the floor.
+        let local = (u as usize).min(n_e - 1);
         let xi = (u - local as f64).clamp(0.0, 1.0);
         Some(Location {
             structure: sp.structure,
@@ -371,6 +372,7 @@ impl Guideway {
 
     /// Both at once: add `scale * phi_m(x)` to `values[m]` and `slope_scale * dphi_m/dx` to
     /// `slopes[m]`.
+    #[inline(always)]
     pub fn add_mode_values_and_slopes(
         &self,
         loc: &Location,
@@ -391,6 +393,32 @@ impl Guideway {
         for (((((o, s), a), b), c), e) in it.zip(c0).zip(c1).zip(c2).zip(c3) {
             *o += n[0] * a + n[1] * b + n[2] * c + n[3] * e;
             *s += d[0] * a + d[1] * b + d[2] * c + d[3] * e;
+        }
+    }
+
+    /// [`Guideway::add_mode_values_and_slopes`] overwriting `values` and `slopes` instead of
+    /// adding to them.
+    #[inline(always)]
+    pub fn set_mode_values_and_slopes(
+        &self,
+        loc: &Location,
+        scale: f64,
+        values: &mut [f64],
+        slope_scale: f64,
+        slopes: &mut [f64],
+    ) {
+        let n = beam::shape(loc.xi, loc.h).map(|v| scale * v);
+        let d = beam::shape_slope(loc.xi, loc.h).map(|v| slope_scale * v);
+        let st = &self.structures[loc.structure];
+        let nm = st.n_modes();
+        let blk = st.element_block(loc.element);
+        let (c0, rest) = blk.split_at(nm);
+        let (c1, rest) = rest.split_at(nm);
+        let (c2, c3) = rest.split_at(nm);
+        let it = values[..nm].iter_mut().zip(&mut slopes[..nm]);
+        for (((((o, s), a), b), c), e) in it.zip(c0).zip(c1).zip(c2).zip(c3) {
+            *o = n[0] * a + n[1] * b + n[2] * c + n[3] * e;
+            *s = d[0] * a + d[1] * b + d[2] * c + d[3] * e;
         }
     }
 

@@ -469,22 +469,22 @@ fn axpy(alpha: f64, x: &[f64], y: &mut [f64]) {
     }
 }
 
-/// `(a . x, a . y)` in one pass.
+/// `(a . x, a . y)` in one pass, four accumulators each (the order of [`dot`]).
 #[inline(always)]
 fn dot2(a: &[f64], x: &[f64], y: &[f64]) -> (f64, f64) {
     let n = a.len().min(x.len()).min(y.len());
     let (a, x, y) = (&a[..n], &x[..n], &y[..n]);
-    let mut p = [0.0; 2];
-    let mut q = [0.0; 2];
-    let (ca, cx, cy) = (a.chunks_exact(2), x.chunks_exact(2), y.chunks_exact(2));
+    let mut p = [0.0; 4];
+    let mut q = [0.0; 4];
+    let (ca, cx, cy) = (a.chunks_exact(4), x.chunks_exact(4), y.chunks_exact(4));
     let (ra, rx, ry) = (ca.remainder(), cx.remainder(), cy.remainder());
     for ((a, x), y) in ca.zip(cx).zip(cy) {
-        p[0] += a[0] * x[0];
-        p[1] += a[1] * x[1];
-        q[0] += a[0] * y[0];
-        q[1] += a[1] * y[1];
+        for k in 0..4 {
+            p[k] += a[k] * x[k];
+            q[k] += a[k] * y[k];
+        }
     }
-    let (mut s, mut t) = (p[0] + p[1], q[0] + q[1]);
+    let (mut s, mut t) = ((p[0] + p[2]) + (p[1] + p[3]), (q[0] + q[2]) + (q[1] + q[3]));
     for ((a, x), y) in ra.iter().zip(rx).zip(ry) {
         s += a * x;
         t += a * y;
@@ -640,7 +640,9 @@ struct Scratch {
     w: Vec<f64>,
     z: Vec<f64>,
     /// The inverse of the Newton matrix for the current layout (row-major), if formed.
-    jinv: Vec<f64>,
+    jinv: Option<ColumnQuads>,
+    /// `jinv res` of the current update.
+    step_l: Vec<Quad>,
     /// Connector forces of the step before the last, and of the one before that.
     lambda_prev: Vec<f64>,
     lambda_prev2: Vec<f64>,
@@ -1064,7 +1066,7 @@ impl CoupledSystem {
             sc.seen_ranges.clear();
             sc.seen_ranges
                 .extend(conn.entries.iter().map(|e| (e.segs, e.rate_segs)));
-            sc.jinv.clear();
+            sc.jinv = None;
             analyse_layout(&self.blocks, &self.block_of, conn, sc);
             sc.dense_valid = false;
         }
@@ -1073,14 +1075,23 @@ impl CoupledSystem {
             let v = sc.dense_list.iter().map(|&i| conn.coefs(&conn.segs[i]));
             v.chain(sc.dense_rate_list.iter().map(|&i| conn.coefs(&conn.rate_segs[i])))
         };
-        let mut seen = 0;
         let same_dense = sc.dense_valid
-            && dense_runs().all(|run| {
-                let same = sc.dense_coefs.get(seen..seen + run.len()) == Some(run);
-                seen += run.len();
-                same
-            })
-            && seen == sc.dense_coefs.len();
+            && if sc.simple.len() == nc {
+                // One dense coefficient per connector, in connector order.
+                sc.dense_coefs.len() == nc
+                    && sc
+                        .simple
+                        .iter()
+                        .zip(&sc.dense_coefs)
+                        .all(|(s, &d)| conn.coefs[s.at] == d)
+            } else {
+                let mut seen = 0;
+                dense_runs().all(|run| {
+                    let same = sc.dense_coefs.get(seen..seen + run.len()) == Some(run);
+                    seen += run.len();
+                    same
+                }) && seen == sc.dense_coefs.len()
+            };
         if !same_dense {
             sc.dense_coefs.clear();
             dense_runs().for_each(|run| sc.dense_coefs.extend_from_slice(run));
@@ -1173,18 +1184,23 @@ impl CoupledSystem {
             // The Newton matrix only steers the iteration (the residual is always exact): its
             // inverse is kept from step to step while the layout holds, and formed afresh at the
             // current iterate whenever a step needs more than two updates.
-            if sc.jinv.is_empty() || (it >= 2 && !fresh) {
+            if sc.jinv.is_none() || (it >= 2 && !fresh) {
                 condense(&self.blocks, &self.block_of, conn, sc);
                 let Some(inv) = newton_matrix(nc, dt, sc).try_inverse() else {
-                    sc.jinv.clear();
+                    sc.jinv = None;
                     return Err(StepError::Singular { time: t_new });
                 };
-                // Row-major, for one dot product per connector and update.
-                sc.jinv = row_major(&inv);
+                // By column quads, for one product per update.
+                let q = ColumnQuads::from_row_major(nc, nc, &row_major(&inv));
+                sc.step_l.resize(q.groups, [0.0; 4]);
+                sc.jinv = Some(q);
                 fresh = true;
             }
-            for (l, row) in self.lambda.iter_mut().zip(sc.jinv.chunks_exact(nc)) {
-                *l -= dot(row, &sc.res);
+            if let Some(jinv) = &sc.jinv {
+                jinv.mul_into(&sc.res, &mut sc.step_l);
+            }
+            for (j, l) in self.lambda.iter_mut().enumerate() {
+                *l -= sc.step_l[j / 4][j % 4];
             }
             it += 1;
         }
