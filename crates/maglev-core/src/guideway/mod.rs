@@ -381,25 +381,25 @@ impl Guideway {
         slope_scale: f64,
         slopes: &mut [f64],
     ) {
-        let n = beam::shape(loc.xi, loc.h).map(|v| scale * v);
-        let d = beam::shape_slope(loc.xi, loc.h).map(|v| slope_scale * v);
-        let st = &self.structures[loc.structure];
-        let nm = st.n_modes();
-        let blk = st.element_block(loc.element);
-        let (c0, rest) = blk.split_at(nm);
-        let (c1, rest) = rest.split_at(nm);
-        let (c2, c3) = rest.split_at(nm);
-        let it = values[..nm].iter_mut().zip(&mut slopes[..nm]);
-        for (((((o, s), a), b), c), e) in it.zip(c0).zip(c1).zip(c2).zip(c3) {
-            *o += n[0] * a + n[1] * b + n[2] * c + n[3] * e;
-            *s += d[0] * a + d[1] * b + d[2] * c + d[3] * e;
-        }
+        self.mode_values_and_slopes::<true>(loc, scale, values, slope_scale, slopes);
     }
 
     /// [`Guideway::add_mode_values_and_slopes`] overwriting `values` and `slopes` instead of
     /// adding to them.
     #[inline(always)]
     pub fn set_mode_values_and_slopes(
+        &self,
+        loc: &Location,
+        scale: f64,
+        values: &mut [f64],
+        slope_scale: f64,
+        slopes: &mut [f64],
+    ) {
+        self.mode_values_and_slopes::<false>(loc, scale, values, slope_scale, slopes);
+    }
+
+    #[inline(always)]
+    fn mode_values_and_slopes<const ADD: bool>(
         &self,
         loc: &Location,
         scale: f64,
@@ -417,8 +417,15 @@ impl Guideway {
         let (c2, c3) = rest.split_at(nm);
         let it = values[..nm].iter_mut().zip(&mut slopes[..nm]);
         for (((((o, s), a), b), c), e) in it.zip(c0).zip(c1).zip(c2).zip(c3) {
-            *o = n[0] * a + n[1] * b + n[2] * c + n[3] * e;
-            *s = d[0] * a + d[1] * b + d[2] * c + d[3] * e;
+            let (v, t) = (
+                n[0] * a + n[1] * b + n[2] * c + n[3] * e,
+                d[0] * a + d[1] * b + d[2] * c + d[3] * e,
+            );
+            if ADD {
+                (*o, *s) = (*o + v, *s + t);
+            } else {
+                (*o, *s) = (v, t);
+            }
         }
     }
 
