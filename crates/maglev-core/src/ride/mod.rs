@@ -2,7 +2,7 @@
 //!
 //! Everything works in SI units on dynamic acceleration (perturbation about the static
 //! equilibrium, gravity removed) in m/s^2 unless a name says otherwise; PSDs are one-sided.
-//! [`assess`] runs the whole evaluation of one axis. Conventions and sources: project notes
+//! [`assess()`] runs the whole evaluation of one axis. Conventions and sources: project notes
 //! `ride-quality.md`.
 
 mod assess;
