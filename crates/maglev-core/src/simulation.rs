@@ -734,51 +734,86 @@ impl Model {
             (lengths, k - st.spans.start)
         };
         let mut done: Vec<((Vec<u64>, usize), f64)> = Vec::new();
-        (0..g.spans.len())
-            .map(|k| {
-                let key = shape(k);
-                if let Some((_, v)) = done.iter().find(|(s, _)| *s == key) {
-                    return *v;
-                }
-                let v = self.static_midspan_deflection_of(k, &loads, lo, hi, h);
-                done.push((key, v));
-                v
-            })
-            .collect()
+        let mut out: Vec<Option<f64>> = vec![None; g.spans.len()];
+        for k in 0..g.spans.len() {
+            if out[k].is_some() {
+                continue;
+            }
+            let key = shape(k);
+            if let Some((_, v)) = done.iter().find(|(s, _)| *s == key) {
+                out[k] = Some(*v);
+                continue;
+            }
+            // The other spans of this structure with no reference yet, swept together.
+            let s = g.spans[k].structure;
+            let group: Vec<usize> = (k..g.spans.len())
+                .filter(|&q| g.spans[q].structure == s && out[q].is_none())
+                .filter(|&q| {
+                    let key = shape(q);
+                    !done.iter().any(|(d, _)| *d == key)
+                })
+                .collect();
+            for (q, v) in group
+                .iter()
+                .zip(self.static_midspan_deflections_of(&group, &loads, lo, hi, h))
+            {
+                out[*q] = Some(v);
+                done.push((shape(*q), v));
+            }
+        }
+        out.into_iter().map(|v| v.unwrap_or(0.0)).collect()
     }
 
     /// Largest static mid-span deflection of span `k` over all vehicle positions.
-    fn static_midspan_deflection_of(&self, k: usize, loads: &[PointForce], lo: f64, hi: f64, h: f64) -> f64 {
+    /// The largest static mid-span deflection of each span in `spans` (all on one structure),
+    /// over the vehicle positions that put a load on that structure.
+    fn static_midspan_deflections_of(
+        &self,
+        spans: &[usize],
+        loads: &[PointForce],
+        lo: f64,
+        hi: f64,
+        h: f64,
+    ) -> Vec<f64> {
         let g = &self.guideway;
-        let sp = &g.spans[k];
-        let infl = g.static_solution(&[(sp.middle(), 1.0)]);
-        // Only vehicle positions that put a load on this span's structure matter.
-        let st = &g.structures[sp.structure];
+        let infl: Vec<_> = spans
+            .iter()
+            .map(|&k| g.static_solution(&[(g.spans[k].middle(), 1.0)]))
+            .collect();
+        let st = &g.structures[g.spans[spans[0]].structure];
         let first = &g.spans[st.spans.start];
         let last = &g.spans[st.spans.end - 1];
         let (x0, x1) = (first.start - hi, last.start + last.length - lo);
-        let total = |xr: f64| {
-            loads
-                .iter()
-                .map(|f| f.force * g.static_deflection_at(&infl, xr + f.offset))
-                .sum::<f64>()
+        // Each load located once per vehicle position, for all the spans.
+        let mut at = Vec::with_capacity(loads.len());
+        let mut best = vec![0.0f64; spans.len()];
+        let mut visit = |xr: f64| {
+            at.clear();
+            at.extend(loads.iter().map(|f| g.locate(xr + f.offset)));
+            for (b, sol) in best.iter_mut().zip(&infl) {
+                let total: f64 = loads
+                    .iter()
+                    .zip(&at)
+                    .map(|(f, loc)| f.force * loc.map_or(0.0, |l| g.static_deflection_at_location(sol, &l)))
+                    .sum();
+                *b = b.max(total);
+            }
         };
         let n = ((x1 - x0) / h).ceil().max(1.0);
         if n <= 1e6 {
             let n = n as usize;
-            return (0..=n)
-                .map(|i| total(x0 + (x1 - x0) * i as f64 / n as f64))
-                .fold(0.0f64, f64::max);
+            for i in 0..=n {
+                visit(x0 + (x1 - x0) * i as f64 / n as f64);
+            }
+            return best;
         }
         // Loads far apart, or elements of very different lengths: put each load at 9
         // points of every element of the structure instead (bounded work).
-        let mut best = 0.0f64;
         for f in loads {
             for span in &g.spans[st.spans.clone()] {
                 let ne = (span.length / span.element_length).round() as usize;
                 for k in 0..=8 * ne {
-                    let x = span.start + span.element_length * k as f64 / 8.0;
-                    best = best.max(total(x - f.offset));
+                    visit(span.start + span.element_length * k as f64 / 8.0 - f.offset);
                 }
             }
         }

@@ -512,7 +512,13 @@ impl Guideway {
 
     /// Deflection (m, downward) at `x` of a static solution.
     pub fn static_deflection_at(&self, sol: &StaticSolution, x: f64) -> f64 {
-        let Some(loc) = self.locate(x) else { return 0.0 };
+        self.locate(x)
+            .map_or(0.0, |loc| self.static_deflection_at_location(sol, &loc))
+    }
+
+    /// [`Guideway::static_deflection_at`] at a point already located (several solutions at
+    /// one point locate it once).
+    pub fn static_deflection_at_location(&self, sol: &StaticSolution, loc: &Location) -> f64 {
         let st = &self.structures[loc.structure];
         let n = beam::shape(loc.xi, loc.h);
         (0..4)
