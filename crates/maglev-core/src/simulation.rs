@@ -5,7 +5,7 @@
 //! -> [`Record`] (named signals) -> [`Summary`] (post-processing).
 
 use crate::diagnostics::{self, Derived, PsdRequest, Warning};
-use crate::guideway::{Guideway, GuidewaySpec, Location};
+use crate::guideway::{Guideway, GuidewaySpec, Location, Structure};
 use crate::levitation::{Levitation, MagnetLaw, OperatingPoint};
 use crate::motion::SpeedProfile;
 use crate::problem::{Checker, Problem};
@@ -723,70 +723,49 @@ impl Model {
             .map(|s| s.element_length)
             .fold(f64::INFINITY, f64::min)
             / 8.0;
-        // Spans that sit at the same place in identical structures (a route of equal simply
-        // supported spans) have the same reference: computed once.
-        let shape = |k: usize| {
-            let st = &g.structures[g.spans[k].structure];
-            let lengths: Vec<u64> = g.spans[st.spans.clone()]
+        // Identical structures (a route of equal simply supported spans) have the same
+        // references: computed once, for all spans of a structure together.
+        let mut done: Vec<(Vec<u64>, Vec<f64>)> = Vec::new();
+        let mut out = vec![0.0; g.spans.len()];
+        for st in &g.structures {
+            let key: Vec<u64> = g.spans[st.spans.clone()]
                 .iter()
                 .map(|s| s.length.to_bits())
                 .collect();
-            (lengths, k - st.spans.start)
-        };
-        let mut done: Vec<((Vec<u64>, usize), f64)> = Vec::new();
-        let mut out: Vec<Option<f64>> = vec![None; g.spans.len()];
-        for k in 0..g.spans.len() {
-            if out[k].is_some() {
-                continue;
-            }
-            let key = shape(k);
-            if let Some((_, v)) = done.iter().find(|(s, _)| *s == key) {
-                out[k] = Some(*v);
-                continue;
-            }
-            // The other spans of this structure with no reference yet, swept together.
-            let s = g.spans[k].structure;
-            let group: Vec<usize> = (k..g.spans.len())
-                .filter(|&q| g.spans[q].structure == s && out[q].is_none())
-                .filter(|&q| {
-                    let key = shape(q);
-                    !done.iter().any(|(d, _)| *d == key)
-                })
-                .collect();
-            for (q, v) in group
-                .iter()
-                .zip(self.static_midspan_deflections_of(&group, &loads, lo, hi, h))
-            {
-                out[*q] = Some(v);
-                done.push((shape(*q), v));
-            }
+            let values = match done.iter().find(|(k, _)| *k == key) {
+                Some((_, v)) => v.clone(),
+                None => {
+                    let v = self.static_midspan_deflections_of(st, &loads, lo, hi, h);
+                    done.push((key, v.clone()));
+                    v
+                }
+            };
+            out[st.spans.clone()].copy_from_slice(&values);
         }
-        out.into_iter().map(|v| v.unwrap_or(0.0)).collect()
+        out
     }
 
-    /// Largest static mid-span deflection of span `k` over all vehicle positions.
-    /// The largest static mid-span deflection of each span in `spans` (all on one structure),
-    /// over the vehicle positions that put a load on that structure.
+    /// The largest static mid-span deflection of each span of structure `st`, over the vehicle
+    /// positions that put a load on it.
     fn static_midspan_deflections_of(
         &self,
-        spans: &[usize],
+        st: &Structure,
         loads: &[PointForce],
         lo: f64,
         hi: f64,
         h: f64,
     ) -> Vec<f64> {
         let g = &self.guideway;
-        let infl: Vec<_> = spans
+        let infl: Vec<_> = g.spans[st.spans.clone()]
             .iter()
-            .map(|&k| g.static_solution(&[(g.spans[k].middle(), 1.0)]))
+            .map(|sp| g.static_solution(&[(sp.middle(), 1.0)]))
             .collect();
-        let st = &g.structures[g.spans[spans[0]].structure];
         let first = &g.spans[st.spans.start];
         let last = &g.spans[st.spans.end - 1];
         let (x0, x1) = (first.start - hi, last.start + last.length - lo);
         // Each load located once per vehicle position, for all the spans.
         let mut at = Vec::with_capacity(loads.len());
-        let mut best = vec![0.0f64; spans.len()];
+        let mut best = vec![0.0f64; infl.len()];
         let mut visit = |xr: f64| {
             at.clear();
             at.extend(loads.iter().map(|f| g.locate(xr + f.offset)));

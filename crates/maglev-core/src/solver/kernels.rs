@@ -6,47 +6,6 @@
 /// Four rows of one column.
 pub(crate) type Quad = [f64; 4];
 
-/// Run `$call` with the constant `$g` equal to `$n` for `$n` in 1..=8, else `$other`.
-macro_rules! dispatch {
-    ($n:expr, $g:ident => $call:expr, $other:block) => {
-        match $n {
-            1 => {
-                const $g: usize = 1;
-                $call
-            }
-            2 => {
-                const $g: usize = 2;
-                $call
-            }
-            3 => {
-                const $g: usize = 3;
-                $call
-            }
-            4 => {
-                const $g: usize = 4;
-                $call
-            }
-            5 => {
-                const $g: usize = 5;
-                $call
-            }
-            6 => {
-                const $g: usize = 6;
-                $call
-            }
-            7 => {
-                const $g: usize = 7;
-                $call
-            }
-            8 => {
-                const $g: usize = 8;
-                $call
-            }
-            _ => $other,
-        }
-    };
-}
-
 /// `acc += col * s`, four rows at once.
 #[inline(always)]
 fn fma4(acc: &mut Quad, col: &Quad, s: f64) {
@@ -82,16 +41,25 @@ impl ColumnQuads {
     /// `cols` entries).
     #[inline(always)]
     pub fn mul_into(&self, x: &[f64], acc: &mut [Quad]) {
-        dispatch!(self.groups, G => self.mul_fixed::<G>(x, acc), {
-            let g = self.groups;
-            let acc = &mut acc[..g];
-            acc.iter_mut().for_each(|q| *q = [0.0; 4]);
-            for (col, &s) in self.data.chunks_exact(g).zip(&x[..self.cols]) {
-                for (a, c) in acc.iter_mut().zip(col) {
-                    fma4(a, c, s);
+        match self.groups {
+            1 => self.mul_fixed::<1>(x, acc),
+            2 => self.mul_fixed::<2>(x, acc),
+            3 => self.mul_fixed::<3>(x, acc),
+            4 => self.mul_fixed::<4>(x, acc),
+            5 => self.mul_fixed::<5>(x, acc),
+            6 => self.mul_fixed::<6>(x, acc),
+            7 => self.mul_fixed::<7>(x, acc),
+            8 => self.mul_fixed::<8>(x, acc),
+            g => {
+                let acc = &mut acc[..g];
+                acc.iter_mut().for_each(|q| *q = [0.0; 4]);
+                for (col, &s) in self.data.chunks_exact(g).zip(&x[..self.cols]) {
+                    for (a, c) in acc.iter_mut().zip(col) {
+                        fma4(a, c, s);
+                    }
                 }
             }
-        })
+        }
     }
 
     /// [`ColumnQuads::mul_into`] with the group count known, so the accumulators stay in

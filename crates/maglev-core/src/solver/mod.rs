@@ -545,6 +545,9 @@ pub struct CoupledSystem {
     scratch: Scratch,
 }
 
+/// A connector's layout: its ranges of value runs and of rate runs, and its law.
+type EntryLayout = ((usize, usize), (usize, usize), usize);
+
 /// "No row" in [`Simple`].
 const NONE: usize = usize::MAX;
 
@@ -575,8 +578,8 @@ struct Scratch {
     rhat: Vec<f64>,
     rdhat: Vec<f64>,
     res: Vec<f64>,
-    /// Each connector's law, and the laws' forces, stiffnesses and dampings at the current
-    /// iterate.
+    /// Each connector's law (of the current layout), and the laws' forces, stiffnesses and
+    /// dampings at the current iterate.
     law_of: Vec<usize>,
     f: Vec<f64>,
     kr: Vec<f64>,
@@ -585,7 +588,7 @@ struct Scratch {
     seen_version: u64,
     seen_segs: Vec<Segment>,
     seen_rate_segs: Vec<Segment>,
-    seen_ranges: Vec<((usize, usize), (usize, usize))>,
+    seen_ranges: Vec<EntryLayout>,
     /// Modal DOF ranges the connectors act on.
     touched: Vec<(usize, usize)>,
     /// Distinct coefficient runs on modal blocks (start, len, arena offset), for `r` and for
@@ -615,6 +618,9 @@ struct Scratch {
     /// Coefficients of the runs on dense blocks, as last seen (their Schur part is kept while
     /// they stay the same).
     dense_coefs: Vec<f64>,
+    /// Where the runs on dense blocks are in the arena (offset, length), value runs then rate
+    /// runs: what `dense_coefs` is a copy of.
+    dense_at: Vec<(usize, usize)>,
     /// `gd`, `hd`, `yd_*` hold the dense Schur part of `dense_coefs` under the current layout.
     dense_valid: bool,
     /// Dense part of the Schur complement: `Gd_jk = ad_j . S^{-1} ad_k`, `Hd_jk = addot_j . S^{-1} ad_k`,
@@ -626,11 +632,9 @@ struct Scratch {
     hd_q: ColumnQuads,
     gd_l: Vec<Quad>,
     hd_l: Vec<Quad>,
-    /// When every connector's dense columns are one run over the same dense block (offset,
-    /// length): those columns `S^{-1} ad_k` side by side, by quads, so the forces are applied
-    /// to the block as one product.
-    yd_block: Option<(usize, usize)>,
-    yd_q: ColumnQuads,
+    /// Per dense block acted on (offset, length), the connectors' columns `S^{-1} ad_k` on it
+    /// side by side, by quads; and scratch for their product with the forces.
+    yd_blocks: Vec<(usize, usize, ColumnQuads)>,
     yd_l: Vec<Quad>,
     dense_rate: bool,
     yd_seg: Vec<(usize, usize, usize)>,
@@ -1058,43 +1062,31 @@ impl CoupledSystem {
                     .entries
                     .iter()
                     .zip(&sc.seen_ranges)
-                    .all(|(e, r)| (e.segs, e.rate_segs) == *r));
+                    .all(|(e, r)| (e.segs, e.rate_segs, e.law) == *r));
         sc.seen_version = conn.version;
         if !same_layout {
             sc.seen_segs.clone_from(&conn.segs);
             sc.seen_rate_segs.clone_from(&conn.rate_segs);
             sc.seen_ranges.clear();
             sc.seen_ranges
-                .extend(conn.entries.iter().map(|e| (e.segs, e.rate_segs)));
+                .extend(conn.entries.iter().map(|e| (e.segs, e.rate_segs, e.law)));
             sc.jinv = None;
             analyse_layout(&self.blocks, &self.block_of, conn, sc);
             sc.dense_valid = false;
         }
         // The dense part of the Schur complement is kept while its coefficients stay the same.
-        let dense_runs = || {
-            let v = sc.dense_list.iter().map(|&i| conn.coefs(&conn.segs[i]));
-            v.chain(sc.dense_rate_list.iter().map(|&i| conn.coefs(&conn.rate_segs[i])))
-        };
+        let mut seen = 0;
         let same_dense = sc.dense_valid
-            && if sc.simple.len() == nc {
-                // One dense coefficient per connector, in connector order.
-                sc.dense_coefs.len() == nc
-                    && sc
-                        .simple
-                        .iter()
-                        .zip(&sc.dense_coefs)
-                        .all(|(s, &d)| conn.coefs[s.at] == d)
-            } else {
-                let mut seen = 0;
-                dense_runs().all(|run| {
-                    let same = sc.dense_coefs.get(seen..seen + run.len()) == Some(run);
-                    seen += run.len();
-                    same
-                }) && seen == sc.dense_coefs.len()
-            };
+            && sc.dense_at.iter().all(|&(at, len)| {
+                let same = sc.dense_coefs[seen..seen + len] == conn.coefs[at..at + len];
+                seen += len;
+                same
+            });
         if !same_dense {
             sc.dense_coefs.clear();
-            dense_runs().for_each(|run| sc.dense_coefs.extend_from_slice(run));
+            for &(at, len) in &sc.dense_at {
+                sc.dense_coefs.extend_from_slice(&conn.coefs[at..at + len]);
+            }
             dense_schur(&self.blocks, &self.block_of, conn, sc);
             sc.dense_valid = true;
         }
@@ -1139,8 +1131,6 @@ impl CoupledSystem {
         sc.kr.resize(nc, 0.0);
         sc.kv.resize(nc, 0.0);
         sc.f.resize(nc, 0.0);
-        sc.law_of.clear();
-        sc.law_of.extend(conn.entries.iter().map(|e| e.law));
         sc.w.resize(n, 0.0);
         sc.z.resize(n, 0.0);
         let mut it = 0;
@@ -1504,6 +1494,12 @@ fn analyse_layout(blocks: &[Block], block_of: &[usize], conn: &Connectors, sc: &
         sc.conn_rate_rows.push((r0, sc.rate_row_list.len()));
         sc.conn_dense_rate.push((d0, sc.dense_rate_list.len()));
     }
+    let value = sc.dense_list.iter().map(|&i| &conn.segs[i]);
+    let rate = sc.dense_rate_list.iter().map(|&i| &conn.rate_segs[i]);
+    sc.dense_at.clear();
+    sc.dense_at.extend(value.chain(rate).map(|sg| (sg.at, sg.len)));
+    sc.law_of.clear();
+    sc.law_of.extend(conn.entries.iter().map(|e| e.law));
     for (v, n) in [
         (&mut sc.row_x, sc.rows.len()),
         (&mut sc.row_v, sc.rows.len()),
@@ -1674,24 +1670,27 @@ fn dense_schur(blocks: &[Block], block_of: &[usize], conn: &Connectors, sc: &mut
     for v in [&mut sc.gd_l, &mut sc.hd_l] {
         v.resize(sc.gd_q.groups, [0.0; 4]);
     }
-    // One run per connector, all over the same block: the columns side by side.
-    let first = sc.yd_seg.first().map(|&(st, len, _)| (st, len));
-    sc.yd_block = first.filter(|&(st, len)| {
-        sc.yd_range
-            .iter()
-            .all(|&(a, b)| b == a + 1 && (sc.yd_seg[a].0, sc.yd_seg[a].1) == (st, len))
-    });
-    if let Some((_, len)) = sc.yd_block {
+    // The columns `S^{-1} ad_k` of each dense block side by side (zero for a connector that
+    // does not act on it), so the forces are applied to a block as one product.
+    sc.yd_blocks.clear();
+    for &(st, len, _) in &sc.yd_seg {
+        if sc.yd_blocks.iter().any(|b| b.0 == st) {
+            continue;
+        }
         // Row-major len x nc: entry (i, k) is row i of connector k's column.
         let mut a = vec![0.0; len * nc];
-        for (k, &(a0, _)) in sc.yd_range.iter().enumerate() {
-            let at = sc.yd_seg[a0].2;
-            for i in 0..len {
-                a[i * nc + k] = sc.yd_val[at + i];
+        for (k, &(r0, r1)) in sc.yd_range.iter().enumerate() {
+            for &(_, _, at) in sc.yd_seg[r0..r1].iter().filter(|y| y.0 == st) {
+                for i in 0..len {
+                    a[i * nc + k] += sc.yd_val[at + i];
+                }
             }
         }
-        sc.yd_q = ColumnQuads::from_row_major(len, nc, &a);
-        sc.yd_l.resize(sc.yd_q.groups, [0.0; 4]);
+        let q = ColumnQuads::from_row_major(len, nc, &a);
+        if sc.yd_l.len() < q.groups {
+            sc.yd_l.resize(q.groups, [0.0; 4]);
+        }
+        sc.yd_blocks.push((st, len, q));
     }
 }
 
@@ -1840,23 +1839,17 @@ fn newton_matrix(nc: usize, dt: f64, sc: &Scratch) -> DMatrix<f64> {
 }
 
 /// `a0 -= S^{-1} A^T lambda` for the forces of the last [`compliance`] call: the accelerations
-/// the connector forces take away (modal blocks through `z`, dense blocks through the columns
+/// the connector forces take away (modal blocks through `z`, dense blocks through their columns
 /// `S^{-1} ad_k`).
 #[inline(always)]
 fn apply_forces(lambda: &[f64], sc: &mut Scratch) {
     for &(lo, hi) in &sc.touched {
         axpy(-1.0, &sc.z[lo..hi], &mut sc.a0[lo..hi]);
     }
-    if let Some((st, len)) = sc.yd_block {
-        sc.yd_q.mul_into(lambda, &mut sc.yd_l);
-        for (i, a) in sc.a0[st..st + len].iter_mut().enumerate() {
+    for (st, len, q) in &sc.yd_blocks {
+        q.mul_into(lambda, &mut sc.yd_l);
+        for (i, a) in sc.a0[*st..st + len].iter_mut().enumerate() {
             *a -= sc.yd_l[i / 4][i % 4];
-        }
-        return;
-    }
-    for (k, &l) in lambda.iter().enumerate() {
-        for &(st, len, at) in &sc.yd_seg[sc.yd_range[k].0..sc.yd_range[k].1] {
-            axpy(-l, &sc.yd_val[at..at + len], &mut sc.a0[st..st + len]);
         }
     }
 }
@@ -2031,7 +2024,6 @@ mod tests {
         assert!(b.connectors.own_runs_mut(1, 0, 3).is_none());
     }
 
-    /// An inactive block synced later equals one stepped every step.
     /// A cubic spring, `k r + k3 r^3`, for a nonlinear connector.
     struct Cubic {
         k: f64,
@@ -2109,6 +2101,7 @@ mod tests {
         assert_eq!(bits(&a), bits(&b));
     }
 
+    /// An inactive block synced later equals one stepped every step.
     #[test]
     fn lazy_free_vibration_is_exact() {
         let spec = vec![BlockSpec::Modal {
