@@ -6,7 +6,7 @@
 
 use crate::diagnostics::{self, Derived, PsdRequest, Warning};
 use crate::guideway::{Guideway, GuidewaySpec, Location, Structure};
-use crate::levitation::{Levitation, MagnetLaw, OperatingPoint};
+use crate::levitation::{Levitation, MagnetBank, MagnetLaw, OperatingPoint};
 use crate::motion::SpeedProfile;
 use crate::problem::{Checker, Problem};
 use crate::solver::{BlockSpec, CoupledSystem, SpringDamper, StepError};
@@ -289,7 +289,7 @@ impl Model {
         let mut system = if magnet_laws.is_empty() {
             CoupledSystem::new(blocks, spring_laws, dt, stride as u64)
         } else {
-            CoupledSystem::new(blocks, magnet_laws.clone(), dt, stride as u64)
+            CoupledSystem::new(blocks, MagnetBank::new(magnet_laws.clone()), dt, stride as u64)
         };
         for (i, g) in gravity.iter().enumerate() {
             system.f_ext[vehicle_offset + i] = *g;
@@ -427,10 +427,10 @@ impl Model {
         let mut now = std::mem::take(&mut self.spare_structures);
         now.clear();
         for i in 0..self.locations.len() {
-            let loc = match self.point_same_as[i] {
-                Some(k) => self.locations[k],
-                None => g.locate_near(x_ref + self.point_offsets[i], &mut self.span_hints[i]),
-            };
+            if self.point_same_as[i].is_some() {
+                continue;
+            }
+            let loc = g.locate_near(x_ref + self.point_offsets[i], &mut self.span_hints[i]);
             if let Some(l) = &loc {
                 if !self.touched[l.structure] {
                     self.touched[l.structure] = true;
@@ -438,6 +438,13 @@ impl Model {
                 }
             }
             self.locations[i] = loc;
+        }
+        // Points at the offset of an earlier one share its location (copied after all are
+        // written, not read back just after each write).
+        for i in 0..self.locations.len() {
+            if let Some(k) = self.point_same_as[i] {
+                self.locations[i] = self.locations[k];
+            }
         }
         for &s in &self.active_structures {
             if !self.touched[s] {

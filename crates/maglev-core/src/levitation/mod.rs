@@ -17,7 +17,7 @@
 //!   so small motions are held only by the higher-order terms.
 
 use crate::problem::Checker;
-use crate::solver::ConnectorLaw;
+use crate::solver::{forces_one_by_one, ConnectorLaw, ConnectorLaws};
 
 /// Which magnet force law to use.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -194,6 +194,71 @@ impl ConnectorLaw for MagnetLaw {
     }
 }
 
+/// The laws of a vehicle's magnets, field by field: when all follow the nonlinear law (the
+/// default) and connector `j` uses law `j`, the solver's per-iteration evaluation of all
+/// magnets is one branch-free pass that vectorises. The results are those of
+/// [`MagnetLaw::force`] magnet by magnet, bit for bit (the same operations in the same order).
+#[derive(Debug, Clone)]
+pub struct MagnetBank {
+    laws: Vec<MagnetLaw>,
+    /// Whether every law is the nonlinear one.
+    nonlinear: bool,
+    c: Vec<f64>,
+    g0: Vec<f64>,
+    /// Smallest gap the law is evaluated at, `1e-6 g0` (m).
+    g_min: Vec<f64>,
+    i0: Vec<f64>,
+    kp: Vec<f64>,
+    kd: Vec<f64>,
+}
+
+impl MagnetBank {
+    /// The bank of `laws`, law `k` at index `k`.
+    pub fn new(laws: Vec<MagnetLaw>) -> Self {
+        let field = |f: fn(&MagnetLaw) -> f64| laws.iter().map(f).collect::<Vec<f64>>();
+        Self {
+            nonlinear: laws.iter().all(|l| l.law == ForceLaw::Nonlinear),
+            c: field(|l| l.c),
+            g0: field(|l| l.g0),
+            g_min: field(|l| 1e-6 * l.g0),
+            i0: field(|l| l.i0),
+            kp: field(|l| l.kp),
+            kd: field(|l| l.kd),
+            laws,
+        }
+    }
+}
+
+impl ConnectorLaws for MagnetBank {
+    fn force(&self, k: usize, r: f64, rdot: f64) -> (f64, f64, f64) {
+        self.laws[k].force(r, rdot)
+    }
+
+    fn forces(&self, law: &[usize], r: &[f64], rdot: &[f64], out: (&mut [f64], &mut [f64], &mut [f64])) {
+        let n = law.len();
+        let in_order = n <= self.laws.len() && law.iter().enumerate().all(|(j, &k)| j == k);
+        if !(self.nonlinear && in_order) {
+            return forces_one_by_one(self, law, r, rdot, out);
+        }
+        let (f, kr, kv) = out;
+        let (f, kr, kv, r, rdot) = (&mut f[..n], &mut kr[..n], &mut kv[..n], &r[..n], &rdot[..n]);
+        let (c, g0, g_min) = (&self.c[..n], &self.g0[..n], &self.g_min[..n]);
+        let (i0, kp, kd) = (&self.i0[..n], &self.kp[..n], &self.kd[..n]);
+        for j in 0..n {
+            // MagnetLaw::force, ForceLaw::Nonlinear, with the zero-current branch as a select.
+            let g = r[j].max(g_min[j]);
+            let i = i0[j] + kp[j] * (g - g0[j]) + kd[j] * rdot[j];
+            let fj = c[j] * i * i / (g * g);
+            let df_di = 2.0 * c[j] * i / (g * g);
+            let (krj, kvj) = (df_di * kp[j] - 2.0 * fj / g, df_di * kd[j]);
+            let off = i <= 0.0;
+            f[j] = if off { 0.0 } else { fj };
+            kr[j] = if off { 0.0 } else { krj };
+            kv[j] = if off { 0.0 } else { kvj };
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -254,5 +319,45 @@ mod tests {
         let (_, kr, kv) = nl.magnet_law(&op).force(0.00762, 0.0);
         let (_, lr, lv) = li.magnet_law(&li.operating_point(8000.0)).force(0.00762, 0.0);
         assert!((kr - lr).abs() < 1e-6 * kr.abs() && (kv - lv).abs() < 1e-9 * kv);
+    }
+
+    /// The bank's one-pass evaluation gives every magnet's own law bit for bit: gaps about the
+    /// nominal one, a current cut to zero, a closed and a negative gap, non-finite inputs; with
+    /// the connectors in order (the vectorised pass) and out of order (one by one), for every law.
+    #[test]
+    fn magnet_bank_equals_each_law_bit_for_bit() {
+        let cases = [
+            (0.00762, 0.0),
+            (0.0070, 0.013),
+            (0.0081, -0.021),
+            (0.0150, 0.0),
+            (0.0010, -0.5),
+            (0.0, 0.0),
+            (-0.001, 0.2),
+            (1e-12, 0.0),
+            (f64::NAN, 0.0),
+            (0.0076, f64::NAN),
+            (f64::INFINITY, 0.0),
+        ];
+        for law in [ForceLaw::Nonlinear, ForceLaw::Linearized, ForceLaw::Paper] {
+            let lev = odu(law);
+            // Different static shares, so the bias currents differ from magnet to magnet.
+            let laws: Vec<MagnetLaw> = (0..cases.len())
+                .map(|k| lev.magnet_law(&lev.operating_point(7000.0 + 150.0 * k as f64)))
+                .collect();
+            let bank = MagnetBank::new(laws.clone());
+            let n = cases.len();
+            let (r, rd): (Vec<f64>, Vec<f64>) = cases.iter().copied().unzip();
+            for order in [(0..n).collect::<Vec<_>>(), (0..n).rev().collect()] {
+                let (mut f, mut kr, mut kv) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+                bank.forces(&order, &r, &rd, (&mut f, &mut kr, &mut kv));
+                for j in 0..n {
+                    let want = laws[order[j]].force(r[j], rd[j]);
+                    let got = (f[j], kr[j], kv[j]);
+                    let bits = |t: (f64, f64, f64)| [t.0.to_bits(), t.1.to_bits(), t.2.to_bits()];
+                    assert_eq!(bits(got), bits(want), "{law:?} case {j}: {got:?} vs {want:?}");
+                }
+            }
+        }
     }
 }

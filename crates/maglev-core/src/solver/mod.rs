@@ -94,10 +94,22 @@ pub trait ConnectorLaws {
     fn force(&self, k: usize, r: f64, rdot: f64) -> (f64, f64, f64);
     /// `(f[j], kr[j], kv[j]) = force(law[j], r[j], rdot[j])` for every connector `j`.
     fn forces(&self, law: &[usize], r: &[f64], rdot: &[f64], out: (&mut [f64], &mut [f64], &mut [f64])) {
-        let (f, kr, kv) = out;
-        for (j, &k) in law.iter().enumerate() {
-            (f[j], kr[j], kv[j]) = self.force(k, r[j], rdot[j]);
-        }
+        forces_one_by_one(self, law, r, rdot, out)
+    }
+}
+
+/// [`ConnectorLaws::forces`] by one [`ConnectorLaws::force`] call per connector (the default,
+/// and the fallback of faster implementations).
+pub fn forces_one_by_one<L: ConnectorLaws + ?Sized>(
+    laws: &L,
+    law: &[usize],
+    r: &[f64],
+    rdot: &[f64],
+    out: (&mut [f64], &mut [f64], &mut [f64]),
+) {
+    let (f, kr, kv) = out;
+    for (j, &k) in law.iter().enumerate() {
+        (f[j], kr[j], kv[j]) = laws.force(k, r[j], rdot[j]);
     }
 }
 
@@ -1214,15 +1226,16 @@ impl CoupledSystem {
             let r = blk.offset..blk.offset + blk.len;
             let (a0, xt, vt) = (&sc.a0[r.clone()], &sc.xt[r.clone()], &sc.vt[r.clone()]);
             let (a, x, v) = (&mut st.a[r.clone()], &mut st.x[r.clone()], &mut st.v[r]);
-            let mut sum = 0.0;
+            // NaN or infinity anywhere makes some `x + v` non-finite; the flags are combined
+            // without a running sum, so the loop vectorises.
+            let mut ok = true;
             for i in 0..a0.len() {
                 a[i] = a0[i];
                 x[i] = xt[i] + bdt2 * a0[i];
                 v[i] = vt[i] + gdt * a0[i];
-                sum += x[i] + v[i];
+                ok &= (x[i] + v[i]).is_finite();
             }
-            // NaN or infinity anywhere makes the sum non-finite (no overflow at physical sizes).
-            finite &= sum.is_finite();
+            finite &= ok;
         }
         self.step += 1;
         self.time = t_new;
