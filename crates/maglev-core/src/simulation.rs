@@ -6,7 +6,7 @@
 
 use crate::diagnostics::{self, Derived, PsdRequest, Warning};
 use crate::guideway::{Guideway, GuidewaySpec, Location, Structure};
-use crate::levitation::{Levitation, MagnetBank, MagnetLaw, OperatingPoint};
+use crate::levitation::{Levitation, MagnetBank, OperatingPoint};
 use crate::motion::SpeedProfile;
 use crate::problem::{Checker, Problem};
 use crate::solver::{BlockSpec, CoupledSystem, SpringDamper, StepError};
@@ -197,7 +197,7 @@ pub struct Model {
     n_steps: u64,
     /// Operating points of the magnets (maglev only).
     pub operating_points: Vec<OperatingPoint>,
-    laws: Vec<MagnetLaw>,
+    laws: MagnetBank,
     magnet_points: Vec<MagnetPoints>,
     midspan: Vec<(Location, Vec<f64>)>,
     /// Per structure, `max |phi_m|` of each mode (m), for the rest test of spans left behind.
@@ -322,7 +322,7 @@ impl Model {
             stride: stride as u64,
             n_steps,
             operating_points,
-            laws: magnet_laws,
+            laws: MagnetBank::new(magnet_laws),
             magnet_points,
             midspan,
             mode_peaks,
@@ -523,7 +523,7 @@ impl Model {
                 }
                 if !rewritten {
                     sys.connectors.clear();
-                    let g0 = self.laws.first().map_or(0.0, |l| l.nominal_gap());
+                    let g0 = self.laws.laws().first().map_or(0.0, |l| l.nominal_gap());
                     for (j, p) in self.magnet_points.iter().enumerate() {
                         sys.connectors.begin(g0, j);
                         sys.connectors.term(self.vehicle_offset + j, -1.0);
@@ -578,9 +578,12 @@ impl Model {
             to_row -= 1;
             if to_row == 0 || failure.is_some() {
                 to_row = self.stride;
-                self.snapshot(&mut row);
-                if row.iter().all(|v| v.is_finite()) {
-                    data.extend_from_slice(&row);
+                // Written in place; a row that is not finite everywhere is dropped.
+                let at = data.len();
+                data.resize(at + row.len(), 0.0);
+                self.snapshot(&mut data[at..]);
+                if !data[at..].iter().fold(true, |ok, v| ok & v.is_finite()) {
+                    data.truncate(at);
                 }
             }
             to_report -= 1;
@@ -676,7 +679,7 @@ impl Model {
             } else {
                 let o = self.system.block_offset(loc.structure);
                 let n = self.guideway.structures[loc.structure].n_modes();
-                (0..n).map(|i| phi[i] * x[o + i]).sum()
+                crate::solver::dot(&phi[..n], &x[o..o + n])
             };
         }
         let mut c = 3 + self.n_spans();
@@ -691,12 +694,10 @@ impl Model {
             }
             Vehicle::Maglev(v, _) => {
                 let n = v.magnets.len();
-                for j in 0..n {
-                    let (gap, rate) = (self.system.r[j], self.system.rdot[j]);
-                    row[c + j] = gap;
-                    row[c + n + j] = self.laws[j].current(gap, rate);
-                    row[c + 2 * n + j] = self.system.lambda[j];
-                }
+                let sys = &self.system;
+                row[c..c + n].copy_from_slice(&sys.r[..n]);
+                self.laws.currents(&sys.r[..n], &sys.rdot, &mut row[c + n..c + 2 * n]);
+                row[c + 2 * n..c + 3 * n].copy_from_slice(&sys.lambda[..n]);
                 c += 3 * n;
                 let b = vo + v.body_dof();
                 row[c] = st.a[b];

@@ -229,6 +229,51 @@ impl MagnetBank {
     }
 }
 
+impl MagnetBank {
+    /// The laws, magnet by magnet.
+    pub fn laws(&self) -> &[MagnetLaw] {
+        &self.laws
+    }
+
+    /// Coil currents (A) of magnets `0..gap.len()` at gaps `gap` (m) and gap rates `rate`
+    /// (m/s): [`MagnetLaw::current`] of each, in one pass for the nonlinear law.
+    pub fn currents(&self, gap: &[f64], rate: &[f64], out: &mut [f64]) {
+        let n = gap.len();
+        if !self.nonlinear {
+            for (j, o) in out[..n].iter_mut().enumerate() {
+                *o = self.laws[j].current(gap[j], rate[j]);
+            }
+            return;
+        }
+        let (out, rate, g0) = (&mut out[..n], &rate[..n], &self.g0[..n]);
+        let (i0, kp, kd) = (&self.i0[..n], &self.kp[..n], &self.kd[..n]);
+        for j in 0..n {
+            let i = i0[j] + kp[j] * (gap[j] - g0[j]) + kd[j] * rate[j];
+            out[j] = if i > 0.0 { i } else { 0.0 };
+        }
+    }
+
+    /// Whether every magnet `0..gap.len()` of a bank of nonlinear laws is plainly within the
+    /// limits: finite gap rate, gap in `(0, max_gap]` (m), current at most `max_current` (A).
+    /// `false` says only "look closer" (and is the answer for the other laws).
+    pub fn all_within_limits(&self, gap: &[f64], rate: &[f64], max_gap: f64, max_current: f64) -> bool {
+        let n = gap.len();
+        if !self.nonlinear || n > self.laws.len() || rate.len() < n {
+            return false;
+        }
+        let (rate, g0) = (&rate[..n], &self.g0[..n]);
+        let (i0, kp, kd) = (&self.i0[..n], &self.kp[..n], &self.kd[..n]);
+        let mut ok = true;
+        for j in 0..n {
+            let i = i0[j] + kp[j] * (gap[j] - g0[j]) + kd[j] * rate[j];
+            // Each comparison is false for a NaN; a current <= max_current (> 0) stays so
+            // when cut at zero.
+            ok &= (gap[j] > 0.0) & (gap[j] <= max_gap) & (rate[j].abs() < f64::INFINITY) & (i <= max_current);
+        }
+        ok
+    }
+}
+
 impl ConnectorLaws for MagnetBank {
     fn force(&self, k: usize, r: f64, rdot: f64) -> (f64, f64, f64) {
         self.laws[k].force(r, rdot)
@@ -240,13 +285,39 @@ impl ConnectorLaws for MagnetBank {
         if !(self.nonlinear && in_order) {
             return forces_one_by_one(self, law, r, rdot, out);
         }
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2, checked just above.
+            return unsafe { self.nonlinear_avx2(&r[..n], rdot, out) };
+        }
+        self.nonlinear(&r[..n], rdot, out)
+    }
+}
+
+impl MagnetBank {
+    /// [`MagnetBank::nonlinear`] compiled for AVX2 (the same results bit for bit: no operation
+    /// is fused or reordered).
+    ///
+    /// # Safety
+    /// The CPU must have AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn nonlinear_avx2(&self, r: &[f64], rdot: &[f64], out: (&mut [f64], &mut [f64], &mut [f64])) {
+        self.nonlinear(r, rdot, out)
+    }
+
+    /// The nonlinear law of magnets `0..r.len()`, in one pass.
+    #[inline(always)]
+    fn nonlinear(&self, r: &[f64], rdot: &[f64], out: (&mut [f64], &mut [f64], &mut [f64])) {
+        let n = r.len();
         let (f, kr, kv) = out;
-        let (f, kr, kv, r, rdot) = (&mut f[..n], &mut kr[..n], &mut kv[..n], &r[..n], &rdot[..n]);
+        let (f, kr, kv, rdot) = (&mut f[..n], &mut kr[..n], &mut kv[..n], &rdot[..n]);
         let (c, g0, g_min) = (&self.c[..n], &self.g0[..n], &self.g_min[..n]);
         let (i0, kp, kd) = (&self.i0[..n], &self.kp[..n], &self.kd[..n]);
         for j in 0..n {
-            // MagnetLaw::force, ForceLaw::Nonlinear, with the zero-current branch as a select.
-            let g = r[j].max(g_min[j]);
+            // MagnetLaw::force, ForceLaw::Nonlinear, with its branches as selects (`max` as
+            // a comparison: the same value, a NaN gap included, g_min being positive).
+            let g = if r[j] > g_min[j] { r[j] } else { g_min[j] };
             let i = i0[j] + kp[j] * (g - g0[j]) + kd[j] * rdot[j];
             let fj = c[j] * i * i / (g * g);
             let df_di = 2.0 * c[j] * i / (g * g);

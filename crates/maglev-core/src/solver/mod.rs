@@ -451,7 +451,7 @@ impl Connectors {
 
 /// Dot product with four accumulators (vectorises; fixed order, so deterministic).
 #[inline(always)]
-fn dot(a: &[f64], b: &[f64]) -> f64 {
+pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
     let n = a.len().min(b.len());
     let (a, b) = (&a[..n], &b[..n]);
     let mut acc = [0.0; 4];
