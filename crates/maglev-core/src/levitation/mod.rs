@@ -203,27 +203,30 @@ pub struct MagnetBank {
     laws: Vec<MagnetLaw>,
     /// Whether every law is the nonlinear one.
     nonlinear: bool,
-    c: Vec<f64>,
-    g0: Vec<f64>,
-    /// Smallest gap the law is evaluated at, `1e-6 g0` (m).
-    g_min: Vec<f64>,
-    i0: Vec<f64>,
-    kp: Vec<f64>,
-    kd: Vec<f64>,
+    /// The parameters four magnets at a time (the last quad padded with the last law).
+    quads: Vec<LawQuad>,
 }
 
 impl MagnetBank {
     /// The bank of `laws`, law `k` at index `k`.
     pub fn new(laws: Vec<MagnetLaw>) -> Self {
-        let field = |f: fn(&MagnetLaw) -> f64| laws.iter().map(f).collect::<Vec<f64>>();
+        let quads = (0..laws.len().div_ceil(4))
+            .map(|q| {
+                let law = |k: usize| laws[(4 * q + k).min(laws.len() - 1)];
+                let lanes = |f: fn(&MagnetLaw) -> f64| [0, 1, 2, 3].map(|k| f(&law(k)));
+                LawQuad {
+                    c: lanes(|l| l.c),
+                    g0: lanes(|l| l.g0),
+                    g_min: lanes(|l| 1e-6 * l.g0),
+                    i0: lanes(|l| l.i0),
+                    kp: lanes(|l| l.kp),
+                    kd: lanes(|l| l.kd),
+                }
+            })
+            .collect();
         Self {
             nonlinear: laws.iter().all(|l| l.law == ForceLaw::Nonlinear),
-            c: field(|l| l.c),
-            g0: field(|l| l.g0),
-            g_min: field(|l| 1e-6 * l.g0),
-            i0: field(|l| l.i0),
-            kp: field(|l| l.kp),
-            kd: field(|l| l.kd),
+            quads,
             laws,
         }
     }
@@ -245,11 +248,9 @@ impl MagnetBank {
             }
             return;
         }
-        let (out, rate, g0) = (&mut out[..n], &rate[..n], &self.g0[..n]);
-        let (i0, kp, kd) = (&self.i0[..n], &self.kp[..n], &self.kd[..n]);
-        for j in 0..n {
-            let i = i0[j] + kp[j] * (gap[j] - g0[j]) + kd[j] * rate[j];
-            out[j] = if i > 0.0 { i } else { 0.0 };
+        for ((o, l), (&g, &r)) in out[..n].iter_mut().zip(&self.laws).zip(gap.iter().zip(rate)) {
+            let i = l.i0 + l.kp * (g - l.g0) + l.kd * r;
+            *o = if i > 0.0 { i } else { 0.0 };
         }
     }
 
@@ -261,14 +262,12 @@ impl MagnetBank {
         if !self.nonlinear || n > self.laws.len() || rate.len() < n {
             return false;
         }
-        let (rate, g0) = (&rate[..n], &self.g0[..n]);
-        let (i0, kp, kd) = (&self.i0[..n], &self.kp[..n], &self.kd[..n]);
         let mut ok = true;
-        for j in 0..n {
-            let i = i0[j] + kp[j] * (gap[j] - g0[j]) + kd[j] * rate[j];
+        for (l, (&g, &r)) in self.laws.iter().zip(gap.iter().zip(rate)) {
+            let i = l.i0 + l.kp * (g - l.g0) + l.kd * r;
             // Each comparison is false for a NaN; a current <= max_current (> 0) stays so
             // when cut at zero.
-            ok &= (gap[j] > 0.0) & (gap[j] <= max_gap) & (rate[j].abs() < f64::INFINITY) & (i <= max_current);
+            ok &= (g > 0.0) & (g <= max_gap) & (r.abs() < f64::INFINITY) & (i <= max_current);
         }
         ok
     }
@@ -311,22 +310,53 @@ impl MagnetBank {
     fn nonlinear(&self, r: &[f64], rdot: &[f64], out: (&mut [f64], &mut [f64], &mut [f64])) {
         let n = r.len();
         let (f, kr, kv) = out;
-        let (f, kr, kv, rdot) = (&mut f[..n], &mut kr[..n], &mut kv[..n], &rdot[..n]);
-        let (c, g0, g_min) = (&self.c[..n], &self.g0[..n], &self.g_min[..n]);
-        let (i0, kp, kd) = (&self.i0[..n], &self.kp[..n], &self.kd[..n]);
-        for j in 0..n {
-            // MagnetLaw::force, ForceLaw::Nonlinear, with its branches as selects (`max` as
-            // a comparison: the same value, a NaN gap included, g_min being positive).
-            let g = if r[j] > g_min[j] { r[j] } else { g_min[j] };
-            let i = i0[j] + kp[j] * (g - g0[j]) + kd[j] * rdot[j];
-            let fj = c[j] * i * i / (g * g);
-            let df_di = 2.0 * c[j] * i / (g * g);
-            let (krj, kvj) = (df_di * kp[j] - 2.0 * fj / g, df_di * kd[j]);
-            let off = i <= 0.0;
-            f[j] = if off { 0.0 } else { fj };
-            kr[j] = if off { 0.0 } else { krj };
-            kv[j] = if off { 0.0 } else { kvj };
+        for (q, p) in self.quads.iter().enumerate() {
+            let b = 4 * q;
+            if b >= n {
+                break;
+            }
+            let m = (n - b).min(4);
+            // Lanes past the last magnet repeat its law at the nominal gap (discarded); the
+            // copies are lane by lane, so that whole quads need no call to memcpy.
+            let (mut rq, mut vq) = (p.g0, [0.0; 4]);
+            for k in 0..m {
+                (rq[k], vq[k]) = (r[b + k], rdot[b + k]);
+            }
+            let (fq, krq, kvq) = p.nonlinear(rq, vq);
+            for k in 0..m {
+                (f[b + k], kr[b + k], kv[b + k]) = (fq[k], krq[k], kvq[k]);
+            }
         }
+    }
+}
+
+/// Four magnets' nonlinear-law parameters, lane by lane.
+#[derive(Debug, Clone, Copy)]
+struct LawQuad {
+    c: [f64; 4],
+    g0: [f64; 4],
+    /// `1e-6 g0` (m): the smallest gap the law is evaluated at.
+    g_min: [f64; 4],
+    i0: [f64; 4],
+    kp: [f64; 4],
+    kd: [f64; 4],
+}
+
+impl LawQuad {
+    /// [`MagnetLaw::force`] of the four magnets, nonlinear law, statement by statement over
+    /// the lanes (so each is one vector operation), its branches as selects: `max` as a
+    /// comparison gives the same value, a NaN gap included, `g_min` being positive.
+    #[inline(always)]
+    fn nonlinear(&self, r: [f64; 4], rdot: [f64; 4]) -> ([f64; 4], [f64; 4], [f64; 4]) {
+        let lanes = |f: &dyn Fn(usize) -> f64| -> [f64; 4] { [f(0), f(1), f(2), f(3)] };
+        let g = lanes(&|k| if r[k] > self.g_min[k] { r[k] } else { self.g_min[k] });
+        let i = lanes(&|k| self.i0[k] + self.kp[k] * (g[k] - self.g0[k]) + self.kd[k] * rdot[k]);
+        let f = lanes(&|k| self.c[k] * i[k] * i[k] / (g[k] * g[k]));
+        let df_di = lanes(&|k| 2.0 * self.c[k] * i[k] / (g[k] * g[k]));
+        let kr = lanes(&|k| df_di[k] * self.kp[k] - 2.0 * f[k] / g[k]);
+        let kv = lanes(&|k| df_di[k] * self.kd[k]);
+        let on = |x: [f64; 4]| lanes(&|k| if i[k] <= 0.0 { 0.0 } else { x[k] });
+        (on(f), on(kr), on(kv))
     }
 }
 

@@ -662,8 +662,10 @@ struct Scratch {
     /// Connector forces of the step before the last, and of the one before that.
     lambda_prev: Vec<f64>,
     lambda_prev2: Vec<f64>,
-    /// `lambda`, `r`, `rdot` of the last converged step, restored if a step fails.
-    accepted: Vec<f64>,
+    /// Newton's iterates of `lambda`, `r`, `rdot` (swapped in when a step converges).
+    trial_lambda: Vec<f64>,
+    trial_r: Vec<f64>,
+    trial_rdot: Vec<f64>,
 }
 
 impl CoupledSystem {
@@ -1031,31 +1033,33 @@ impl CoupledSystem {
     }
 
     /// Connector forces of the step by Newton's method, and `a0` corrected by them. On failure
-    /// `lambda`, `r` and `rdot` keep their values of the last step that converged.
+    /// `lambda`, `r` and `rdot` keep their values of the last step that converged: Newton
+    /// iterates in scratch buffers that replace them (by swapping) only on success.
     #[inline(always)]
     fn solve_connectors(&mut self, t_new: f64) -> Result<(), StepError> {
         let sc = &mut self.scratch;
-        sc.accepted.clear();
-        for v in [&self.lambda, &self.r, &self.rdot] {
-            sc.accepted.extend_from_slice(v);
+        let mut trial = [
+            std::mem::take(&mut sc.trial_lambda),
+            std::mem::take(&mut sc.trial_r),
+            std::mem::take(&mut sc.trial_rdot),
+        ];
+        let res = self.newton(t_new, &mut trial);
+        let sc = &mut self.scratch;
+        let [mut lambda, mut r, mut rdot] = trial;
+        if res.is_ok() {
+            // History of the forces: (prev2, prev, lambda) <- (prev, lambda, new), by swaps.
+            std::mem::swap(&mut sc.lambda_prev2, &mut sc.lambda_prev);
+            std::mem::swap(&mut sc.lambda_prev, &mut self.lambda);
+            std::mem::swap(&mut self.lambda, &mut lambda);
+            std::mem::swap(&mut self.r, &mut r);
+            std::mem::swap(&mut self.rdot, &mut rdot);
         }
-        let res = self.newton(t_new);
-        if res.is_err() {
-            let sc = &self.scratch;
-            let n = sc.accepted.len() / 3;
-            for (i, v) in [&mut self.lambda, &mut self.r, &mut self.rdot]
-                .into_iter()
-                .enumerate()
-            {
-                v.clear();
-                v.extend_from_slice(&sc.accepted[i * n..(i + 1) * n]);
-            }
-        }
+        (sc.trial_lambda, sc.trial_r, sc.trial_rdot) = (lambda, r, rdot);
         res
     }
 
     #[inline(always)]
-    fn newton(&mut self, t_new: f64) -> Result<(), StepError> {
+    fn newton(&mut self, t_new: f64, trial: &mut [Vec<f64>; 3]) -> Result<(), StepError> {
         let dt = self.dt;
         let n = self.n_dofs();
         let nc = self.connectors.len();
@@ -1113,32 +1117,29 @@ impl CoupledSystem {
             }
         }
         predicted_gaps(conn, sc);
-        // Newton on lambda.
+        // Newton on lambda, from the forces extrapolated quadratically from the last three
+        // steps (the last step's forces until there are three).
         if self.lambda.len() != nc {
             self.lambda = vec![0.0; nc];
         }
-        // Start from the forces extrapolated quadratically from the last three steps.
-        if sc.lambda_prev.len() == nc && sc.lambda_prev2.len() == nc {
-            for ((l, p), q) in self
-                .lambda
-                .iter_mut()
-                .zip(sc.lambda_prev.iter_mut())
-                .zip(sc.lambda_prev2.iter_mut())
-            {
-                let now = *l;
-                *l = 3.0 * now - 3.0 * *p + *q;
-                *q = *p;
-                *p = now;
-            }
-        } else {
-            sc.lambda_prev2 = std::mem::take(&mut sc.lambda_prev);
+        if sc.lambda_prev.len() != nc {
             sc.lambda_prev.clone_from(&self.lambda);
-            if sc.lambda_prev2.len() != nc {
-                sc.lambda_prev2.clone_from(&self.lambda);
-            }
         }
-        self.r.resize(nc, 0.0);
-        self.rdot.resize(nc, 0.0);
+        if sc.lambda_prev2.len() != nc {
+            sc.lambda_prev2.clone_from(&sc.lambda_prev);
+        }
+        let [lambda, r, rdot] = trial;
+        lambda.resize(nc, 0.0);
+        for (((l, &now), &p), &q) in lambda
+            .iter_mut()
+            .zip(&self.lambda)
+            .zip(&sc.lambda_prev)
+            .zip(&sc.lambda_prev2)
+        {
+            *l = 3.0 * now - 3.0 * p + q;
+        }
+        r.resize(nc, 0.0);
+        rdot.resize(nc, 0.0);
         sc.res.resize(nc, 0.0);
         sc.kr.resize(nc, 0.0);
         sc.kv.resize(nc, 0.0);
@@ -1149,19 +1150,19 @@ impl CoupledSystem {
         let mut fresh = false;
         loop {
             // z = S^{-1} A^T lambda: the accelerations the connector forces take away.
-            compliance(&self.blocks, &self.block_of, conn, &self.lambda, sc);
+            compliance(&self.blocks, &self.block_of, conn, lambda, sc);
 
             // Three passes (coordinates, laws, residuals), so the first and last vectorise.
             for j in 0..nc {
                 let (g, h) = linear_response(j, sc);
-                self.r[j] = sc.rhat[j] - bdt2 * g;
-                self.rdot[j] = sc.rdhat[j] - gdt * g - bdt2 * h;
+                r[j] = sc.rhat[j] - bdt2 * g;
+                rdot[j] = sc.rdhat[j] - gdt * g - bdt2 * h;
             }
             let out = (&mut sc.f[..], &mut sc.kr[..], &mut sc.kv[..]);
-            self.laws.forces(&sc.law_of, &self.r, &self.rdot, out);
+            self.laws.forces(&sc.law_of, r, rdot, out);
             let mut worst = (0.0, 0);
             for j in 0..nc {
-                let (f, l) = (sc.f[j], self.lambda[j]);
+                let (f, l) = (sc.f[j], lambda[j]);
                 sc.res[j] = l - f;
                 let tol = NEWTON_TOL * f.abs().max(l.abs()) + 1e-12;
                 let ratio = sc.res[j].abs() / tol;
@@ -1201,13 +1202,13 @@ impl CoupledSystem {
             if let Some(jinv) = &sc.jinv {
                 jinv.mul_into(&sc.res, &mut sc.step_l);
             }
-            for (j, l) in self.lambda.iter_mut().enumerate() {
+            for (j, l) in lambda.iter_mut().enumerate() {
                 *l -= sc.step_l[j / 4][j % 4];
             }
             it += 1;
         }
         self.last_iterations = it;
-        apply_forces(&self.lambda, sc);
+        apply_forces(lambda, sc);
         Ok(())
     }
 
