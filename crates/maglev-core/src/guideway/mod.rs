@@ -313,6 +313,7 @@ impl Guideway {
 
     /// [`Guideway::locate`], trying span `*hint` (and the next) first and leaving in `*hint`
     /// the span found: a point that moves along the route is found without a search.
+    #[inline(always)]
     pub fn locate_near(&self, x: f64, hint: &mut usize) -> Option<Location> {
         if !(x >= 0.0 && x <= self.total_length()) {
             return None;
