@@ -1,5 +1,8 @@
-//! Benchmarks of whole runs (the time loop only: model assembly and output are excluded).
-//! Figures are reported per simulated second in BENCHMARKS.md.
+//! Benchmarks of whole runs: the time loop and the run's summary, as `maglev run` spends them
+//! after building the model and checking the stability of its levitation (the vehicle's
+//! eigen-analysis, done before the timed part here as there; timed on its own as
+//! `odu_model_check`). Model assembly and output files are excluded. Figures are reported per
+//! simulated second in BENCHMARKS.md.
 
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
 use maglev_cli::scenario;
@@ -32,11 +35,25 @@ fn bench(c: &mut Criterion) {
         ("moving_force_60_spans_82s", Some("odu_route.toml"), &[]),
         ("odu_maglev_5.5s", None, &[]),
     ];
+    // The model as `maglev run` has it when its time loop starts: built, its derived figures
+    // (vehicle modes, the stability verdict) computed.
+    let checked = |file, sets| {
+        let m = model(file, sets);
+        m.derived();
+        m
+    };
     for (name, file, sets) in cases {
         g.bench_function(name, |b| {
-            b.iter_batched(|| model(file, sets), |m| m.run(), BatchSize::LargeInput)
+            b.iter_batched(|| checked(file, sets), |m| m.run(), BatchSize::LargeInput)
         });
     }
+    g.bench_function("odu_model_check", |b| {
+        b.iter_batched(
+            || model(None, &[]),
+            |m| m.derived().vehicle_modes.as_ref().map(|v| v.is_unstable()),
+            BatchSize::LargeInput,
+        )
+    });
     g.finish();
 }
 

@@ -771,19 +771,20 @@ impl Model {
         let first = &g.spans[st.spans.start];
         let last = &g.spans[st.spans.end - 1];
         let (x0, x1) = (first.start - hi, last.start + last.length - lo);
-        // Each load located once per vehicle position, for all the spans.
-        let mut at = Vec::with_capacity(loads.len());
+        // Each load located once per vehicle position (from where it was at the last), for all
+        // the spans.
+        let mut hints = vec![0; loads.len()];
+        let mut total = vec![0.0; infl.len()];
         let mut best = vec![0.0f64; infl.len()];
         let mut visit = |xr: f64| {
-            at.clear();
-            at.extend(loads.iter().map(|f| g.locate(xr + f.offset)));
-            for (b, sol) in best.iter_mut().zip(&infl) {
-                let total: f64 = loads
-                    .iter()
-                    .zip(&at)
-                    .map(|(f, loc)| f.force * loc.map_or(0.0, |l| g.static_deflection_at_location(sol, &l)))
-                    .sum();
-                *b = b.max(total);
+            total.iter_mut().for_each(|t| *t = 0.0);
+            for (f, hint) in loads.iter().zip(&mut hints) {
+                if let Some(l) = g.locate_near(xr + f.offset, hint) {
+                    g.add_static_deflections_at(&infl, &l, f.force, &mut total);
+                }
+            }
+            for (b, t) in best.iter_mut().zip(&total) {
+                *b = b.max(*t);
             }
         };
         let n = ((x1 - x0) / h).ceil().max(1.0);

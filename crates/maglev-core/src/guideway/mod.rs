@@ -520,11 +520,22 @@ impl Guideway {
     /// [`Guideway::static_deflection_at`] at a point already located (several solutions at
     /// one point locate it once).
     pub fn static_deflection_at_location(&self, sol: &StaticSolution, loc: &Location) -> f64 {
+        let mut out = [0.0];
+        self.add_static_deflections_at(std::slice::from_ref(sol), loc, 1.0, &mut out);
+        out[0]
+    }
+
+    /// Add `scale` times the deflection (m) at `loc` of every solution `sols[b]` to `out[b]`:
+    /// the point's shape functions and DOFs found once for all of them.
+    pub fn add_static_deflections_at(&self, sols: &[StaticSolution], loc: &Location, scale: f64, out: &mut [f64]) {
         let st = &self.structures[loc.structure];
         let n = beam::shape(loc.xi, loc.h);
-        (0..4)
-            .map(|a| st.free_index[2 * loc.element + a].map_or(0.0, |i| n[a] * sol.dofs[loc.structure][i]))
-            .sum()
+        let dofs = [0, 1, 2, 3].map(|a| st.free_index[2 * loc.element + a]);
+        for (o, sol) in out.iter_mut().zip(sols) {
+            let d = &sol.dofs[loc.structure];
+            let w: f64 = (0..4).map(|a| dofs[a].map_or(0.0, |i| n[a] * d[i])).sum();
+            *o += scale * w;
+        }
     }
 }
 
