@@ -696,7 +696,8 @@ impl Model {
                 let n = v.magnets.len();
                 let sys = &self.system;
                 row[c..c + n].copy_from_slice(&sys.r[..n]);
-                self.laws.currents(&sys.r[..n], &sys.rdot, &mut row[c + n..c + 2 * n]);
+                self.laws
+                    .currents(&sys.r[..n], &sys.rdot, &mut row[c + n..c + 2 * n]);
                 row[c + 2 * n..c + 3 * n].copy_from_slice(&sys.lambda[..n]);
                 c += 3 * n;
                 let b = vo + v.body_dof();

@@ -527,7 +527,13 @@ impl Guideway {
 
     /// Add `scale` times the deflection (m) at `loc` of every solution `sols[b]` to `out[b]`:
     /// the point's shape functions and DOFs found once for all of them.
-    pub fn add_static_deflections_at(&self, sols: &[StaticSolution], loc: &Location, scale: f64, out: &mut [f64]) {
+    pub fn add_static_deflections_at(
+        &self,
+        sols: &[StaticSolution],
+        loc: &Location,
+        scale: f64,
+        out: &mut [f64],
+    ) {
         let st = &self.structures[loc.structure];
         let n = beam::shape(loc.xi, loc.h);
         let dofs = [0, 1, 2, 3].map(|a| st.free_index[2 * loc.element + a]);

@@ -143,7 +143,10 @@ impl Model {
             })
         };
         let sys = &self.system;
-        if self.laws.all_within_limits(&sys.r, &sys.rdot, lev.max_gap, lev.max_current) {
+        if self
+            .laws
+            .all_within_limits(&sys.r, &sys.rdot, lev.max_gap, lev.max_current)
+        {
             return None;
         }
         for (j, law) in self.laws.laws().iter().enumerate() {

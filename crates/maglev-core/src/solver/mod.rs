@@ -627,6 +627,11 @@ struct Scratch {
     mu: Vec<f64>,
     row_g: Vec<f64>,
     rate_row_h: Vec<f64>,
+    /// Arena index of every coefficient of the runs on dense blocks, in `dense_at` order.
+    dense_index: Vec<usize>,
+    /// Each modal row's connectors (ranges into `row_conn_list`), for the row forces.
+    row_conns: Vec<(usize, usize)>,
+    row_conn_list: Vec<usize>,
     /// Coefficients of the runs on dense blocks, as last seen (their Schur part is kept while
     /// they stay the same).
     dense_coefs: Vec<f64>,
@@ -1090,19 +1095,18 @@ impl CoupledSystem {
             analyse_layout(&self.blocks, &self.block_of, conn, sc);
             sc.dense_valid = false;
         }
-        // The dense part of the Schur complement is kept while its coefficients stay the same.
-        let mut seen = 0;
+        // The dense part of the Schur complement is kept while its coefficients stay the same
+        // (compared in one pass over their arena indices).
         let same_dense = sc.dense_valid
-            && sc.dense_at.iter().all(|&(at, len)| {
-                let same = sc.dense_coefs[seen..seen + len] == conn.coefs[at..at + len];
-                seen += len;
-                same
-            });
+            && sc
+                .dense_index
+                .iter()
+                .zip(&sc.dense_coefs)
+                .fold(true, |same, (&i, &c)| same & (conn.coefs[i] == c));
         if !same_dense {
             sc.dense_coefs.clear();
-            for &(at, len) in &sc.dense_at {
-                sc.dense_coefs.extend_from_slice(&conn.coefs[at..at + len]);
-            }
+            sc.dense_coefs
+                .extend(sc.dense_index.iter().map(|&i| conn.coefs[i]));
             dense_schur(&self.blocks, &self.block_of, conn, sc);
             sc.dense_valid = true;
         }
@@ -1512,6 +1516,21 @@ fn analyse_layout(blocks: &[Block], block_of: &[usize], conn: &Connectors, sc: &
     let rate = sc.dense_rate_list.iter().map(|&i| &conn.rate_segs[i]);
     sc.dense_at.clear();
     sc.dense_at.extend(value.chain(rate).map(|sg| (sg.at, sg.len)));
+    sc.dense_index.clear();
+    sc.dense_index
+        .extend(sc.dense_at.iter().flat_map(|&(at, len)| at..at + len));
+    // Each row's connectors, ascending (for the row forces).
+    sc.row_conn_list.clear();
+    sc.row_conns.clear();
+    for r in 0..sc.rows.len() {
+        let a = sc.row_conn_list.len();
+        for (j, &(lo, hi)) in sc.conn_rows.iter().enumerate() {
+            for _ in sc.row_list[lo..hi].iter().filter(|&&i| i == r) {
+                sc.row_conn_list.push(j);
+            }
+        }
+        sc.row_conns.push((a, sc.row_conn_list.len()));
+    }
     sc.law_of.clear();
     sc.law_of.extend(conn.entries.iter().map(|e| e.law));
     for (v, n) in [
@@ -1773,11 +1792,9 @@ fn condense(blocks: &[Block], block_of: &[usize], conn: &Connectors, sc: &mut Sc
 /// `mu`: the summed force of the connectors on each modal row.
 #[inline(always)]
 fn row_forces(lambda: &[f64], sc: &mut Scratch) {
-    sc.mu.iter_mut().for_each(|m| *m = 0.0);
-    for (&(a, b), &l) in sc.conn_rows.iter().zip(lambda) {
-        for &i in &sc.row_list[a..b] {
-            sc.mu[i] += l;
-        }
+    // Row by row, its connectors in ascending order (each sum held in a register).
+    for (m, &(a, b)) in sc.mu.iter_mut().zip(&sc.row_conns) {
+        *m = sc.row_conn_list[a..b].iter().fold(0.0, |s, &j| s + lambda[j]);
     }
 }
 
