@@ -72,7 +72,10 @@ impl ColumnQuads {
                 fma4(&mut a[g], &col[g], s);
             }
         }
-        acc[..G].copy_from_slice(&a);
+        // Stored through an opaque copy of the destination, so that the caller reads the
+        // quads back from memory: left to see the stores, LLVM splits the last accumulators
+        // into scalar and two-wide parts to suit the caller's reads of single entries.
+        std::hint::black_box(acc)[..G].copy_from_slice(&a);
     }
 }
 
