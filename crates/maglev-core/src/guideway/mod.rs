@@ -430,6 +430,7 @@ impl Guideway {
         }
     }
 
+    #[inline(always)]
     fn add_interpolated(&self, loc: &Location, n: [f64; 4], out: &mut [f64]) {
         let st = &self.structures[loc.structure];
         let nm = st.n_modes();

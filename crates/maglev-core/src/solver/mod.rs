@@ -449,6 +449,21 @@ impl Connectors {
     }
 }
 
+/// `(x, v) <- R (x, v)` mode by mode, `R` the 2 x 2 free-vibration maps `r` (`[r00, r01, r10,
+/// r11]`, one entry per mode). The slices arrive as arguments, so the compiler knows they do not
+/// overlap and vectorises without run-time overlap checks.
+#[inline(always)]
+fn free_map(r: &[Vec<f64>; 4], x: &mut [f64], v: &mut [f64]) {
+    let len = x.len().min(v.len());
+    let (x, v) = (&mut x[..len], &mut v[..len]);
+    let (r00, r01, r10, r11) = (&r[0][..len], &r[1][..len], &r[2][..len], &r[3][..len]);
+    for i in 0..len {
+        let (xi, vi) = (x[i], v[i]);
+        x[i] = r00[i] * xi + r01[i] * vi;
+        v[i] = r10[i] * xi + r11[i] * vi;
+    }
+}
+
 /// Dot product with four accumulators (vectorises; fixed order, so deterministic).
 #[inline(always)]
 pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
@@ -866,6 +881,12 @@ impl CoupledSystem {
 
     fn sync_all(&mut self, with_a: bool) {
         for b in 0..self.blocks.len() {
+            // A block at rest has nothing to bring up to date (a long route's many spans).
+            let blk = &mut self.blocks[b];
+            if !blk.active && blk.at_rest {
+                blk.synced = self.step;
+                continue;
+            }
             self.advance(b, with_a);
         }
     }
@@ -910,12 +931,7 @@ impl CoupledSystem {
         while n > 0 {
             let r = if n >= stride { rs } else { r1 };
             n -= if n >= stride { stride } else { 1 };
-            let (r00, r01, r10, r11) = (&r[0][..len], &r[1][..len], &r[2][..len], &r[3][..len]);
-            for i in 0..len {
-                let (xi, vi) = (x[i], v[i]);
-                x[i] = r00[i] * xi + r01[i] * vi;
-                v[i] = r10[i] * xi + r11[i] * vi;
-            }
+            free_map(r, x, v);
             blk.a_stale = true;
         }
         if with_a && blk.a_stale {
