@@ -230,9 +230,7 @@ impl MagnetBank {
             laws,
         }
     }
-}
 
-impl MagnetBank {
     /// The laws, magnet by magnet.
     pub fn laws(&self) -> &[MagnetLaw] {
         &self.laws
@@ -271,29 +269,7 @@ impl MagnetBank {
         }
         ok
     }
-}
 
-impl ConnectorLaws for MagnetBank {
-    fn force(&self, k: usize, r: f64, rdot: f64) -> (f64, f64, f64) {
-        self.laws[k].force(r, rdot)
-    }
-
-    fn forces(&self, law: &[usize], r: &[f64], rdot: &[f64], out: (&mut [f64], &mut [f64], &mut [f64])) {
-        let n = law.len();
-        let in_order = n <= self.laws.len() && law.iter().enumerate().all(|(j, &k)| j == k);
-        if !(self.nonlinear && in_order) {
-            return forces_one_by_one(self, law, r, rdot, out);
-        }
-        #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU has AVX2, checked just above.
-            return unsafe { self.nonlinear_avx2(&r[..n], rdot, out) };
-        }
-        self.nonlinear(&r[..n], rdot, out)
-    }
-}
-
-impl MagnetBank {
     /// [`MagnetBank::nonlinear`] compiled for AVX2 (the same results bit for bit: no operation
     /// is fused or reordered).
     ///
@@ -327,6 +303,26 @@ impl MagnetBank {
                 (f[b + k], kr[b + k], kv[b + k]) = (fq[k], krq[k], kvq[k]);
             }
         }
+    }
+}
+
+impl ConnectorLaws for MagnetBank {
+    fn force(&self, k: usize, r: f64, rdot: f64) -> (f64, f64, f64) {
+        self.laws[k].force(r, rdot)
+    }
+
+    fn forces(&self, law: &[usize], r: &[f64], rdot: &[f64], out: (&mut [f64], &mut [f64], &mut [f64])) {
+        let n = law.len();
+        let in_order = n <= self.laws.len() && law.iter().enumerate().all(|(j, &k)| j == k);
+        if !(self.nonlinear && in_order) {
+            return forces_one_by_one(self, law, r, rdot, out);
+        }
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2, checked just above.
+            return unsafe { self.nonlinear_avx2(&r[..n], rdot, out) };
+        }
+        self.nonlinear(&r[..n], rdot, out)
     }
 }
 
@@ -420,6 +416,57 @@ mod tests {
         let (_, kr, kv) = nl.magnet_law(&op).force(0.00762, 0.0);
         let (_, lr, lv) = li.magnet_law(&li.operating_point(8000.0)).force(0.00762, 0.0);
         assert!((kr - lr).abs() < 1e-6 * kr.abs() && (kv - lv).abs() < 1e-9 * kv);
+    }
+
+    /// The bank's currents are each magnet's [`MagnetLaw::current`]; its quick limit check
+    /// passes a state within every limit and refers each single violation (a closed, a lost
+    /// or a non-finite gap, a non-finite rate, too much current) to the detailed check.
+    #[test]
+    fn magnet_bank_currents_and_limit_check() {
+        let lev = odu(ForceLaw::Nonlinear);
+        let laws: Vec<MagnetLaw> = (0..5)
+            .map(|k| lev.magnet_law(&lev.operating_point(7000.0 + 300.0 * k as f64)))
+            .collect();
+        let bank = MagnetBank::new(laws.clone());
+        let gap = [0.0070, 0.0076, 0.0081, 0.0150, 0.0001];
+        let rate = [0.01, 0.0, -0.02, 0.3, -2.0];
+        let mut cur = [f64::NAN; 5];
+        bank.currents(&gap, &rate, &mut cur);
+        for j in 0..5 {
+            assert_eq!(cur[j], laws[j].current(gap[j], rate[j]), "magnet {j}");
+        }
+        // The last magnet's current is cut to zero (a gap closing fast).
+        assert_eq!(cur[4], 0.0);
+        let (max_gap, max_current) = (lev.max_gap, lev.max_current);
+        let fine = [0.0070, 0.0076, 0.0081, 0.0079, 0.0075];
+        let still = [0.0; 5];
+        assert!(bank.all_within_limits(&fine, &still, max_gap, max_current));
+        let i_max = cur.iter().copied().fold(0.0, f64::max);
+        assert!(
+            i_max < max_current,
+            "the cases stay below the current limit: {i_max} A"
+        );
+        let faults: [(usize, f64, f64); 6] = [
+            (1, 0.0, 0.0),
+            (2, -1e-4, 0.0),
+            (3, max_gap * 1.01, 0.0),
+            (0, f64::NAN, 0.0),
+            (4, 0.0076, f64::INFINITY),
+            // A gap opening fast: the controller asks for more current than the limit.
+            (2, 0.0079, 1e3),
+        ];
+        for (j, g, r) in faults {
+            let (mut gap, mut rate) = (fine, still);
+            (gap[j], rate[j]) = (g, r);
+            assert!(
+                !bank.all_within_limits(&gap, &rate, max_gap, max_current),
+                "magnet {j}: gap {g}, rate {r}"
+            );
+        }
+        // Another law: always the detailed check.
+        let paper = odu(ForceLaw::Paper);
+        let bank = MagnetBank::new(vec![paper.magnet_law(&paper.operating_point(8000.0)); 5]);
+        assert!(!bank.all_within_limits(&fine, &still, max_gap, max_current));
     }
 
     /// The bank's one-pass evaluation gives every magnet's own law bit for bit: gaps about the

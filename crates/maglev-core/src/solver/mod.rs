@@ -642,17 +642,15 @@ struct Scratch {
     mu: Vec<f64>,
     row_g: Vec<f64>,
     rate_row_h: Vec<f64>,
-    /// Arena index of every coefficient of the runs on dense blocks, in `dense_at` order.
-    dense_index: Vec<usize>,
     /// Each modal row's connectors (ranges into `row_conn_list`), for the row forces.
     row_conns: Vec<(usize, usize)>,
     row_conn_list: Vec<usize>,
     /// Coefficients of the runs on dense blocks, as last seen (their Schur part is kept while
     /// they stay the same).
     dense_coefs: Vec<f64>,
-    /// Where the runs on dense blocks are in the arena (offset, length), value runs then rate
-    /// runs: what `dense_coefs` is a copy of.
-    dense_at: Vec<(usize, usize)>,
+    /// Where those coefficients are in the arena, value runs then rate runs, entry by entry:
+    /// what `dense_coefs` is a copy of.
+    dense_index: Vec<usize>,
     /// `gd`, `hd`, `yd_*` hold the dense Schur part of `dense_coefs` under the current layout.
     dense_valid: bool,
     /// Dense part of the Schur complement: `Gd_jk = ad_j . S^{-1} ad_k`, `Hd_jk = addot_j . S^{-1} ad_k`,
@@ -1530,11 +1528,9 @@ fn analyse_layout(blocks: &[Block], block_of: &[usize], conn: &Connectors, sc: &
     }
     let value = sc.dense_list.iter().map(|&i| &conn.segs[i]);
     let rate = sc.dense_rate_list.iter().map(|&i| &conn.rate_segs[i]);
-    sc.dense_at.clear();
-    sc.dense_at.extend(value.chain(rate).map(|sg| (sg.at, sg.len)));
     sc.dense_index.clear();
     sc.dense_index
-        .extend(sc.dense_at.iter().flat_map(|&(at, len)| at..at + len));
+        .extend(value.chain(rate).flat_map(|sg| sg.at..sg.at + sg.len));
     // Each row's connectors, ascending (for the row forces).
     sc.row_conn_list.clear();
     sc.row_conns.clear();
