@@ -41,6 +41,13 @@ impl ColumnQuads {
     /// `cols` entries).
     #[inline(always)]
     pub fn mul_into(&self, x: &[f64], acc: &mut [Quad]) {
+        self.mul_parts_into(&[x], acc)
+    }
+
+    /// [`ColumnQuads::mul_into`] with `x` given in consecutive parts (the first part's entries
+    /// multiply the first columns, and so on), so that it need not be copied together.
+    #[inline(always)]
+    pub fn mul_parts_into(&self, x: &[&[f64]], acc: &mut [Quad]) {
         match self.groups {
             1 => self.mul_fixed::<1>(x, acc),
             2 => self.mul_fixed::<2>(x, acc),
@@ -53,7 +60,8 @@ impl ColumnQuads {
             g => {
                 let acc = &mut acc[..g];
                 acc.iter_mut().for_each(|q| *q = [0.0; 4]);
-                for (col, &s) in self.data.chunks_exact(g).zip(&x[..self.cols]) {
+                let xs = x.iter().flat_map(|p| p.iter()).take(self.cols);
+                for (col, &s) in self.data.chunks_exact(g).zip(xs) {
                     for (a, c) in acc.iter_mut().zip(col) {
                         fma4(a, c, s);
                     }
@@ -62,15 +70,20 @@ impl ColumnQuads {
         }
     }
 
-    /// [`ColumnQuads::mul_into`] with the group count known, so the accumulators stay in
-    /// registers (the same sums in the same order).
+    /// [`ColumnQuads::mul_parts_into`] with the group count known, so the accumulators stay
+    /// in registers (the same sums in the same order).
     #[inline(always)]
-    fn mul_fixed<const G: usize>(&self, x: &[f64], acc: &mut [Quad]) {
+    fn mul_fixed<const G: usize>(&self, x: &[&[f64]], acc: &mut [Quad]) {
         let mut a = [[0.0; 4]; G];
-        for (col, &s) in self.data.chunks_exact(G).zip(&x[..self.cols]) {
-            for g in 0..G {
-                fma4(&mut a[g], &col[g], s);
+        let mut data = &self.data[..self.cols * G];
+        for part in x {
+            let n = part.len().min(data.len() / G);
+            for (col, &s) in data[..n * G].chunks_exact(G).zip(&part[..n]) {
+                for g in 0..G {
+                    fma4(&mut a[g], &col[g], s);
+                }
             }
+            data = &data[n * G..];
         }
         // Stored through an opaque copy of the destination, so that the caller reads the
         // quads back from memory: left to see the stores, LLVM splits the last accumulators
@@ -109,6 +122,14 @@ mod tests {
             }
             for r in rows..4 * m.groups {
                 assert_eq!(acc[r / 4][r % 4], 0.0, "{rows} rows, padding row {r}");
+            }
+            // The same product with `x` in two parts, split anywhere.
+            for split in [0, 1, cols / 2, cols] {
+                let (x1, x2) = x.split_at(split);
+                let mut parts = vec![[f64::NAN; 4]; m.groups];
+                m.mul_parts_into(&[x1, x2], &mut parts);
+                let bits = |a: &[Quad]| a.iter().flatten().map(|v| v.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&parts), bits(&acc), "{rows} rows, split at {split}");
             }
         }
     }

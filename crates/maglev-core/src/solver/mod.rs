@@ -189,8 +189,6 @@ enum Kind {
         pck: ColumnQuads,
         /// Scratch for `pck [v~ | x~]`.
         pck_acc: Vec<Quad>,
-        /// Scratch `[v~ | x~]` (predicted velocities and displacements).
-        vx: Vec<f64>,
         /// S^{-1} f for the force `f_seen` last applied to the block.
         pf: Vec<f64>,
         f_seen: Vec<f64>,
@@ -751,7 +749,6 @@ impl CoupledSystem {
                     Kind::Dense {
                         pck_acc: vec![[0.0; 4]; pck.groups],
                         pck,
-                        vx: vec![0.0; 2 * len],
                         pf: vec![0.0; len],
                         f_seen: vec![f64::NAN; len],
                         m,
@@ -1029,7 +1026,6 @@ impl CoupledSystem {
                     p,
                     pck,
                     pck_acc,
-                    vx,
                     pf,
                     f_seen,
                     ..
@@ -1040,9 +1036,7 @@ impl CoupledSystem {
                             *pf = dot(pr, f);
                         }
                     }
-                    vx[..len].copy_from_slice(vt);
-                    vx[len..].copy_from_slice(xt);
-                    pck.mul_into(vx, pck_acc);
+                    pck.mul_parts_into(&[vt, xt], pck_acc);
                     for (i, (a0, pf)) in a0.iter_mut().zip(pf.iter()).enumerate() {
                         *a0 = pf - pck_acc[i / 4][i % 4];
                     }
