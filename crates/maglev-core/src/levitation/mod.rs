@@ -506,6 +506,19 @@ mod tests {
                     assert_eq!(bits(got), bits(want), "{law:?} case {j}: {got:?} vs {want:?}");
                 }
             }
+            // The portable pass too (`forces` takes the AVX2 one on CPUs that have it).
+            if law == ForceLaw::Nonlinear {
+                let (mut f, mut kr, mut kv) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+                bank.nonlinear(&r, &rd, (&mut f, &mut kr, &mut kv));
+                for j in 0..n {
+                    let want = laws[j].force(r[j], rd[j]);
+                    assert_eq!(
+                        [f[j], kr[j], kv[j]].map(f64::to_bits),
+                        [want.0, want.1, want.2].map(f64::to_bits),
+                        "portable pass, case {j}"
+                    );
+                }
+            }
         }
     }
 }
