@@ -16,10 +16,7 @@ use serde_json::{json, Value};
 pub fn check(args: &ScenarioArgs, as_json: bool, allow_unstable: bool) -> Result<Outcome> {
     let built = commands::load(args).and_then(|loaded| {
         let model = commands::build(&loaded)?;
-        let unstable = model
-            .derived()
-            .vehicle_modes
-            .as_ref()
+        let unstable = commands::maglev_modes(&model)
             .and_then(|vm| commands::instability(vm, &loaded.source).filter(|_| !allow_unstable));
         match unstable {
             Some(e) => Err(e),

@@ -380,13 +380,11 @@ pub fn run_signal(rec: &Record) -> Option<std::result::Result<Signal, String>> {
             n -= 1;
         }
     }
+    accel.truncate(n);
     Some(
         sample_rate_from_times(&time[..n])
             .map(|fs| Signal {
-                values: {
-                    accel.truncate(n);
-                    accel
-                },
+                values: accel,
                 fs,
                 rate_source: "output interval of the run".into(),
             })

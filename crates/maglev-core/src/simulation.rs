@@ -286,10 +286,11 @@ impl Model {
             }
         }
         let dt = run.time_step;
-        let mut system = if magnet_laws.is_empty() {
+        let laws = MagnetBank::new(magnet_laws);
+        let mut system = if laws.is_empty() {
             CoupledSystem::new(blocks, spring_laws, dt, stride as u64)
         } else {
-            CoupledSystem::new(blocks, MagnetBank::new(magnet_laws.clone()), dt, stride as u64)
+            CoupledSystem::new(blocks, laws.clone(), dt, stride as u64)
         };
         for (i, g) in gravity.iter().enumerate() {
             system.f_ext[vehicle_offset + i] = *g;
@@ -322,7 +323,7 @@ impl Model {
             stride: stride as u64,
             n_steps,
             operating_points,
-            laws: MagnetBank::new(magnet_laws),
+            laws,
             magnet_points,
             midspan,
             mode_peaks,
@@ -523,7 +524,7 @@ impl Model {
                 }
                 if !rewritten {
                     sys.connectors.clear();
-                    let g0 = self.laws.laws().first().map_or(0.0, |l| l.nominal_gap());
+                    let g0 = self.laws.nominal_gap();
                     for (j, p) in self.magnet_points.iter().enumerate() {
                         sys.connectors.begin(g0, j);
                         sys.connectors.term(self.vehicle_offset + j, -1.0);
@@ -554,10 +555,9 @@ impl Model {
     /// Run, calling `observer` about every 1% of the duration.
     pub fn run_with(mut self, mut observer: impl FnMut(Progress)) -> RunOutput {
         let channels = self.channels();
-        let mut data = Vec::with_capacity(channels.len() * (self.n_steps / self.stride + 2) as usize);
-        let mut row = vec![0.0; channels.len()];
-        self.snapshot(&mut row);
-        data.extend_from_slice(&row);
+        let width = channels.len();
+        let mut data = Vec::with_capacity(width * (self.n_steps / self.stride + 2) as usize);
+        self.append_row(&mut data, width);
         let mut failure = self.check_failure();
         let report_every = (self.n_steps / 100).max(1);
         let dt = self.scenario.run.time_step;
@@ -578,10 +578,8 @@ impl Model {
             to_row -= 1;
             if to_row == 0 || failure.is_some() {
                 to_row = self.stride;
-                // Written in place; a row that is not finite everywhere is dropped.
-                let at = data.len();
-                data.resize(at + row.len(), 0.0);
-                self.snapshot(&mut data[at..]);
+                // A row that is not finite everywhere is dropped.
+                let at = self.append_row(&mut data, width);
                 if !data[at..].iter().fold(true, |ok, v| ok & v.is_finite()) {
                     data.truncate(at);
                 }
@@ -657,6 +655,15 @@ impl Model {
                 self.system.put_to_rest(s);
             }
         }
+    }
+
+    /// Append the current output row (`width` channels) to `data`, written in place; returns
+    /// where it starts.
+    fn append_row(&mut self, data: &mut Vec<f64>, width: usize) -> usize {
+        let at = data.len();
+        data.resize(at + width, 0.0);
+        self.snapshot(&mut data[at..]);
+        at
     }
 
     fn snapshot(&mut self, row: &mut [f64]) {
@@ -741,15 +748,11 @@ impl Model {
                 .iter()
                 .map(|s| s.length.to_bits())
                 .collect();
-            let values = match done.iter().find(|(k, _)| *k == key) {
-                Some((_, v)) => v.clone(),
-                None => {
-                    let v = self.static_midspan_deflections_of(st, &loads, lo, hi, h);
-                    done.push((key, v.clone()));
-                    v
-                }
-            };
-            out[st.spans.clone()].copy_from_slice(&values);
+            let i = done.iter().position(|(k, _)| *k == key).unwrap_or_else(|| {
+                done.push((key, self.static_midspan_deflections_of(st, &loads, lo, hi, h)));
+                done.len() - 1
+            });
+            out[st.spans.clone()].copy_from_slice(&done[i].1);
         }
         out
     }

@@ -514,16 +514,11 @@ impl Guideway {
 
     /// Deflection (m, downward) at `x` of a static solution.
     pub fn static_deflection_at(&self, sol: &StaticSolution, x: f64) -> f64 {
-        self.locate(x)
-            .map_or(0.0, |loc| self.static_deflection_at_location(sol, &loc))
-    }
-
-    /// [`Guideway::static_deflection_at`] at a point already located (several solutions at
-    /// one point locate it once).
-    pub fn static_deflection_at_location(&self, sol: &StaticSolution, loc: &Location) -> f64 {
-        let mut out = [0.0];
-        self.add_static_deflections_at(std::slice::from_ref(sol), loc, 1.0, &mut out);
-        out[0]
+        let mut w = [0.0];
+        if let Some(loc) = self.locate(x) {
+            self.add_static_deflections_at(std::slice::from_ref(sol), &loc, 1.0, &mut w);
+        }
+        w[0]
     }
 
     /// Add `scale` times the deflection (m) at `loc` of every solution `sols[b]` to `out[b]`:

@@ -236,6 +236,21 @@ impl MagnetBank {
         &self.laws
     }
 
+    /// Number of magnets.
+    pub fn len(&self) -> usize {
+        self.laws.len()
+    }
+
+    /// Whether the bank has no magnet.
+    pub fn is_empty(&self) -> bool {
+        self.laws.is_empty()
+    }
+
+    /// Nominal gap g0 (m), the same for every magnet (0 for an empty bank).
+    pub fn nominal_gap(&self) -> f64 {
+        self.laws.first().map_or(0.0, |l| l.nominal_gap())
+    }
+
     /// Coil currents (A) of magnets `0..gap.len()` at gaps `gap` (m) and gap rates `rate`
     /// (m/s): [`MagnetLaw::current`] of each, in one pass for the nonlinear law.
     pub fn currents(&self, gap: &[f64], rate: &[f64], out: &mut [f64]) {

@@ -67,12 +67,12 @@ impl Model {
         // The magnet: the one Newton could not settle, else the first with a non-finite gap
         // or force, else the one farthest from the nominal gap.
         let sys = &self.system;
-        let g0 = self.laws.laws().first().map_or(0.0, |l| l.nominal_gap());
+        let g0 = self.laws.nominal_gap();
         let bad = |j: usize| !(sys.r[j].is_finite() && sys.rdot[j].is_finite() && sys.lambda[j].is_finite());
         let j = match e {
             StepError::NotConverged { connector, .. } => *connector,
-            _ => (0..self.laws.laws().len()).find(|&j| bad(j)).unwrap_or_else(|| {
-                (0..self.laws.laws().len())
+            _ => (0..self.laws.len()).find(|&j| bad(j)).unwrap_or_else(|| {
+                (0..self.laws.len())
                     .max_by(|&a, &b| (sys.r[a] - g0).abs().total_cmp(&(sys.r[b] - g0).abs()))
                     .unwrap_or(0)
             }),
@@ -150,8 +150,7 @@ impl Model {
             return None;
         }
         for (j, law) in self.laws.laws().iter().enumerate() {
-            let gap = self.system.r[j];
-            let rate = self.system.rdot[j];
+            let (gap, rate) = (sys.r[j], sys.rdot[j]);
             if !(gap.is_finite() && rate.is_finite()) {
                 return fail(
                     j,

@@ -1037,8 +1037,8 @@ impl CoupledSystem {
                         }
                     }
                     pck.mul_parts_into(&[vt, xt], pck_acc);
-                    for (i, (a0, pf)) in a0.iter_mut().zip(pf.iter()).enumerate() {
-                        *a0 = pf - pck_acc[i / 4][i % 4];
+                    for ((a0, pf), p) in a0.iter_mut().zip(pf.iter()).zip(pck_acc.as_flattened()) {
+                        *a0 = pf - p;
                     }
                 }
             }
@@ -1214,8 +1214,8 @@ impl CoupledSystem {
             if let Some(jinv) = &sc.jinv {
                 jinv.mul_into(&sc.res, &mut sc.step_l);
             }
-            for (j, l) in lambda.iter_mut().enumerate() {
-                *l -= sc.step_l[j / 4][j % 4];
+            for (l, s) in lambda.iter_mut().zip(sc.step_l.as_flattened()) {
+                *l -= s;
             }
             it += 1;
         }
@@ -1737,8 +1737,12 @@ fn dense_schur(blocks: &[Block], block_of: &[usize], conn: &Connectors, sc: &mut
 /// [`compliance`] call: the modal part from its rows, the dense part from its Schur products.
 #[inline(always)]
 fn linear_response(j: usize, sc: &Scratch) -> (f64, f64) {
-    let mut g = sc.gd_l[j / 4][j % 4];
-    let mut h = if sc.dense_rate { sc.hd_l[j / 4][j % 4] } else { 0.0 };
+    let mut g = sc.gd_l.as_flattened()[j];
+    let mut h = if sc.dense_rate {
+        sc.hd_l.as_flattened()[j]
+    } else {
+        0.0
+    };
     if let Some(s) = sc.simple.get(j) {
         if s.row != NONE {
             g += sc.row_g[s.row];
@@ -1885,8 +1889,8 @@ fn apply_forces(lambda: &[f64], sc: &mut Scratch) {
     }
     for (st, len, q) in &sc.yd_blocks {
         q.mul_into(lambda, &mut sc.yd_l);
-        for (i, a) in sc.a0[*st..st + len].iter_mut().enumerate() {
-            *a -= sc.yd_l[i / 4][i % 4];
+        for (a, y) in sc.a0[*st..st + len].iter_mut().zip(sc.yd_l.as_flattened()) {
+            *a -= y;
         }
     }
 }
