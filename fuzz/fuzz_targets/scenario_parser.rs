@@ -6,7 +6,9 @@
 use libfuzzer_sys::fuzz_target;
 use maglev_cli::scenario::{self, ScenarioErrors};
 use maglev_core::diagnostics::{self, Derived};
-use maglev_core::simulation::{Model, Scenario};
+use maglev_core::model::Model;
+use maglev_core::scenario::Scenario;
+use maglev_core::simulation::Simulation;
 use maglev_core::vehicle::Vehicle;
 
 /// Inputs beyond these sizes are valid but slow (dense eigenproblems, long loops); the fuzzer
@@ -49,6 +51,6 @@ fuzz_target!(|data: &[u8]| {
     };
     let d = Derived::of(&model);
     let _ = diagnostics::warnings(&model, &d, &Default::default());
-    let out = model.run();
+    let out = Simulation::new(model).run();
     assert!(out.record.data.iter().all(|v| v.is_finite()), "non-finite row");
 });

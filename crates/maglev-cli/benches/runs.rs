@@ -6,7 +6,8 @@
 
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
 use maglev_cli::scenario;
-use maglev_core::simulation::Model;
+use maglev_core::model::Model;
+use maglev_core::simulation::Simulation;
 
 fn model(file: Option<&str>, sets: &[&str]) -> Model {
     let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
@@ -44,9 +45,22 @@ fn bench(c: &mut Criterion) {
     };
     for (name, file, sets) in cases {
         g.bench_function(name, |b| {
-            b.iter_batched(|| checked(file, sets), |m| m.run(), BatchSize::LargeInput)
+            b.iter_batched(
+                || checked(file, sets),
+                |m| Simulation::new(m).run(),
+                BatchSize::LargeInput,
+            )
         });
     }
+    // The ODU run on the portable code path: the gain of the AVX2 path (one dispatch per step,
+    // `solver::kernels::Simd`) shows as the difference, so that losing it cannot go unseen.
+    g.bench_function("odu_maglev_5.5s_portable", |b| {
+        b.iter_batched(
+            || checked(None, &[]),
+            |m| Simulation::new(m).portable().run(),
+            BatchSize::LargeInput,
+        )
+    });
     g.bench_function("odu_model_check", |b| {
         b.iter_batched(
             || model(None, &[]),

@@ -7,8 +7,9 @@ use crate::output::num;
 use crate::scenario::ScenarioErrors;
 use crate::ScenarioArgs;
 use anyhow::Result;
-use maglev_core::diagnostics::{Derived, Warning, MIN_STEPS_PER_PERIOD};
-use maglev_core::simulation::Model;
+use maglev_core::diagnostics::{Warning, MIN_STEPS_PER_PERIOD};
+use maglev_core::model::Derived;
+use maglev_core::model::Model;
 use maglev_core::vehicle::{Vehicle, G};
 use serde_json::{json, Value};
 
@@ -33,7 +34,7 @@ pub fn check(args: &ScenarioArgs, as_json: bool, allow_unstable: bool) -> Result
         }
     };
     let d = model.derived();
-    let warnings = model.warnings();
+    let warnings = maglev_core::diagnostics::warnings(&model);
     if as_json {
         let v = report_json(&loaded, &model, d, &warnings);
         println!("{}", serde_json::to_string_pretty(&v)?);

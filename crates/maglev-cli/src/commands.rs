@@ -1,6 +1,6 @@
 //! The subcommands: thin wrappers that load a scenario, call the library and write results.
 
-use crate::output::{num, write_csv, write_json, Staging};
+use crate::output::{num, write_csv, write_json, write_table, Staging};
 use crate::parquet_file::write_parquet;
 use crate::progress::RunProgress;
 use crate::ride_cmd::RunRide;
@@ -9,8 +9,9 @@ use crate::ScenarioArgs;
 use anyhow::{anyhow, Result};
 use maglev_core::guideway::Support;
 use maglev_core::levitation::OperatingPoint;
+use maglev_core::model::{Model, ModelError};
 use maglev_core::paper;
-use maglev_core::simulation::{Model, ModelError, RunOutput};
+use maglev_core::simulation::{RunOutput, Simulation};
 use maglev_core::vehicle::modes::VehicleModes;
 use serde_json::{json, Value};
 use std::path::PathBuf;
@@ -155,14 +156,14 @@ pub fn run(
     }
     let target = out.unwrap_or_else(|| PathBuf::from(&loaded.scenario.name));
     let staging = Staging::new(&target, force)?;
-    for w in model.warnings() {
+    for w in maglev_core::diagnostics::warnings(&model) {
         eprintln!("warning: {w}");
     }
     let ops = model.operating_points.clone();
     let modes = modes_json(&loaded, &model);
     let started = std::time::Instant::now();
     let progress = RunProgress::new(loaded.scenario.run.duration, quiet);
-    let res = model.run_with(|p| progress.update(p));
+    let res = Simulation::new(model).run_with(|p| progress.update(p));
     progress.finish();
     let wall = started.elapsed().as_secs_f64();
     if format != Format::Parquet {
@@ -308,8 +309,8 @@ pub fn modes(args: &ScenarioArgs, as_json: bool, shapes: Option<PathBuf>) -> Res
     let freqs = &model.derived().guideway_hz;
     if let Some(path) = &shapes {
         let (xs, vals, fr) = g.sampled_mode_shapes(4);
-        let mut channels = vec!["x".to_string()];
-        channels.extend(
+        let mut names = vec!["x".to_string()];
+        names.extend(
             fr.iter()
                 .enumerate()
                 .map(|(i, f)| format!("mode_{}_{:.3}Hz", i + 1, f)),
@@ -319,7 +320,7 @@ pub fn modes(args: &ScenarioArgs, as_json: bool, shapes: Option<PathBuf>) -> Res
             data.push(*x);
             data.extend(vals.iter().map(|m| m[p]));
         }
-        write_csv(path, &maglev_core::simulation::Record { channels, data })?;
+        write_table(path, &names, &data)?;
     }
     if as_json {
         println!("{}", serde_json::to_string_pretty(&modes_json(&loaded, &model))?);

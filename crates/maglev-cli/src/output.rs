@@ -111,12 +111,19 @@ impl Drop for Staging {
 
 /// Write a record as CSV: header, then one row per output instant (shortest round-trip decimal).
 pub fn write_csv(path: &Path, rec: &Record) -> Result<()> {
+    write_table(path, &rec.names(), &rec.data)
+}
+
+/// Write a table as CSV: the header `names`, then `data` row by row (row-major, one value per
+/// name; shortest round-trip decimal).
+pub fn write_table(path: &Path, names: &[impl AsRef<str>], data: &[f64]) -> Result<()> {
     let f = std::fs::File::create(path).with_context(|| format!("cannot create {}", path.display()))?;
     let mut w = std::io::BufWriter::new(f);
-    writeln!(w, "{}", rec.channels.join(","))?;
-    let n = rec.channels.len();
+    let header: Vec<&str> = names.iter().map(|n| n.as_ref()).collect();
+    writeln!(w, "{}", header.join(","))?;
+    let n = names.len();
     let mut line = String::new();
-    for row in rec.data.chunks_exact(n) {
+    for row in data.chunks_exact(n) {
         line.clear();
         for (i, v) in row.iter().enumerate() {
             if i > 0 {

@@ -22,8 +22,8 @@ pub fn write_parquet(path: &Path, rec: &Record, metadata: &[(&str, &str)]) -> Re
     let fields = rec
         .channels
         .iter()
-        .map(|name| {
-            Type::primitive_type_builder(name, PhysicalType::DOUBLE)
+        .map(|ch| {
+            Type::primitive_type_builder(&ch.name, PhysicalType::DOUBLE)
                 .with_repetition(Repetition::REQUIRED)
                 .build()
                 .map(Arc::new)

@@ -13,7 +13,8 @@ use anyhow::{Context, Result};
 use maglev_core::guideway::Support;
 use maglev_core::levitation::ForceLaw;
 use maglev_core::ride::RideAssessment;
-use maglev_core::simulation::{RunOutput, Scenario};
+use maglev_core::scenario::Scenario;
+use maglev_core::simulation::RunOutput;
 use maglev_core::vehicle::Vehicle;
 use serde_json::Value;
 use std::fmt::Write as _;
@@ -42,20 +43,16 @@ pub fn write_run_extras(
     files.push("summary.json".to_string());
     if let Some(a) = ride.assessment() {
         // frequency (Hz), one-sided PSD in (m/s^2)^2/Hz and in g^2/Hz.
-        let psd = maglev_core::simulation::Record {
-            channels: ["frequency_hz", "psd_m2_s4_per_hz", "psd_g2_per_hz"]
-                .map(String::from)
-                .to_vec(),
-            data: (a
-                .psd
-                .frequency_hz
-                .iter()
-                .zip(&a.psd.density)
-                .zip(&a.psd_g2.density))
-            .flat_map(|((f, g), g2)| [*f, *g, *g2])
-            .collect(),
-        };
-        crate::output::write_csv(&staging.path("psd.csv"), &psd)?;
+        let data: Vec<f64> = (a
+            .psd
+            .frequency_hz
+            .iter()
+            .zip(&a.psd.density)
+            .zip(&a.psd_g2.density))
+        .flat_map(|((f, g), g2)| [*f, *g, *g2])
+        .collect();
+        let names = ["frequency_hz", "psd_m2_s4_per_hz", "psd_g2_per_hz"];
+        crate::output::write_table(&staging.path("psd.csv"), &names, &data)?;
         files.push("psd.csv".to_string());
     }
     let why_no_ride = match ride {

@@ -13,6 +13,7 @@ use crate::commands::Outcome;
 use crate::output::num;
 use crate::scenario::Loaded;
 use anyhow::{anyhow, Context, Result};
+use maglev_core::model::Quantity;
 use maglev_core::ride::{
     assess, Axis, CriterionResult, LimitCurve, RideAssessment, RideError, WelchOptions, Window, PEAK_LIMIT_G,
 };
@@ -371,8 +372,8 @@ fn csv_error(file: &str, e: csv::Error) -> anyhow::Error {
 /// vehicle has no body (moving forces). A failed run may end with one extra row at the
 /// failure instant, off the output grid: it is left out.
 pub fn run_signal(rec: &Record) -> Option<std::result::Result<Signal, String>> {
-    let mut accel = rec.column("body_accel")?;
-    let time = rec.column("time").unwrap_or_default();
+    let mut accel = rec.column_of(Quantity::BodyAccel, 0)?;
+    let time = rec.column_of(Quantity::Time, 0).unwrap_or_default();
     let mut n = accel.len().min(time.len());
     if n >= 3 {
         let dt = time[1] - time[0];
@@ -790,15 +791,19 @@ mod tests {
 
     #[test]
     fn failed_run_extra_row_is_dropped() {
+        use maglev_core::model::Channel;
         let rec = Record {
-            channels: vec!["time".into(), "body_accel".into()],
+            channels: vec![
+                Channel::new(Quantity::Time, 0),
+                Channel::new(Quantity::BodyAccel, 0),
+            ],
             data: vec![0.0, 1.0, 0.01, 2.0, 0.02, 3.0, 0.025, 4.0],
         };
         let s = run_signal(&rec).unwrap().unwrap();
         assert_eq!(s.values, vec![1.0, 2.0, 3.0]);
         assert!((s.fs - 100.0).abs() < 1e-9);
         let rec = Record {
-            channels: vec!["time".into()],
+            channels: vec![Channel::new(Quantity::Time, 0)],
             data: vec![0.0],
         };
         assert!(run_signal(&rec).is_none());

@@ -8,7 +8,7 @@ use maglev_core::guideway::{GuidewaySpec, Section, Support};
 use maglev_core::levitation::{ForceLaw, Levitation};
 use maglev_core::motion::SpeedProfile;
 use maglev_core::problem::Checker;
-use maglev_core::simulation::{RunSettings, Scenario};
+use maglev_core::scenario::{RunSettings, Scenario};
 use maglev_core::vehicle::{
     Bogie, CarBody, MaglevVehicle, Magnet, PointForce, SecondarySpring, SpringDamping, SprungMass, Vehicle,
 };

@@ -21,7 +21,8 @@ use crate::output::{write_csv, write_json, Staging};
 use crate::scenario::{self, ScenarioErrors};
 use crate::ScenarioArgs;
 use anyhow::{anyhow, bail, Context, Result};
-use maglev_core::simulation::{Model, ModelError};
+use maglev_core::model::{Model, ModelError};
+use maglev_core::simulation::Simulation;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::collections::{HashMap, HashSet};
@@ -69,7 +70,7 @@ pub struct SweepArgs {
     /// Runs in parallel (default: RAYON_NUM_THREADS if set, else one per core).
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
     pub jobs: Option<u16>,
-    /// Also keep each run's timeseries.csv and summary.json in runs/<run>/.
+    /// Also keep each run's timeseries.csv and summary.json in `runs/<run>/`.
     #[arg(long)]
     pub keep_series: bool,
     /// Run only the I-th (from 1) of N interleaved parts of the grid (the runs with
@@ -301,7 +302,7 @@ fn run_point_inner(b: &Base, run: usize) -> Result<RunRow> {
         }
     }
     let ops = model.operating_points.clone();
-    let res = model.run();
+    let res = Simulation::new(model).run();
     let summary = summary_json(&loaded, &res, &ops);
     if let Some(dir) = &b.series {
         let d = dir.join(run.to_string());

@@ -4,7 +4,8 @@
 //! that starts never records a non-finite value and a failure names its magnet.
 
 use maglev_cli::scenario::{self, ScenarioErrors, KEYS};
-use maglev_core::simulation::{Model, ModelError};
+use maglev_core::model::{Model, ModelError};
+use maglev_core::simulation::Simulation;
 use maglev_core::vehicle::Vehicle;
 use proptest::prelude::*;
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -106,7 +107,7 @@ fn exercise(base: usize, sets: &[String]) {
                 return;
             }
         };
-        let out = model.run();
+        let out = Simulation::new(model).run();
         assert!(
             out.record.data.iter().all(|v| v.is_finite()),
             "non-finite value recorded (sets {sets:?})"

@@ -11,9 +11,12 @@ mod common;
 
 use common::*;
 use maglev_core::guideway::{Guideway, GuidewaySpec, Support};
+use maglev_core::levitation::MagnetLaw;
 use maglev_core::levitation::{ForceLaw, Levitation};
+use maglev_core::model::{static_shares, Model};
 use maglev_core::motion::SpeedProfile;
-use maglev_core::simulation::{static_shares, Model, RunOutput, RunSettings, Scenario};
+use maglev_core::scenario::{RunSettings, Scenario};
+use maglev_core::simulation::{RunOutput, Simulation};
 use maglev_core::solver::{BlockSpec, CoupledSystem};
 use maglev_core::vehicle::modes::vehicle_modes;
 use maglev_core::vehicle::{
@@ -119,7 +122,7 @@ fn scenario(gw: GuidewaySpec, motion: SpeedProfile, duration: f64, dt: f64, out_
 
 /// Single magnet under a mass `m` on rigid ground: 1-DOF dense block (u up), gravity in
 /// `f_ext`, one connector `r = g0 - u` (gap), at its static equilibrium.
-fn single_magnet_at_rest(m: f64, lev: &Levitation, dt: f64) -> CoupledSystem {
+fn single_magnet_at_rest(m: f64, lev: &Levitation, dt: f64) -> CoupledSystem<Vec<MagnetLaw>> {
     let op = lev.operating_point(m * G);
     let law = lev.magnet_law(&op);
     let block = BlockSpec::Dense {
@@ -127,10 +130,10 @@ fn single_magnet_at_rest(m: f64, lev: &Levitation, dt: f64) -> CoupledSystem {
         c: DMatrix::zeros(1, 1),
         k: DMatrix::zeros(1, 1),
     };
-    let mut sys = CoupledSystem::new(vec![block], vec![Box::new(law)], dt, 1);
+    let mut sys = CoupledSystem::new(vec![block], vec![law], dt, 1);
     sys.f_ext[0] = -m * G;
-    sys.connectors.begin(lev.nominal_gap, 0);
-    sys.connectors.term(0, -1.0);
+    sys.edit_connectors().begin(lev.nominal_gap, 0);
+    sys.edit_connectors().term(0, -1.0);
     sys.solve_static().expect("static equilibrium");
     sys
 }
@@ -163,7 +166,7 @@ fn single_magnet_static_equilibrium() {
     assert!((op.bias_current - i0).abs() <= 1e-12 * i0);
     assert_eq!(lev.nominal_gap, G0);
     let sys = single_magnet_at_rest(m, &lev, 1e-4);
-    let (f, gap) = (sys.lambda[0], sys.r[0]);
+    let (f, gap) = (sys.lambda()[0], sys.r()[0]);
     println!("static force {f} N (m g = {}), gap {gap} m", m * G);
     assert!((f - m * G).abs() <= 1e-9 * m * G, "force {f}");
     assert!((gap - G0).abs() <= 1e-9 * G0, "gap {gap}");
@@ -271,7 +274,7 @@ fn vehicle_static_equilibrium_rigid() {
     let model = Model::new(s).expect("model builds");
     let sum_ops: f64 = model.operating_points.iter().map(|o| o.static_force).sum();
     assert!((sum_ops - w).abs() <= 1e-9 * w, "shares {sum_ops} vs {w}");
-    let out = model.run();
+    let out = Simulation::new(model).run();
     assert!(out.failure.is_none());
     let mut sum = 0.0;
     for j in 1..=12 {
@@ -325,7 +328,7 @@ fn parked_on_flexible_span_stays_put() {
     let model =
         Model::new(scenario(gw.clone(), constant_speed(start, 0.0), 1.0, 1e-3, 1e-3)).expect("model builds");
     let ops = model.operating_points.clone();
-    let out = model.run();
+    let out = Simulation::new(model).run();
     assert!(out.failure.is_none(), "{:?}", out.failure);
     assert_at_rest(&out, "flexible span");
     let mid = column(&out, "deflection_mid_1");

@@ -1240,7 +1240,7 @@ fn one_mode_and_many_mode_vehicle_accelerations_differ() {
 /// slowest mode's envelope `w0 exp(-zeta omega_1 t)` crosses 1 nm.
 #[test]
 fn spans_left_behind_come_to_rest_only_when_negligible() {
-    use maglev_core::simulation::REST_DEFLECTION;
+    use maglev_core::model::REST_DEFLECTION;
     let s = odu_section();
     let zeta = 0.02;
     let v = 20.0;

@@ -20,7 +20,7 @@ use super::TableRow;
 use crate::scenario::{Loaded, KEYS};
 use anyhow::{anyhow, Result};
 use maglev_core::guideway::Guideway;
-use maglev_core::simulation::Scenario;
+use maglev_core::scenario::Scenario;
 use maglev_core::vehicle::Vehicle;
 use serde::{Deserialize, Serialize};
 use serde_json::json;

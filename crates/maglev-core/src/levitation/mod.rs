@@ -17,7 +17,13 @@
 //!   so small motions are held only by the higher-order terms.
 
 use crate::problem::Checker;
-use crate::solver::{forces_one_by_one, ConnectorLaw, ConnectorLaws};
+
+mod bank;
+mod lanes;
+mod law;
+
+pub use bank::MagnetBank;
+pub use law::MagnetLaw;
 
 /// Which magnet force law to use.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -92,17 +98,7 @@ impl Levitation {
 
     /// The connector law of a magnet with operating point `op`.
     pub fn magnet_law(&self, op: &OperatingPoint) -> MagnetLaw {
-        MagnetLaw {
-            law: self.force_law,
-            c: self.magnet_constant,
-            g0: self.nominal_gap,
-            i0: op.bias_current,
-            kp: self.proportional_gain,
-            kd: self.derivative_gain,
-            f0: op.static_force,
-            k_lin: op.stiffness,
-            c_lin: op.damping,
-        }
+        MagnetLaw::new(self, op)
     }
 }
 
@@ -125,255 +121,11 @@ pub struct OperatingPoint {
     pub damping: f64,
 }
 
-/// Force law of one magnet as a connector: `lambda` = attractive force (N), `r` = gap (m).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct MagnetLaw {
-    law: ForceLaw,
-    c: f64,
-    g0: f64,
-    i0: f64,
-    kp: f64,
-    kd: f64,
-    f0: f64,
-    k_lin: f64,
-    c_lin: f64,
-}
-
-impl MagnetLaw {
-    /// Nominal gap g0 (m).
-    pub fn nominal_gap(&self) -> f64 {
-        self.g0
-    }
-    /// Coil current (A) at gap `gap` (m) and gap rate `rate` (m/s); for the linearized and
-    /// paper laws, the current of the nonlinear law that gives the same force.
-    pub fn current(&self, gap: f64, rate: f64) -> f64 {
-        match self.law {
-            ForceLaw::Nonlinear => (self.i0 + self.kp * (gap - self.g0) + self.kd * rate).max(0.0),
-            _ => {
-                let (f, _, _) = self.force(gap, rate);
-                gap.max(0.0) * (f.max(0.0) / self.c).sqrt()
-            }
-        }
-    }
-}
-
-impl ConnectorLaw for MagnetLaw {
-    fn force(&self, r: f64, rdot: f64) -> (f64, f64, f64) {
-        // Keep the law finite for a closed gap; the model reports the failure.
-        let g = r.max(1e-6 * self.g0);
-        match self.law {
-            ForceLaw::Nonlinear => {
-                let i = self.i0 + self.kp * (g - self.g0) + self.kd * rdot;
-                if i <= 0.0 {
-                    return (0.0, 0.0, 0.0);
-                }
-                let f = self.c * i * i / (g * g);
-                let df_di = 2.0 * self.c * i / (g * g);
-                (f, df_di * self.kp - 2.0 * f / g, df_di * self.kd)
-            }
-            ForceLaw::Linearized => (
-                self.f0 + self.k_lin * (r - self.g0) + self.c_lin * rdot,
-                self.k_lin,
-                self.c_lin,
-            ),
-            ForceLaw::Paper => {
-                let e = g - self.g0;
-                let a = self.c * self.kp * self.kp;
-                let b = self.c * self.kd * self.kd;
-                let g2 = g * g;
-                let fs = a * e * e.abs() / g2;
-                let fd = b * rdot * rdot.abs() / g2;
-                let f = self.f0 + fs + fd;
-                (
-                    f,
-                    2.0 * a * e.abs() / g2 - 2.0 * (fs + fd) / g,
-                    2.0 * b * rdot.abs() / g2,
-                )
-            }
-        }
-    }
-}
-
-/// The laws of a vehicle's magnets, field by field: when all follow the nonlinear law (the
-/// default) and connector `j` uses law `j`, the solver's per-iteration evaluation of all
-/// magnets is one branch-free pass that vectorises. The results are those of
-/// [`MagnetLaw::force`] magnet by magnet, bit for bit (the same operations in the same order).
-#[derive(Debug, Clone)]
-pub struct MagnetBank {
-    laws: Vec<MagnetLaw>,
-    /// Whether every law is the nonlinear one.
-    nonlinear: bool,
-    /// The parameters four magnets at a time (the last quad padded with the last law).
-    quads: Vec<LawQuad>,
-}
-
-impl MagnetBank {
-    /// The bank of `laws`, law `k` at index `k`.
-    pub fn new(laws: Vec<MagnetLaw>) -> Self {
-        let quads = (0..laws.len().div_ceil(4))
-            .map(|q| {
-                let law = |k: usize| laws[(4 * q + k).min(laws.len() - 1)];
-                let lanes = |f: fn(&MagnetLaw) -> f64| [0, 1, 2, 3].map(|k| f(&law(k)));
-                LawQuad {
-                    c: lanes(|l| l.c),
-                    g0: lanes(|l| l.g0),
-                    g_min: lanes(|l| 1e-6 * l.g0),
-                    i0: lanes(|l| l.i0),
-                    kp: lanes(|l| l.kp),
-                    kd: lanes(|l| l.kd),
-                }
-            })
-            .collect();
-        Self {
-            nonlinear: laws.iter().all(|l| l.law == ForceLaw::Nonlinear),
-            quads,
-            laws,
-        }
-    }
-
-    /// The laws, magnet by magnet.
-    pub fn laws(&self) -> &[MagnetLaw] {
-        &self.laws
-    }
-
-    /// Number of magnets.
-    pub fn len(&self) -> usize {
-        self.laws.len()
-    }
-
-    /// Whether the bank has no magnet.
-    pub fn is_empty(&self) -> bool {
-        self.laws.is_empty()
-    }
-
-    /// Nominal gap g0 (m), the same for every magnet (0 for an empty bank).
-    pub fn nominal_gap(&self) -> f64 {
-        self.laws.first().map_or(0.0, |l| l.nominal_gap())
-    }
-
-    /// Coil currents (A) of magnets `0..gap.len()` at gaps `gap` (m) and gap rates `rate`
-    /// (m/s): [`MagnetLaw::current`] of each, in one pass for the nonlinear law.
-    pub fn currents(&self, gap: &[f64], rate: &[f64], out: &mut [f64]) {
-        let n = gap.len();
-        if !self.nonlinear {
-            for (j, o) in out[..n].iter_mut().enumerate() {
-                *o = self.laws[j].current(gap[j], rate[j]);
-            }
-            return;
-        }
-        for ((o, l), (&g, &r)) in out[..n].iter_mut().zip(&self.laws).zip(gap.iter().zip(rate)) {
-            let i = l.i0 + l.kp * (g - l.g0) + l.kd * r;
-            *o = if i > 0.0 { i } else { 0.0 };
-        }
-    }
-
-    /// Whether every magnet `0..gap.len()` of a bank of nonlinear laws is plainly within the
-    /// limits: finite gap rate, gap in `(0, max_gap]` (m), current at most `max_current` (A).
-    /// `false` says only "look closer" (and is the answer for the other laws).
-    pub fn all_within_limits(&self, gap: &[f64], rate: &[f64], max_gap: f64, max_current: f64) -> bool {
-        let n = gap.len();
-        if !self.nonlinear || n > self.laws.len() || rate.len() < n {
-            return false;
-        }
-        let mut ok = true;
-        for (l, (&g, &r)) in self.laws.iter().zip(gap.iter().zip(rate)) {
-            let i = l.i0 + l.kp * (g - l.g0) + l.kd * r;
-            // Each comparison is false for a NaN; a current <= max_current (> 0) stays so
-            // when cut at zero.
-            ok &= (g > 0.0) & (g <= max_gap) & (r.abs() < f64::INFINITY) & (i <= max_current);
-        }
-        ok
-    }
-
-    /// [`MagnetBank::nonlinear`] compiled for AVX2 (the same results bit for bit: no operation
-    /// is fused or reordered).
-    ///
-    /// # Safety
-    /// The CPU must have AVX2.
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    unsafe fn nonlinear_avx2(&self, r: &[f64], rdot: &[f64], out: (&mut [f64], &mut [f64], &mut [f64])) {
-        self.nonlinear(r, rdot, out)
-    }
-
-    /// The nonlinear law of magnets `0..r.len()`, in one pass.
-    #[inline(always)]
-    fn nonlinear(&self, r: &[f64], rdot: &[f64], out: (&mut [f64], &mut [f64], &mut [f64])) {
-        let n = r.len();
-        let (f, kr, kv) = out;
-        for (q, p) in self.quads.iter().enumerate() {
-            let b = 4 * q;
-            if b >= n {
-                break;
-            }
-            let m = (n - b).min(4);
-            // Lanes past the last magnet repeat its law at the nominal gap (discarded); the
-            // copies are lane by lane, so that whole quads need no call to memcpy.
-            let (mut rq, mut vq) = (p.g0, [0.0; 4]);
-            for k in 0..m {
-                (rq[k], vq[k]) = (r[b + k], rdot[b + k]);
-            }
-            let (fq, krq, kvq) = p.nonlinear(rq, vq);
-            for k in 0..m {
-                (f[b + k], kr[b + k], kv[b + k]) = (fq[k], krq[k], kvq[k]);
-            }
-        }
-    }
-}
-
-impl ConnectorLaws for MagnetBank {
-    fn force(&self, k: usize, r: f64, rdot: f64) -> (f64, f64, f64) {
-        self.laws[k].force(r, rdot)
-    }
-
-    fn forces(&self, law: &[usize], r: &[f64], rdot: &[f64], out: (&mut [f64], &mut [f64], &mut [f64])) {
-        let n = law.len();
-        let in_order = n <= self.laws.len() && law.iter().enumerate().all(|(j, &k)| j == k);
-        if !(self.nonlinear && in_order) {
-            return forces_one_by_one(self, law, r, rdot, out);
-        }
-        #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU has AVX2, checked just above.
-            return unsafe { self.nonlinear_avx2(&r[..n], rdot, out) };
-        }
-        self.nonlinear(&r[..n], rdot, out)
-    }
-}
-
-/// Four magnets' nonlinear-law parameters, lane by lane.
-#[derive(Debug, Clone, Copy)]
-struct LawQuad {
-    c: [f64; 4],
-    g0: [f64; 4],
-    /// `1e-6 g0` (m): the smallest gap the law is evaluated at.
-    g_min: [f64; 4],
-    i0: [f64; 4],
-    kp: [f64; 4],
-    kd: [f64; 4],
-}
-
-impl LawQuad {
-    /// [`MagnetLaw::force`] of the four magnets, nonlinear law, statement by statement over
-    /// the lanes (so each is one vector operation), its branches as selects: `max` as a
-    /// comparison gives the same value, a NaN gap included, `g_min` being positive.
-    #[inline(always)]
-    fn nonlinear(&self, r: [f64; 4], rdot: [f64; 4]) -> ([f64; 4], [f64; 4], [f64; 4]) {
-        let lanes = |f: &dyn Fn(usize) -> f64| -> [f64; 4] { [f(0), f(1), f(2), f(3)] };
-        let g = lanes(&|k| if r[k] > self.g_min[k] { r[k] } else { self.g_min[k] });
-        let i = lanes(&|k| self.i0[k] + self.kp[k] * (g[k] - self.g0[k]) + self.kd[k] * rdot[k]);
-        let f = lanes(&|k| self.c[k] * i[k] * i[k] / (g[k] * g[k]));
-        let df_di = lanes(&|k| 2.0 * self.c[k] * i[k] / (g[k] * g[k]));
-        let kr = lanes(&|k| df_di[k] * self.kp[k] - 2.0 * f[k] / g[k]);
-        let kv = lanes(&|k| df_di[k] * self.kd[k]);
-        let on = |x: [f64; 4]| lanes(&|k| if i[k] <= 0.0 { 0.0 } else { x[k] });
-        (on(f), on(kr), on(kv))
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::solver::kernels::Simd;
+    use crate::solver::{ConnectorLaw, ConnectorLaws};
 
     fn odu(law: ForceLaw) -> Levitation {
         Levitation {
@@ -513,7 +265,7 @@ mod tests {
             let (r, rd): (Vec<f64>, Vec<f64>) = cases.iter().copied().unzip();
             for order in [(0..n).collect::<Vec<_>>(), (0..n).rev().collect()] {
                 let (mut f, mut kr, mut kv) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-                bank.forces(&order, &r, &rd, (&mut f, &mut kr, &mut kv));
+                bank.trials(&order, &r, &rd, 1e-3, (&mut f, &mut kr, &mut kv));
                 for j in 0..n {
                     let want = laws[order[j]].force(r[j], rd[j]);
                     let got = (f[j], kr[j], kv[j]);
@@ -521,17 +273,19 @@ mod tests {
                     assert_eq!(bits(got), bits(want), "{law:?} case {j}: {got:?} vs {want:?}");
                 }
             }
-            // The portable pass too (`forces` takes the AVX2 one on CPUs that have it).
+            // The vectorised pass compiled both ways (the time loop runs it inside `Simd::run`).
             if law == ForceLaw::Nonlinear {
-                let (mut f, mut kr, mut kv) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-                bank.nonlinear(&r, &rd, (&mut f, &mut kr, &mut kv));
-                for j in 0..n {
-                    let want = laws[j].force(r[j], rd[j]);
-                    assert_eq!(
-                        [f[j], kr[j], kv[j]].map(f64::to_bits),
-                        [want.0, want.1, want.2].map(f64::to_bits),
-                        "portable pass, case {j}"
-                    );
+                for simd in [Simd::detect(), Simd::portable()] {
+                    let (mut f, mut kr, mut kv) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+                    simd.run(|| bank.nonlinear_pass(&r, &rd, (&mut f, &mut kr, &mut kv)));
+                    for j in 0..n {
+                        let want = laws[j].force(r[j], rd[j]);
+                        assert_eq!(
+                            [f[j], kr[j], kv[j]].map(f64::to_bits),
+                            [want.0, want.1, want.2].map(f64::to_bits),
+                            "{simd:?} pass, case {j}"
+                        );
+                    }
                 }
             }
         }

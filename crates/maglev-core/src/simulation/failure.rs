@@ -2,7 +2,9 @@
 //! current past `levitation.max_current`, a non-finite state, a step that did not converge.
 //! Each names the magnet, where it is on the guideway, the quantity and its value.
 
-use super::Model;
+use crate::interaction::Laws;
+use crate::levitation::MagnetBank;
+use crate::model::Model;
 use crate::solver::StepError;
 use crate::vehicle::Vehicle;
 
@@ -34,167 +36,172 @@ impl std::fmt::Display for Failure {
     }
 }
 
-impl Model {
-    /// Where magnet `j` (from 0) is at time `t`: "magnet 3 (x = 12.345 m, span 1)".
-    fn magnet_where(&self, j: usize, t: f64) -> String {
-        let x = self.scenario.motion.position(t)
-            + self.magnet_points[j].offsets.iter().sum::<f64>() / self.magnet_points[j].offsets.len() as f64;
-        let on = match self.guideway.locate(x) {
-            Some(l) => format!("span {}", l.span + 1),
-            None if x < 0.0 => "approach".into(),
-            None => "past the guideway".into(),
-        };
-        format!("magnet {} (x = {x:.3} m, {on})", j + 1)
+/// The magnets' laws of a model (an empty bank for other vehicles).
+fn bank(model: &Model) -> Option<&MagnetBank> {
+    match model.system().laws() {
+        Laws::Magnets(b) => Some(b),
+        Laws::Springs(_) => None,
     }
+}
 
-    /// The failure of a time step that could not be taken, at `t` (s).
-    pub(super) fn step_failure(&self, e: &StepError, t: f64) -> Failure {
-        let position = self.scenario.motion.position(t);
-        let Vehicle::Maglev(..) = &self.scenario.vehicle else {
-            let quantity = match e {
-                StepError::NotConverged { .. } => "convergence",
-                _ => "state",
-            };
-            return Failure {
-                time: t,
-                position,
-                magnet: None,
-                quantity,
-                value: f64::NAN,
-                reason: e.to_string(),
-            };
+/// Where magnet `j` (from 0) is at time `t`: "magnet 3 (x = 12.345 m, span 1)".
+fn magnet_where(model: &Model, j: usize, t: f64) -> String {
+    let x = model.scenario.motion.position(t) + model.interaction().magnets()[j].centre();
+    let on = match model.guideway.locate(x) {
+        Some(l) => format!("span {}", l.span + 1),
+        None if x < 0.0 => "approach".into(),
+        None => "past the guideway".into(),
+    };
+    format!("magnet {} (x = {x:.3} m, {on})", j + 1)
+}
+
+/// The failure of a time step that could not be taken, at `t` (s).
+pub(crate) fn step_failure(model: &Model, e: &StepError, t: f64) -> Failure {
+    let position = model.scenario.motion.position(t);
+    let Vehicle::Maglev(..) = &model.scenario.vehicle else {
+        let quantity = match e {
+            StepError::NotConverged { .. } => "convergence",
+            _ => "state",
         };
-        // The magnet: the one Newton could not settle, else the first with a non-finite gap
-        // or force, else the one farthest from the nominal gap.
-        let sys = &self.system;
-        let g0 = self.laws.nominal_gap();
-        let bad = |j: usize| !(sys.r[j].is_finite() && sys.rdot[j].is_finite() && sys.lambda[j].is_finite());
-        let j = match e {
-            StepError::NotConverged { connector, .. } => *connector,
-            _ => (0..self.laws.len()).find(|&j| bad(j)).unwrap_or_else(|| {
-                (0..self.laws.len())
-                    .max_by(|&a, &b| (sys.r[a] - g0).abs().total_cmp(&(sys.r[b] - g0).abs()))
-                    .unwrap_or(0)
-            }),
-        };
-        let (quantity, value, what) = match e {
-            // C (I / gap)^2 grows without bound as the gap closes: Newton fails just before
-            // the magnet strikes the guideway. Say so rather than blame the solver.
-            // sys.r and sys.rdot are those of the last converged step; the gap they head for
-            // at the failed step tells a closing gap from a solver failure.
-            StepError::NotConverged {
-                iterations, residual, ..
-            } if sys.r[j] + sys.rdot[j] * sys.dt() < 0.1 * g0 => (
-                "gap",
-                sys.r[j] + sys.rdot[j] * sys.dt(),
-                format!(
-                    "air gap closing (gap = {:.4} mm at the last converged step, closing at {:.1} mm/s, below a tenth of the nominal gap at this step): the magnet strikes the guideway and its force diverges (no convergence in {iterations} Newton iterations, force residual {residual:.4e} N)",
-                    sys.r[j] * 1e3,
-                    -sys.rdot[j] * 1e3
-                ),
-            ),
-            StepError::NotConverged {
-                iterations, residual, ..
-            } => (
-                "convergence",
-                *residual,
-                format!(
-                    "levitation force did not converge in {iterations} Newton iterations (force residual {residual:.4e} N, gap = {:.4} mm at the last converged step): reduce run.time_step",
-                    sys.r[j] * 1e3
-                ),
-            ),
-            StepError::NonFinite { .. } => (
-                "state",
-                f64::NAN,
-                format!(
-                    "state became non-finite (gap = {} m, force = {} N): the levitation diverged",
-                    sys.r[j], sys.lambda[j]
-                ),
-            ),
-            StepError::Singular { .. } => (
-                "convergence",
-                f64::NAN,
-                format!("the coupled step matrix became singular (gap = {:.4} mm)", sys.r[j] * 1e3),
-            ),
-        };
-        Failure {
+        return Failure {
             time: t,
             position,
+            magnet: None,
+            quantity,
+            value: f64::NAN,
+            reason: e.to_string(),
+        };
+    };
+    // The magnet: the one Newton could not settle, else the first with a non-finite gap
+    // or force, else the one farthest from the nominal gap.
+    let sys = model.system();
+    let (r, rdot, lambda) = (sys.r(), sys.rdot(), sys.lambda());
+    let n = bank(model).map_or(0, |b| b.len());
+    let g0 = bank(model).map_or(0.0, |b| b.nominal_gap());
+    let bad = |j: usize| !(r[j].is_finite() && rdot[j].is_finite() && lambda[j].is_finite());
+    let j = match e {
+        StepError::NotConverged { connector, .. } => *connector,
+        _ => (0..n).find(|&j| bad(j)).unwrap_or_else(|| {
+            (0..n)
+                .max_by(|&a, &b| (r[a] - g0).abs().total_cmp(&(r[b] - g0).abs()))
+                .unwrap_or(0)
+        }),
+    };
+    let (quantity, value, what) = match e {
+        // C (I / gap)^2 grows without bound as the gap closes: Newton fails just before
+        // the magnet strikes the guideway. Say so rather than blame the solver.
+        // sys.r and sys.rdot are those of the last converged step; the gap they head for
+        // at the failed step tells a closing gap from a solver failure.
+        StepError::NotConverged {
+            iterations, residual, ..
+        } if r[j] + rdot[j] * sys.dt() < 0.1 * g0 => (
+            "gap",
+            r[j] + rdot[j] * sys.dt(),
+            format!(
+                "air gap closing (gap = {:.4} mm at the last converged step, closing at {:.1} mm/s, below a tenth of the nominal gap at this step): the magnet strikes the guideway and its force diverges (no convergence in {iterations} Newton iterations, force residual {residual:.4e} N)",
+                r[j] * 1e3,
+                -rdot[j] * 1e3
+            ),
+        ),
+        StepError::NotConverged {
+            iterations, residual, ..
+        } => (
+            "convergence",
+            *residual,
+            format!(
+                "levitation force did not converge in {iterations} Newton iterations (force residual {residual:.4e} N, gap = {:.4} mm at the last converged step): reduce run.time_step",
+                r[j] * 1e3
+            ),
+        ),
+        StepError::NonFinite { .. } => (
+            "state",
+            f64::NAN,
+            format!(
+                "state became non-finite (gap = {} m, force = {} N): the levitation diverged",
+                r[j], lambda[j]
+            ),
+        ),
+        StepError::Singular { .. } => (
+            "convergence",
+            f64::NAN,
+            format!("the coupled step matrix became singular (gap = {:.4} mm)", r[j] * 1e3),
+        ),
+    };
+    Failure {
+        time: t,
+        position,
+        magnet: Some(j + 1),
+        quantity,
+        value,
+        reason: format!("{}: {what}", magnet_where(model, j, t)),
+    }
+}
+
+pub(crate) fn check_failure(model: &Model) -> Option<Failure> {
+    let Vehicle::Maglev(_, lev) = &model.scenario.vehicle else {
+        return None;
+    };
+    let t = model.system().time();
+    let fail = |j: usize, quantity, value, what: String| {
+        Some(Failure {
+            time: t,
+            position: model.scenario.motion.position(t),
             magnet: Some(j + 1),
             quantity,
             value,
-            reason: format!("{}: {what}", self.magnet_where(j, t)),
+            reason: format!("{}: {what}", magnet_where(model, j, t)),
+        })
+    };
+    let sys = model.system();
+    let bank = bank(model)?;
+    if bank.all_within_limits(sys.r(), sys.rdot(), lev.max_gap, lev.max_current) {
+        return None;
+    }
+    for (j, law) in bank.laws().iter().enumerate() {
+        let (gap, rate) = (sys.r()[j], sys.rdot()[j]);
+        if !(gap.is_finite() && rate.is_finite()) {
+            return fail(
+                j,
+                "state",
+                f64::NAN,
+                format!("non-finite air gap ({gap} m, rate {rate} m/s)"),
+            );
+        }
+        if gap <= 0.0 {
+            return fail(
+                j,
+                "gap",
+                gap,
+                format!(
+                    "air gap closed (gap = {:.4} mm): the magnet strikes the guideway",
+                    gap * 1e3
+                ),
+            );
+        }
+        if gap > lev.max_gap {
+            return fail(
+                j,
+                "gap",
+                gap,
+                format!(
+                    "lost levitation (gap = {:.4} mm exceeds levitation.max_gap = {:.4} mm)",
+                    gap * 1e3,
+                    lev.max_gap * 1e3
+                ),
+            );
+        }
+        let i = law.current(gap, rate);
+        if i.is_nan() || i > lev.max_current {
+            return fail(
+                j,
+                "current",
+                i,
+                format!(
+                    "current {i:.3} A exceeds levitation.max_current = {} A",
+                    lev.max_current
+                ),
+            );
         }
     }
-
-    pub(super) fn check_failure(&self) -> Option<Failure> {
-        let Vehicle::Maglev(_, lev) = &self.scenario.vehicle else {
-            return None;
-        };
-        let t = self.system.time;
-        let fail = |j: usize, quantity, value, what: String| {
-            Some(Failure {
-                time: t,
-                position: self.scenario.motion.position(t),
-                magnet: Some(j + 1),
-                quantity,
-                value,
-                reason: format!("{}: {what}", self.magnet_where(j, t)),
-            })
-        };
-        let sys = &self.system;
-        if self
-            .laws
-            .all_within_limits(&sys.r, &sys.rdot, lev.max_gap, lev.max_current)
-        {
-            return None;
-        }
-        for (j, law) in self.laws.laws().iter().enumerate() {
-            let (gap, rate) = (sys.r[j], sys.rdot[j]);
-            if !(gap.is_finite() && rate.is_finite()) {
-                return fail(
-                    j,
-                    "state",
-                    f64::NAN,
-                    format!("non-finite air gap ({gap} m, rate {rate} m/s)"),
-                );
-            }
-            if gap <= 0.0 {
-                return fail(
-                    j,
-                    "gap",
-                    gap,
-                    format!(
-                        "air gap closed (gap = {:.4} mm): the magnet strikes the guideway",
-                        gap * 1e3
-                    ),
-                );
-            }
-            if gap > lev.max_gap {
-                return fail(
-                    j,
-                    "gap",
-                    gap,
-                    format!(
-                        "lost levitation (gap = {:.4} mm exceeds levitation.max_gap = {:.4} mm)",
-                        gap * 1e3,
-                        lev.max_gap * 1e3
-                    ),
-                );
-            }
-            let i = law.current(gap, rate);
-            if i.is_nan() || i > lev.max_current {
-                return fail(
-                    j,
-                    "current",
-                    i,
-                    format!(
-                        "current {i:.3} A exceeds levitation.max_current = {} A",
-                        lev.max_current
-                    ),
-                );
-            }
-        }
-        None
-    }
+    None
 }

@@ -1,7 +1,161 @@
-//! Dense matrix-vector products of the time step, laid out for SIMD: a matrix is stored by
-//! columns in groups of four rows (`[f64; 4]`), so `A x` is a sequence of four-wide
-//! multiply-adds held in registers. Each entry is summed column by column in a fixed order, so
-//! results do not depend on the instruction set the code was compiled for.
+//! The numerical kernels of the time step, and the one place where the step is dispatched to
+//! code compiled for AVX2.
+//!
+//! Everything here is plain arithmetic on slices, written so that it vectorises, with every sum
+//! in a fixed order: the results do not depend on the instruction set the code was compiled for
+//! (no operation is fused into a multiply-add or reordered), which the tests check bit for bit.
+//!
+//! Dense matrix-vector products are laid out for SIMD: a matrix is stored by columns in groups
+//! of four rows (`[f64; 4]`), so `A x` is a sequence of four-wide multiply-adds held in
+//! registers.
+//!
+//! ## AVX2
+//! [`Simd::run`] runs a closure as code compiled for AVX2 when the CPU has it (four-wide vectors
+//! instead of two). It covers what the closure's body inlines: the time loop wraps each whole
+//! step (the interaction's update and the solver step) in it once, and the functions of the
+//! step are marked `#[inline(always)]` so that they are compiled into it. The benchmark
+//! `odu_maglev_5.5s_portable` times the same run on the portable path, so that a lost
+//! annotation shows as a lost gain rather than silently.
+
+/// Which code a step runs as: compiled for AVX2 (when the CPU has it) or portable. The results
+/// are the same bit for bit.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Simd {
+    avx2: bool,
+}
+
+impl Simd {
+    /// AVX2 if this CPU has it, else portable.
+    pub fn detect() -> Self {
+        #[cfg(target_arch = "x86_64")]
+        let avx2 = std::arch::is_x86_feature_detected!("avx2");
+        #[cfg(not(target_arch = "x86_64"))]
+        let avx2 = false;
+        Self { avx2 }
+    }
+    /// Portable code only (for comparison and tests).
+    pub fn portable() -> Self {
+        Self { avx2: false }
+    }
+    /// Whether [`Simd::run`] takes the AVX2 path.
+    pub fn is_avx2(self) -> bool {
+        self.avx2
+    }
+    /// Run `f`, compiled for AVX2 if this is the AVX2 path.
+    #[inline(always)]
+    pub fn run<R>(self, f: impl FnOnce() -> R) -> R {
+        #[cfg(target_arch = "x86_64")]
+        if self.avx2 {
+            // SAFETY: `avx2` is true only when the CPU has AVX2 (`Simd::detect`).
+            return unsafe { in_avx2(f) };
+        }
+        f()
+    }
+}
+
+/// `f()` compiled for AVX2.
+///
+/// # Safety
+/// The CPU must have AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn in_avx2<R>(f: impl FnOnce() -> R) -> R {
+    f()
+}
+
+/// Dot product with four accumulators (vectorises; fixed order, so deterministic).
+#[inline(always)]
+pub fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len().min(b.len());
+    let (a, b) = (&a[..n], &b[..n]);
+    let mut acc = [0.0; 4];
+    let ca = a.chunks_exact(4);
+    let cb = b.chunks_exact(4);
+    let (ra, rb) = (ca.remainder(), cb.remainder());
+    for (x, y) in ca.zip(cb) {
+        acc[0] += x[0] * y[0];
+        acc[1] += x[1] * y[1];
+        acc[2] += x[2] * y[2];
+        acc[3] += x[3] * y[3];
+    }
+    let mut s = (acc[0] + acc[2]) + (acc[1] + acc[3]);
+    for (x, y) in ra.iter().zip(rb) {
+        s += x * y;
+    }
+    s
+}
+
+/// `(a . x, a . y)` in one pass, four accumulators each (the order of [`dot`]).
+#[inline(always)]
+pub fn dot2(a: &[f64], x: &[f64], y: &[f64]) -> (f64, f64) {
+    let n = a.len().min(x.len()).min(y.len());
+    let (a, x, y) = (&a[..n], &x[..n], &y[..n]);
+    let mut p = [0.0; 4];
+    let mut q = [0.0; 4];
+    let (ca, cx, cy) = (a.chunks_exact(4), x.chunks_exact(4), y.chunks_exact(4));
+    let (ra, rx, ry) = (ca.remainder(), cx.remainder(), cy.remainder());
+    for ((a, x), y) in ca.zip(cx).zip(cy) {
+        for k in 0..4 {
+            p[k] += a[k] * x[k];
+            q[k] += a[k] * y[k];
+        }
+    }
+    let (mut s, mut t) = ((p[0] + p[2]) + (p[1] + p[3]), (q[0] + q[2]) + (q[1] + q[3]));
+    for ((a, x), y) in ra.iter().zip(rx).zip(ry) {
+        s += a * x;
+        t += a * y;
+    }
+    (s, t)
+}
+
+/// `y += alpha x`.
+#[inline(always)]
+pub fn axpy(alpha: f64, x: &[f64], y: &mut [f64]) {
+    let n = x.len().min(y.len());
+    let (x, y) = (&x[..n], &mut y[..n]);
+    for i in 0..n {
+        y[i] += alpha * x[i];
+    }
+}
+
+/// `sum c[i] * y[i]` over the overlap of a coefficient run starting at DOF `cs` and a run of
+/// `y` starting at DOF `ys`.
+#[inline(always)]
+pub fn overlap_dot(c: &[f64], cs: usize, y: &[f64], ys: usize) -> f64 {
+    let lo = cs.max(ys);
+    let hi = (cs + c.len()).min(ys + y.len());
+    if lo >= hi {
+        return 0.0;
+    }
+    dot(&c[lo - cs..hi - cs], &y[lo - ys..hi - ys])
+}
+
+/// `(x, v) <- R (x, v)` entry by entry, `R` the 2 x 2 maps `r` (`[r00, r01, r10, r11]`, one
+/// entry per DOF). The slices arrive as arguments, so the compiler knows they do not overlap
+/// and vectorises without run-time overlap checks.
+#[inline(always)]
+pub fn map2(r: &[Vec<f64>; 4], x: &mut [f64], v: &mut [f64]) {
+    let len = x.len().min(v.len());
+    let (x, v) = (&mut x[..len], &mut v[..len]);
+    let (r00, r01, r10, r11) = (&r[0][..len], &r[1][..len], &r[2][..len], &r[3][..len]);
+    for i in 0..len {
+        let (xi, vi) = (x[i], v[i]);
+        x[i] = r00[i] * xi + r01[i] * vi;
+        v[i] = r10[i] * xi + r11[i] * vi;
+    }
+}
+
+/// Row-major copy of a matrix.
+pub fn row_major(m: &nalgebra::DMatrix<f64>) -> Vec<f64> {
+    let (r, c) = m.shape();
+    let mut v = Vec::with_capacity(r * c);
+    for i in 0..r {
+        for j in 0..c {
+            v.push(m[(i, j)]);
+        }
+    }
+    v
+}
 
 /// Four rows of one column.
 pub(crate) type Quad = [f64; 4];

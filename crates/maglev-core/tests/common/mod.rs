@@ -8,8 +8,10 @@
 use std::f64::consts::PI;
 
 use maglev_core::guideway::{GuidewaySpec, Section, Support};
+use maglev_core::model::Model;
 use maglev_core::motion::SpeedProfile;
-use maglev_core::simulation::{Model, RunOutput, RunSettings, Scenario};
+use maglev_core::scenario::{RunSettings, Scenario};
+use maglev_core::simulation::{RunOutput, Simulation};
 use maglev_core::vehicle::Vehicle;
 
 /// ODU span length (m), seed paper Sec. 2 / notes `odu-model.md`.
@@ -110,7 +112,7 @@ pub fn run(
             output_interval: time_step * output_every as f64,
         },
     };
-    let out = Model::new(scenario).expect("model builds").run();
+    let out = Simulation::new(Model::new(scenario).expect("model builds")).run();
     assert!(out.failure.is_none(), "run failed: {:?}", out.failure);
     out
 }

@@ -1,0 +1,395 @@
+//! Where the vehicle meets the guideway: the one place that knows both.
+//!
+//! Every step it finds each load point of the vehicle on the route (which structure, element
+//! and local coordinate it is on, or the rigid ground beyond the guideway ends), makes the
+//! structures under the vehicle active, and writes what the solver needs:
+//!
+//! * moving forces: consistent modal loads `P phi_m(x)` on the structure under each force;
+//! * a sprung mass: the spring's elongation `r = z - (s(x) - w(x))`;
+//! * magnets: the air gap of each magnet,
+//!
+//! ```text
+//! gap = g0 + w_up(x) + s(x) - u,   gap' = w_up'(x) + v d w_up/dx + v s'(x) - u'
+//! ```
+//!
+//! with `g0` the nominal gap, `w_up = -sum_m phi_m(x) q_m` the guideway's upward displacement
+//! (the guideway module's deflection is positive downward), `s` the elevation of the levitation
+//! surface ([`surface`]: a higher surface opens the gap of a magnet hanging below it), `u` the
+//! magnet's upward displacement and `v` the speed. The convective terms `v d/dx` come from the
+//! moving point. A magnet spread over its length averages all of it over its points.
+//!
+//! As connectors: `r0 = g0 + mean s`, `r0' = v mean s'`, value coefficients `-w phi_m(x_i)` on
+//! the modes and `-1` on the magnet, rate coefficients `-w v phi_m'(x_i)`.
+
+pub mod surface;
+
+use crate::guideway::{Guideway, Location};
+use crate::levitation::{Levitation, MagnetBank};
+use crate::motion::SpeedProfile;
+use crate::solver::{ConnectorLaw, ConnectorLaws, CoupledSystem, Force, SpringDamper};
+use crate::vehicle::{MaglevVehicle, PointForce};
+pub use surface::{Flat, Rail, SurfaceProfile};
+
+/// A magnet's load points: offsets from the reference point and weights (sum 1).
+#[derive(Debug, Clone, PartialEq)]
+pub struct MagnetPoints {
+    /// Offsets of the points from the vehicle's reference point, positive ahead (m).
+    pub offsets: Vec<f64>,
+    /// Weight of every point (-).
+    pub weight: f64,
+    /// The rail the magnet is under.
+    pub rail: Rail,
+    /// An earlier magnet with the same points (side by side over the beam): its guideway
+    /// coefficients are shared instead of recomputed.
+    same_as: Option<usize>,
+}
+
+/// Points along a magnet's pole length: 8 equal segments (midpoint rule).
+pub const POINTS_PER_MAGNET: usize = 8;
+
+impl MagnetPoints {
+    /// Magnet `j` of `v`: its centre, or [`POINTS_PER_MAGNET`] points over its length when the
+    /// levitation spreads forces over it.
+    pub fn of(v: &MaglevVehicle, j: usize, lev: &Levitation) -> Self {
+        let centre = v.magnet_offset(j);
+        let rail = Rail::of_lateral_offset(v.magnets[j].y);
+        if !lev.spread_over_length {
+            return Self {
+                offsets: vec![centre],
+                weight: 1.0,
+                rail,
+                same_as: None,
+            };
+        }
+        let n = POINTS_PER_MAGNET;
+        let l = v.magnets[j].length;
+        let offsets = (0..n)
+            .map(|i| centre - 0.5 * l + l * (i as f64 + 0.5) / n as f64)
+            .collect();
+        Self {
+            offsets,
+            weight: 1.0 / n as f64,
+            rail,
+            same_as: None,
+        }
+    }
+    /// Mean offset of the points from the reference point (m).
+    pub fn centre(&self) -> f64 {
+        self.offsets.iter().sum::<f64>() / self.offsets.len() as f64
+    }
+}
+
+/// How the vehicle acts on the guideway.
+#[derive(Debug, Clone)]
+pub enum Coupling {
+    /// Constant forces: loads on the guideway, no connector.
+    Forces(Vec<PointForce>),
+    /// One spring-damper contact at the reference point (a sprung mass of DOF `dof`):
+    /// connector 0, its elongation.
+    Contact {
+        /// The mass's DOF.
+        dof: usize,
+    },
+    /// Magnets: connector `j` is the gap of magnet `j`, whose DOF is `dof + j`.
+    Magnets {
+        /// Each magnet's load points.
+        magnets: Vec<MagnetPoints>,
+        /// DOF of the first magnet.
+        dof: usize,
+        /// Nominal gap g0 (m).
+        nominal_gap: f64,
+    },
+}
+
+/// The connector laws of a vehicle on a guideway: the contact spring or the magnets.
+#[derive(Debug, Clone)]
+pub enum Laws {
+    /// Spring-damper contacts.
+    Springs(Vec<SpringDamper>),
+    /// The magnets' levitation laws.
+    Magnets(MagnetBank),
+}
+
+impl ConnectorLaws for Laws {
+    fn force(&self, k: usize, r: f64, rdot: f64) -> Force {
+        match self {
+            Laws::Springs(s) => s[k].force(r, rdot),
+            Laws::Magnets(b) => b.force(k, r, rdot),
+        }
+    }
+    #[inline(always)]
+    fn trials(
+        &self,
+        law: &[usize],
+        r: &[f64],
+        rdot: &[f64],
+        dt: f64,
+        out: (&mut [f64], &mut [f64], &mut [f64]),
+    ) {
+        match self {
+            Laws::Springs(s) => s.trials(law, r, rdot, dt, out),
+            Laws::Magnets(b) => b.trials(law, r, rdot, dt, out),
+        }
+    }
+}
+
+/// The vehicle's load points on the guideway, and the connectors and loads they give.
+#[derive(Debug)]
+pub struct Interaction {
+    coupling: Coupling,
+    /// The levitation surface; `None` for the flat one (nothing to evaluate).
+    surface: Option<Box<dyn SurfaceProfile>>,
+    /// Offsets of every load point from the reference point, in the order of the coupling: the
+    /// forces, the contact, or each magnet's points magnet by magnet.
+    offsets: Vec<f64>,
+    /// For each load point, an earlier point at the same offset (located once for both).
+    same_as: Vec<Option<usize>>,
+    /// For each load point, the span it was found on last (a search hint).
+    hints: Vec<usize>,
+    /// Where each load point is this step.
+    locations: Vec<Option<Location>>,
+    /// The structure of each load point when the connectors were last built (magnets).
+    layout: Vec<Option<usize>>,
+    touched: Vec<bool>,
+    /// DOF offset of each structure's modes in the system.
+    structure_offsets: Vec<usize>,
+    /// Structures active in the last step (all of them before the first), and a spare list.
+    active: Vec<usize>,
+    spare: Vec<usize>,
+}
+
+impl Interaction {
+    /// The interaction of `coupling` with a guideway whose structure `s` has its modes at DOF
+    /// `structure_offsets[s]` of the system, on the surface `surface` (`None`: flat).
+    pub fn new(
+        mut coupling: Coupling,
+        surface: Option<Box<dyn SurfaceProfile>>,
+        structure_offsets: Vec<usize>,
+    ) -> Self {
+        let n_structures = structure_offsets.len();
+        if let Coupling::Magnets { magnets, .. } = &mut coupling {
+            for j in 0..magnets.len() {
+                let p = &magnets[j];
+                let same = magnets[..j]
+                    .iter()
+                    .position(|q| q.same_as.is_none() && q.offsets == p.offsets && q.weight == p.weight);
+                magnets[j].same_as = same;
+            }
+        }
+        let offsets: Vec<f64> = match &coupling {
+            Coupling::Forces(forces) => forces.iter().map(|f| f.offset).collect(),
+            Coupling::Contact { .. } => vec![0.0],
+            Coupling::Magnets { magnets, .. } => {
+                magnets.iter().flat_map(|p| p.offsets.iter().copied()).collect()
+            }
+        };
+        let n = offsets.len();
+        Self {
+            coupling,
+            surface,
+            same_as: (0..n)
+                .map(|i| offsets[..i].iter().position(|&o| o == offsets[i]))
+                .collect(),
+            offsets,
+            hints: vec![0; n],
+            locations: vec![None; n],
+            layout: Vec::new(),
+            touched: vec![false; n_structures],
+            structure_offsets,
+            active: (0..n_structures).collect(),
+            spare: Vec::new(),
+        }
+    }
+
+    /// How the vehicle acts on the guideway.
+    pub fn coupling(&self) -> &Coupling {
+        &self.coupling
+    }
+
+    /// The magnets' load points (empty unless the coupling is by magnets).
+    pub fn magnets(&self) -> &[MagnetPoints] {
+        match &self.coupling {
+            Coupling::Magnets { magnets, .. } => magnets,
+            _ => &[],
+        }
+    }
+
+    /// The levitation surface's elevation (m, up) and slope (-) on `rail` at `x` (m).
+    pub fn surface_at(&self, rail: Rail, x: f64) -> (f64, f64) {
+        self.surface.as_ref().map_or((0.0, 0.0), |s| s.at(rail, x))
+    }
+
+    /// Set the loads, connectors and active structures of `sys` for time `t` (s), the vehicle's
+    /// reference point moving by `motion` over guideway `g`.
+    ///
+    /// Marked `#[inline(always)]` so that a caller inside [`crate::solver::kernels::Simd::run`]
+    /// gets it compiled for AVX2.
+    #[inline(always)]
+    pub fn prepare<L: ConnectorLaws>(
+        &mut self,
+        t: f64,
+        motion: &SpeedProfile,
+        g: &Guideway,
+        sys: &mut CoupledSystem<L>,
+    ) {
+        let x_ref = motion.position(t);
+        let v = motion.speed_at(t);
+        self.locate(x_ref, g, sys);
+        match &self.coupling {
+            Coupling::Forces(forces) => {
+                sys.edit_connectors().clear();
+                for (f, loc) in forces.iter().zip(&self.locations) {
+                    if let Some(l) = loc {
+                        let o = self.structure_offsets[l.structure];
+                        let n = g.structures[l.structure].n_modes();
+                        g.add_mode_values(l, f.force, &mut sys.f_ext[o..o + n]);
+                    }
+                }
+            }
+            &Coupling::Contact { dof } => {
+                // r = z - (s - w) = z - s + sum phi q (spring elongation), tension positive.
+                let mut e = sys.edit_connectors();
+                e.clear();
+                e.begin(0.0, 0);
+                e.term(dof, 1.0);
+                if let Some(s) = &self.surface {
+                    let (h, slope) = s.at(Rail::Centre, x_ref);
+                    e.set_offsets(0, -h, -v * slope);
+                }
+                if let Some(l) = &self.locations[0] {
+                    let o = self.structure_offsets[l.structure];
+                    let n = g.structures[l.structure].n_modes();
+                    let (val, rate) = e.runs_mut(o, n);
+                    g.add_mode_values_and_slopes(l, 1.0, val, v, rate);
+                }
+            }
+            Coupling::Magnets { .. } => self.magnet_gaps(x_ref, v, g, sys),
+        }
+    }
+
+    /// Locate every load point once; a structure is active while a point is on it. Only the
+    /// structures active last step or touched now are visited (long routes).
+    #[inline(always)]
+    fn locate<L: ConnectorLaws>(&mut self, x_ref: f64, g: &Guideway, sys: &mut CoupledSystem<L>) {
+        let mut now = std::mem::take(&mut self.spare);
+        now.clear();
+        for i in 0..self.locations.len() {
+            if self.same_as[i].is_some() {
+                continue;
+            }
+            let loc = g.locate_near(x_ref + self.offsets[i], &mut self.hints[i]);
+            if let Some(l) = &loc {
+                if !self.touched[l.structure] {
+                    self.touched[l.structure] = true;
+                    now.push(l.structure);
+                }
+            }
+            self.locations[i] = loc;
+        }
+        // Points at the offset of an earlier one share its location (copied after all are
+        // written, not read back just after each write).
+        for i in 0..self.locations.len() {
+            if let Some(k) = self.same_as[i] {
+                self.locations[i] = self.locations[k];
+            }
+        }
+        for &s in &self.active {
+            if !self.touched[s] {
+                sys.set_active(s, false);
+            }
+        }
+        for &s in &now {
+            sys.set_active(s, true);
+            let o = self.structure_offsets[s];
+            let n = g.structures[s].n_modes();
+            sys.f_ext[o..o + n].iter_mut().for_each(|f| *f = 0.0);
+            self.touched[s] = false;
+        }
+        self.spare = std::mem::replace(&mut self.active, now);
+    }
+
+    /// The magnets' gap connectors: while every point stays on the structure it was on, the
+    /// guideway coefficients are rewritten in place; otherwise the connectors are rebuilt.
+    #[inline(always)]
+    fn magnet_gaps<L: ConnectorLaws>(
+        &mut self,
+        x_ref: f64,
+        v: f64,
+        g: &Guideway,
+        sys: &mut CoupledSystem<L>,
+    ) {
+        let Coupling::Magnets {
+            magnets,
+            dof,
+            nominal_gap: g0,
+        } = &self.coupling
+        else {
+            return;
+        };
+        let offsets = &self.structure_offsets;
+        let structure_of = |l: &Option<Location>| l.as_ref().map(|l| l.structure);
+        let same_layout = self.layout.len() == self.locations.len()
+            && self
+                .locations
+                .iter()
+                .zip(&self.layout)
+                .all(|(l, s)| structure_of(l) == *s);
+        let mut e = sys.edit_connectors();
+        let mut rewritten = same_layout;
+        if same_layout {
+            let mut first = 0;
+            'magnets: for (j, p) in magnets.iter().enumerate() {
+                let points = &self.locations[first..first + p.offsets.len()];
+                first += p.offsets.len();
+                if p.same_as.is_some() {
+                    continue;
+                }
+                for (i, l) in points.iter().enumerate() {
+                    let Some(l) = l else { continue };
+                    let (o, n) = (offsets[l.structure], g.structures[l.structure].n_modes());
+                    let Some((val, rate)) = e.own_runs_mut(j, o, n) else {
+                        rewritten = false;
+                        break 'magnets;
+                    };
+                    // Points on one structure share its runs: written by the first, added
+                    // to by the others.
+                    if points[..i].iter().flatten().any(|q| q.structure == l.structure) {
+                        g.add_mode_values_and_slopes(l, -p.weight, val, -p.weight * v, rate);
+                    } else {
+                        g.set_mode_values_and_slopes(l, -p.weight, val, -p.weight * v, rate);
+                    }
+                }
+            }
+        }
+        if !rewritten {
+            e.clear();
+            let mut locs = self.locations.iter();
+            for (j, p) in magnets.iter().enumerate() {
+                e.begin(*g0, j);
+                e.term(dof + j, -1.0);
+                for l in locs.by_ref().take(p.offsets.len()).flatten() {
+                    let (o, n) = (offsets[l.structure], g.structures[l.structure].n_modes());
+                    if let Some(k) = p.same_as {
+                        e.share(k, o, n);
+                    } else {
+                        let (val, rate) = e.runs_mut(o, n);
+                        g.add_mode_values_and_slopes(l, -p.weight, val, -p.weight * v, rate);
+                    }
+                }
+            }
+            self.layout.clear();
+            self.layout.extend(self.locations.iter().map(structure_of));
+        }
+        if let Some(s) = &self.surface {
+            for (j, p) in magnets.iter().enumerate() {
+                let (mut h, mut slope) = (0.0, 0.0);
+                for &o in &p.offsets {
+                    let (hi, si) = s.at(p.rail, x_ref + o);
+                    h += p.weight * hi;
+                    slope += p.weight * si;
+                }
+                e.set_offsets(j, g0 + h, v * slope);
+            }
+        }
+    }
+}

@@ -1,0 +1,46 @@
+//! The levitation surface: the elevation of the rail underside that the magnets are attracted
+//! to (or of the running surface that a contact follows), as a function of route position.
+//!
+//! Elevations are in m, positive upward, measured from the nominal (flat, undeflected)
+//! surface; slopes are `d elevation / dx` (-). The surface covers the whole route, approaches
+//! included. A magnet hangs below the surface, so a higher surface opens its gap.
+
+/// Which levitation rail a point is under.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Rail {
+    /// The left rail (lateral offset `y > 0`).
+    Left,
+    /// The right rail (`y < 0`).
+    Right,
+    /// On the centre line (`y = 0`): the mean of both rails.
+    Centre,
+}
+
+impl Rail {
+    /// The rail under a point at lateral offset `y` (m, positive left).
+    pub fn of_lateral_offset(y: f64) -> Self {
+        if y > 0.0 {
+            Rail::Left
+        } else if y < 0.0 {
+            Rail::Right
+        } else {
+            Rail::Centre
+        }
+    }
+}
+
+/// A surface profile: elevation and slope at any route position, on either rail.
+pub trait SurfaceProfile: std::fmt::Debug + Send + Sync {
+    /// `(elevation (m, up), slope (-))` of `rail` at route position `x` (m).
+    fn at(&self, rail: Rail, x: f64) -> (f64, f64);
+}
+
+/// The perfectly flat surface of the seed paper: elevation and slope zero everywhere.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Flat;
+
+impl SurfaceProfile for Flat {
+    fn at(&self, _rail: Rail, _x: f64) -> (f64, f64) {
+        (0.0, 0.0)
+    }
+}

@@ -1,0 +1,160 @@
+//! Building a [`Model`] from a [`Scenario`]: guideway blocks, vehicle block, laws, the
+//! interaction, and the static equilibrium at t = 0.
+
+use super::{signals, Model, ModelError};
+use crate::guideway::Guideway;
+use crate::interaction::{Coupling, Interaction, Laws, MagnetPoints};
+use crate::levitation::MagnetBank;
+use crate::problem::Problem;
+use crate::scenario::Scenario;
+use crate::solver::{BlockSpec, CoupledSystem, SpringDamper, StepError};
+use crate::vehicle::{MaglevVehicle, Vehicle, VehicleMatrices, G};
+use nalgebra::DMatrix;
+
+impl Model {
+    /// Build the guideway, the vehicle and the coupled system, and put it in static
+    /// equilibrium at t = 0.
+    pub fn new(scenario: Scenario) -> Result<Self, ModelError> {
+        if let Some(p) = scenario.validate().into_iter().next() {
+            return Err(p.into());
+        }
+        let run = scenario.run;
+        let guideway = Guideway::new(scenario.guideway.clone())?;
+        let mode_peaks = guideway.structures.iter().map(|st| st.mode_peaks()).collect();
+        let mut blocks: Vec<BlockSpec> = guideway
+            .structures
+            .iter()
+            .map(|s| BlockSpec::Modal {
+                omega: s.omega.clone(),
+                zeta: scenario.guideway.damping_ratio,
+            })
+            .collect();
+        let vehicle_offset = guideway.n_modes();
+        let mut gravity = Vec::new();
+        let mut operating_points = Vec::new();
+        let (laws, coupling) = match &scenario.vehicle {
+            Vehicle::MovingForce(forces) => (Laws::Springs(Vec::new()), Coupling::Forces(forces.clone())),
+            Vehicle::SprungMass(s) => {
+                blocks.push(BlockSpec::Dense {
+                    m: DMatrix::from_element(1, 1, s.mass),
+                    c: DMatrix::zeros(1, 1),
+                    k: DMatrix::zeros(1, 1),
+                });
+                gravity = vec![-s.mass * G];
+                let spring = SpringDamper {
+                    k: s.stiffness,
+                    c: s.damping,
+                    r_free: 0.0,
+                };
+                (
+                    Laws::Springs(vec![spring]),
+                    Coupling::Contact { dof: vehicle_offset },
+                )
+            }
+            Vehicle::Maglev(v, lev) => {
+                let mats = v.matrices()?;
+                let shares = static_shares(v, &mats)?;
+                let mut magnet_laws = Vec::new();
+                let mut magnets = Vec::new();
+                for (j, &f0) in shares.iter().enumerate() {
+                    let op = lev.operating_point(f0);
+                    magnet_laws.push(lev.magnet_law(&op));
+                    operating_points.push(op);
+                    magnets.push(MagnetPoints::of(v, j, lev));
+                }
+                gravity = mats.gravity.clone();
+                blocks.push(BlockSpec::Dense {
+                    m: mats.m,
+                    c: mats.c,
+                    k: mats.k,
+                });
+                (
+                    Laws::Magnets(MagnetBank::new(magnet_laws)),
+                    Coupling::Magnets {
+                        magnets,
+                        dof: vehicle_offset,
+                        nominal_gap: lev.nominal_gap,
+                    },
+                )
+            }
+        };
+        let mut system = CoupledSystem::new(blocks, laws, run.time_step, run.stride());
+        for (i, g) in gravity.iter().enumerate() {
+            system.f_ext[vehicle_offset + i] = *g;
+        }
+        let structure_offsets = (0..guideway.structures.len())
+            .map(|s| system.block_offset(s))
+            .collect();
+        let interaction = Interaction::new(coupling, None, structure_offsets);
+        let max_modes = guideway.structures.iter().map(|s| s.n_modes()).max().unwrap_or(0);
+        let midspan = guideway
+            .spans
+            .iter()
+            .map(|sp| {
+                let loc = guideway.locate(sp.middle()).expect("mid-span is on the guideway");
+                let mut v = vec![0.0; max_modes];
+                guideway.mode_values(&loc, &mut v, None);
+                (loc, v)
+            })
+            .collect();
+        let channels = signals::catalog(&scenario, guideway.spans.len());
+        let body_dof = match &scenario.vehicle {
+            Vehicle::Maglev(v, _) => v.body_dof(),
+            _ => 0,
+        };
+        let mut model = Self {
+            scenario,
+            guideway,
+            operating_points,
+            system,
+            interaction,
+            vehicle_offset,
+            midspan,
+            mode_peaks,
+            groups: signals::groups(&channels),
+            channels,
+            body_dof,
+            rows_written: 0,
+            derived: std::cell::OnceCell::new(),
+        };
+        let motion = model.scenario.motion;
+        model
+            .interaction
+            .prepare(0.0, &motion, &model.guideway, &mut model.system);
+        model.system.solve_static().map_err(ModelError::Equilibrium)?;
+        // Extreme values (a mass of 1e-300 kg) can leave round-off accelerations that overflow:
+        // the first recorded row must be finite like every other.
+        let mut row = vec![0.0; model.channels.len()];
+        model.write_row(&mut row);
+        if !row.iter().all(|v| v.is_finite()) {
+            return Err(ModelError::Equilibrium(StepError::NonFinite { time: 0.0 }));
+        }
+        Ok(model)
+    }
+}
+
+/// Static force each magnet must carry for all magnets to sit at the same height (nominal gap
+/// on a rigid, flat guideway): magnet DOFs held, the rest of the vehicle in equilibrium.
+pub fn static_shares(v: &MaglevVehicle, mats: &VehicleMatrices) -> Result<Vec<f64>, ModelError> {
+    let nm = v.magnets.len();
+    let n = v.n_dofs();
+    let nr = n - nm;
+    let krr = mats.k.view((nm, nm), (nr, nr)).into_owned();
+    let gr = nalgebra::DVector::from_iterator(nr, mats.gravity[nm..].iter().copied());
+    let ur = krr.lu().solve(&gr).ok_or_else(|| Problem {
+        key: "vehicle".into(),
+        reason: "the bogies and body are not held by the magnets and springs (singular stiffness): check that every bogie carries magnets that are not all on one line and that the springs support the body".into(),
+    })?;
+    let kmr = mats.k.view((0, nm), (nm, nr));
+    // Magnet rows of K u = gravity + F with u_magnets = 0: F_m = K_mr u_r - gravity_m.
+    let shares: Vec<f64> = (0..nm).map(|j| (kmr.row(j) * &ur)[0] - mats.gravity[j]).collect();
+    for (j, &s) in shares.iter().enumerate() {
+        if s.is_nan() || s <= 0.0 {
+            return Err(ModelError::Invalid(Problem {
+                key: format!("vehicle.magnets[{j}]"),
+                reason: format!("would have to push the vehicle away from the guideway (static share {s:.1} N): move it or the springs"),
+            }));
+        }
+    }
+    Ok(shares)
+}
