@@ -3,7 +3,7 @@
 //! [`KEYS`] is the single list of scenario keys, with unit, default and meaning; it generates
 //! the README's scenario reference (`maglev keys`) and is tested against the parser.
 
-use anyhow::{anyhow, Result};
+use anyhow::{anyhow, bail, Result};
 use maglev_core::guideway::{GuidewaySpec, Section, Support};
 use maglev_core::levitation::{ForceLaw, Levitation};
 use maglev_core::motion::SpeedProfile;
@@ -13,6 +13,7 @@ use maglev_core::vehicle::{
     Bogie, CarBody, MaglevVehicle, Magnet, PointForce, SecondarySpring, SpringDamping, SprungMass, Vehicle,
 };
 use serde::{Deserialize, Serialize};
+use std::collections::HashMap;
 
 use crate::ride_cmd::{self, Criterion, RideOptions, RideSettings};
 use maglev_core::ride::{LimitCurve, RideError};
@@ -61,19 +62,33 @@ pub const KEYS: &[KeyDoc] = keys! {
     "vehicle.bogies[].pitch_inertia", "kg m2", "required", "maglev: bogie pitch inertia.";
     "vehicle.bogies[].roll_inertia", "kg m2", "required", "maglev: bogie roll inertia.";
     "vehicle.bogies[].position", "m", "required", "maglev: bogie centre from the body's centre of gravity, positive ahead.";
-    "vehicle.magnets[].bogie", "-", "required", "maglev: index (from 0) of the bogie the magnet hangs from.";
-    "vehicle.magnets[].x", "m", "required", "maglev: magnet centre from the bogie centre, positive ahead.";
-    "vehicle.magnets[].y", "m", "0", "maglev: lateral offset, positive left.";
-    "vehicle.magnets[].mass", "kg", "required", "maglev: magnet mass.";
-    "vehicle.magnets[].stiffness", "N/m", "required", "maglev: magnet-to-bogie (hockey stick) stiffness.";
+    "vehicle.magnets[].bogie", "-", "required", "maglev: index (from 0) of the bogie the magnet hangs from. Magnet k of the file (from 0) is `gap_<k+1>` in the outputs.";
+    "vehicle.magnets[].x", "m", "required", "maglev: magnet centre from its bogie's centre, positive ahead.";
+    "vehicle.magnets[].y", "m", "0", "maglev: lateral offset from the vehicle's centre line, positive left.";
+    "vehicle.magnets[].mass", "kg", "required", "maglev: magnet mass (or from vehicle.magnet_defaults).";
+    "vehicle.magnets[].stiffness", "N/m", "required", "maglev: magnet-to-bogie (hockey stick) stiffness (or from vehicle.magnet_defaults).";
     "vehicle.magnets[].damping", "N s/m", "0", "maglev: magnet-to-bogie damping.";
     "vehicle.magnets[].length", "m", "1.0", "maglev: pole length, used when levitation.spread_over_length is true.";
+    "vehicle.magnet_rows[].bogie", "-", "required", "maglev, compact form (instead of vehicle.magnets, not with it): index of the bogie the row's magnets hang from. Rows expand in order, each in list order.";
+    "vehicle.magnet_rows[].x", "m", "required", "maglev, compact form: magnet centres from the bogie's centre, positive ahead: a list (one per magnet) or one number for the whole row.";
+    "vehicle.magnet_rows[].y", "m", "0", "maglev, compact form: lateral offsets from the centre line, positive left: a list or one number. All lists of a row have the same length.";
+    "vehicle.magnet_rows[].mass", "kg", "required", "maglev, compact form: magnet mass, a list or one number (or from vehicle.magnet_defaults).";
+    "vehicle.magnet_rows[].stiffness", "N/m", "required", "maglev, compact form: magnet-to-bogie stiffness, a list or one number (or from vehicle.magnet_defaults).";
+    "vehicle.magnet_rows[].damping", "N s/m", "0", "maglev, compact form: magnet-to-bogie damping, a list or one number.";
+    "vehicle.magnet_rows[].length", "m", "1.0", "maglev, compact form: pole length, a list or one number.";
+    "vehicle.magnet_defaults.mass", "kg", "-", "maglev: mass of every magnet that gives none itself.";
+    "vehicle.magnet_defaults.stiffness", "N/m", "-", "maglev: magnet-to-bogie stiffness of every magnet that gives none itself.";
+    "vehicle.magnet_defaults.damping", "N s/m", "-", "maglev: magnet-to-bogie damping of every magnet that gives none itself.";
+    "vehicle.magnet_defaults.length", "m", "-", "maglev: pole length of every magnet that gives none itself.";
     "vehicle.springs[].bogie", "-", "required", "maglev: index of the bogie under the secondary spring.";
-    "vehicle.springs[].x", "m", "required", "maglev: spring position from the body's centre of gravity, positive ahead.";
-    "vehicle.springs[].y", "m", "0", "maglev: lateral position, positive left.";
-    "vehicle.springs[].stiffness", "N/m", "required", "maglev: vertical stiffness.";
+    "vehicle.springs[].x", "m", "required", "maglev: spring position from the body's centre of gravity, positive ahead (the bogie end is at the same point).";
+    "vehicle.springs[].y", "m", "0", "maglev: lateral position from the centre line, positive left.";
+    "vehicle.springs[].stiffness", "N/m", "required", "maglev: vertical stiffness (or from vehicle.spring_defaults).";
     "vehicle.springs[].damping", "N s/m", "-", "maglev: damping coefficient (give this or damping_ratio).";
     "vehicle.springs[].damping_ratio", "-", "0", "maglev: damping ratio, c = 2 zeta sqrt(k m) with m the body mass times the spring's stiffness share.";
+    "vehicle.spring_defaults.stiffness", "N/m", "-", "maglev: stiffness of every secondary spring that gives none itself.";
+    "vehicle.spring_defaults.damping", "N s/m", "-", "maglev: damping coefficient of every spring that gives neither damping nor damping_ratio (give this or damping_ratio).";
+    "vehicle.spring_defaults.damping_ratio", "-", "-", "maglev: damping ratio of every spring that gives neither damping nor damping_ratio.";
     "levitation.force_law", "-", "\"nonlinear\"", "`\"nonlinear\"` F = C (I/gap)^2 with PD current about a bias; `\"linearized\"` its tangent at the nominal gap; `\"paper\"` the paper's Eqs. 4-7, error signs kept.";
     "levitation.nominal_gap", "m", "0.00762", "Desired air gap g0 (0.3 in).";
     "levitation.magnet_constant", "N m2/A2", "0.002168", "C = mu0 N^2 A / 4.";
@@ -82,7 +97,7 @@ pub const KEYS: &[KeyDoc] = keys! {
     "levitation.spread_over_length", "-", "false", "Spread each magnet's force and sensed gap over its length instead of its centre.";
     "levitation.max_gap", "m", "0.02", "A gap above this means levitation is lost: the run fails.";
     "levitation.max_current", "A", "100", "A current above this fails the run.";
-    "motion.start", "m", "0", "Position of the reference point at t = 0 (0 = start of the first span; negative = on the approach).";
+    "motion.start", "m", "0", "Position of the vehicle's reference point at t = 0 (0 = start of the first span; negative = on the approach).";
     "motion.speed", "m/s", "required", "Cruise speed.";
     "motion.hold_time", "s", "0", "Time at rest before the ramp.";
     "motion.ramp_time", "s", "0", "Duration of the linear ramp from rest to cruise speed.";
@@ -204,6 +219,69 @@ struct RawSpring {
     damping_ratio: Option<f64>,
 }
 
+/// A number, or a list of numbers (one per magnet of a `vehicle.magnet_rows` entry).
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(untagged, try_from = "toml::Value")]
+enum Numbers {
+    One(f64),
+    Many(Vec<f64>),
+}
+
+impl TryFrom<toml::Value> for Numbers {
+    type Error = String;
+    fn try_from(v: toml::Value) -> std::result::Result<Self, String> {
+        let number = |v: &toml::Value| match v {
+            toml::Value::Float(x) => Some(*x),
+            toml::Value::Integer(i) => Some(*i as f64),
+            _ => None,
+        };
+        if let Some(x) = number(&v) {
+            return Ok(Numbers::One(x));
+        }
+        if let toml::Value::Array(a) = &v {
+            if let Some(xs) = a.iter().map(number).collect::<Option<Vec<f64>>>() {
+                return Ok(Numbers::Many(xs));
+            }
+        }
+        Err(format!(
+            "must be a number or a list of numbers, one per magnet of the row (got {v})"
+        ))
+    }
+}
+
+/// `[[vehicle.magnet_rows]]`: several magnets of one bogie; every field a list (one value per
+/// magnet) or one number shared by the row.
+#[derive(Debug, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+struct RawMagnetRow {
+    bogie: Option<i64>,
+    x: Option<Numbers>,
+    y: Option<Numbers>,
+    mass: Option<Numbers>,
+    stiffness: Option<Numbers>,
+    damping: Option<Numbers>,
+    length: Option<Numbers>,
+}
+
+/// `[vehicle.magnet_defaults]`: properties of every magnet that leaves them out.
+#[derive(Debug, Default, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+struct RawMagnetDefaults {
+    mass: Option<f64>,
+    stiffness: Option<f64>,
+    damping: Option<f64>,
+    length: Option<f64>,
+}
+
+/// `[vehicle.spring_defaults]`: properties of every secondary spring that leaves them out.
+#[derive(Debug, Default, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+struct RawSpringDefaults {
+    stiffness: Option<f64>,
+    damping: Option<f64>,
+    damping_ratio: Option<f64>,
+}
+
 #[derive(Debug, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 struct RawVehicle {
@@ -215,7 +293,10 @@ struct RawVehicle {
     body: Option<RawBody>,
     bogies: Option<Vec<RawBogie>>,
     magnets: Option<Vec<RawMagnet>>,
+    magnet_rows: Option<Vec<RawMagnetRow>>,
+    magnet_defaults: Option<RawMagnetDefaults>,
     springs: Option<Vec<RawSpring>>,
+    spring_defaults: Option<RawSpringDefaults>,
 }
 
 #[derive(Debug, Default, Deserialize, Serialize)]
@@ -388,6 +469,7 @@ fn validate_raw(mut raw: RawScenario, source: &str, stem: &str, base: &std::path
         problems: Vec::new(),
         defaults: Vec::new(),
         span_keys: Vec::new(),
+        file_keys: HashMap::new(),
     };
     let ride = v.ride(raw.ride.take(), base);
     let scenario = v.scenario(raw, stem);
@@ -406,7 +488,8 @@ fn validate_raw(mut raw: RawScenario, source: &str, stem: &str, base: &std::path
     })
 }
 
-/// Apply `key.path=VALUE` (VALUE a TOML literal) to the document.
+/// Apply `key.path=VALUE` (VALUE a TOML literal) to the document. An index `[*]` stands for
+/// every entry of the array (`vehicle.springs[*].damping_ratio=0.05`).
 fn apply_set(doc: &mut toml::Table, s: &str) -> Result<()> {
     let (key, value) = s
         .split_once('=')
@@ -425,50 +508,82 @@ fn apply_set(doc: &mut toml::Table, s: &str) -> Result<()> {
             "`{key}` is not a key path (expected e.g. guideway.spans)"
         ));
     }
-    let mut cur = doc;
-    for (i, p) in parts.iter().enumerate() {
-        let last = i + 1 == parts.len();
-        let (name, index) = match p.split_once('[') {
+    let mut steps = Vec::with_capacity(parts.len());
+    for p in &parts {
+        steps.push(match p.split_once('[') {
             Some((n, rest)) => {
-                let idx: usize = rest
-                    .strip_suffix(']')
-                    .and_then(|r| r.parse().ok())
-                    .ok_or_else(|| anyhow!("bad index in `{p}` (expected name[N])"))?;
-                (n, Some(idx))
+                let index = match rest.strip_suffix(']') {
+                    Some("*") => Index::All,
+                    r => Index::One(r.and_then(|r| r.parse().ok()).ok_or_else(|| {
+                        anyhow!("bad index in `{p}` (expected name[N], or name[*] for every entry)")
+                    })?),
+                };
+                (n, Some(index))
             }
             None => (*p, None),
-        };
-        match index {
-            None if last => {
-                cur.insert(name.to_string(), value);
-                return Ok(());
-            }
-            None => {
-                let e = cur
-                    .entry(name.to_string())
-                    .or_insert_with(|| toml::Value::Table(Default::default()));
-                cur = e
-                    .as_table_mut()
-                    .ok_or_else(|| anyhow!("`{name}` is not a table"))?;
-            }
-            Some(idx) => {
-                let arr = cur
-                    .get_mut(name)
-                    .and_then(|v| v.as_array_mut())
-                    .ok_or_else(|| anyhow!("`{name}` is not an array in the scenario"))?;
-                let len = arr.len();
-                let item = arr
-                    .get_mut(idx)
-                    .ok_or_else(|| anyhow!("`{name}` has {len} entries; index {idx} is out of range"))?;
-                if last {
-                    *item = value;
-                    return Ok(());
-                }
-                cur = item
-                    .as_table_mut()
-                    .ok_or_else(|| anyhow!("`{name}[{idx}]` is not a table"))?;
-            }
+        });
+    }
+    set_path(doc, &steps, &value)
+}
+
+/// An array index of a `--set` key path.
+#[derive(Clone, Copy)]
+enum Index {
+    One(usize),
+    /// `[*]`: every entry.
+    All,
+}
+
+/// Set `value` at `steps` (name and optional index per level) below `cur`.
+fn set_path(cur: &mut toml::Table, steps: &[(&str, Option<Index>)], value: &toml::Value) -> Result<()> {
+    let Some(((name, index), rest)) = steps.split_first() else {
+        return Ok(());
+    };
+    let last = rest.is_empty();
+    let Some(index) = index else {
+        if last {
+            cur.insert(name.to_string(), value.clone());
+            return Ok(());
         }
+        let e = cur
+            .entry(name.to_string())
+            .or_insert_with(|| toml::Value::Table(Default::default()));
+        let t = e
+            .as_table_mut()
+            .ok_or_else(|| anyhow!("`{name}` is not a table"))?;
+        return set_path(t, rest, value);
+    };
+    // The compact vehicle has no magnets array to index: say what to address instead.
+    let hint = if *name == "magnets" && cur.contains_key("magnet_rows") {
+        " (this vehicle gives its magnets as vehicle.magnet_rows: set vehicle.magnet_rows[N].FIELD, \
+         vehicle.magnet_rows[*].FIELD or vehicle.magnet_defaults.FIELD)"
+    } else {
+        ""
+    };
+    let arr = cur
+        .get_mut(*name)
+        .and_then(|v| v.as_array_mut())
+        .ok_or_else(|| anyhow!("`{name}` is not an array in the scenario{hint}"))?;
+    let len = arr.len();
+    let items: Vec<(usize, &mut toml::Value)> = match index {
+        Index::One(idx) => {
+            let item = arr
+                .get_mut(*idx)
+                .ok_or_else(|| anyhow!("`{name}` has {len} entries; index {idx} is out of range"))?;
+            vec![(*idx, item)]
+        }
+        Index::All if len == 0 => bail!("`{name}[*]`: `{name}` has no entries"),
+        Index::All => arr.iter_mut().enumerate().collect(),
+    };
+    for (idx, item) in items {
+        if last {
+            *item = value.clone();
+            continue;
+        }
+        let t = item
+            .as_table_mut()
+            .ok_or_else(|| anyhow!("`{name}[{idx}]` is not a table"))?;
+        set_path(t, rest, value)?;
     }
     Ok(())
 }
@@ -515,11 +630,12 @@ fn type_problem(doc: &toml::Table, e: &toml::de::Error) -> (String, String) {
         return ("(scenario)".into(), reason);
     };
     type FindBad = fn(&[toml::Value]) -> Option<(usize, toml::de::Error)>;
-    let arrays: [(&str, FindBad); 5] = [
+    let arrays: [(&str, FindBad); 6] = [
         ("guideway.spans", first_bad::<RawSpan>),
         ("vehicle.forces", first_bad::<RawForce>),
         ("vehicle.bogies", first_bad::<RawBogie>),
         ("vehicle.magnets", first_bad::<RawMagnet>),
+        ("vehicle.magnet_rows", first_bad::<RawMagnetRow>),
         ("vehicle.springs", first_bad::<RawSpring>),
     ];
     for (array, find) in arrays {
@@ -621,16 +737,157 @@ fn levenshtein(a: &str, b: &str) -> usize {
     prev[b.len()]
 }
 
+/// The fields of a magnet, in the order of [`MagnetInput::keys`].
+const MAGNET_FIELDS: [&str; 7] = ["bogie", "x", "y", "mass", "stiffness", "damping", "length"];
+
+fn field_index(field: &str) -> usize {
+    MAGNET_FIELDS
+        .iter()
+        .position(|f| *f == field)
+        .expect("a magnet field")
+}
+
+/// One magnet of the vehicle as the file gives it, and the file's key of each of its fields.
+struct MagnetInput {
+    magnet: RawMagnet,
+    /// Keys in [`MAGNET_FIELDS`] order.
+    keys: [String; 7],
+}
+
 struct Validator {
     problems: Vec<(String, String)>,
     defaults: Vec<String>,
     /// The file's key of every span after `{ count, length }` entries are expanded.
     span_keys: Vec<String>,
+    /// The file's key of a value of the expanded vehicle that the file gives elsewhere
+    /// (`vehicle.magnets[7].x` -> `vehicle.magnet_rows[1].x[1]`, `vehicle.springs[2].stiffness`
+    /// -> `vehicle.spring_defaults.stiffness`).
+    file_keys: HashMap<String, String>,
 }
 
 impl Validator {
     fn bad(&mut self, key: impl Into<String>, reason: impl Into<String>) {
-        self.problems.push((key.into(), reason.into()));
+        // A field shared by a row of magnets is reported once.
+        let p = (key.into(), reason.into());
+        if !self.problems.contains(&p) {
+            self.problems.push(p);
+        }
+    }
+    /// A required value that a defaults table (`vehicle.magnet_defaults`, ...) may also give.
+    fn required_or_shared(&mut self, key: &str, v: Option<f64>, table: &str) -> f64 {
+        v.unwrap_or_else(|| {
+            self.bad(key, format!("is required (here or in {table})"));
+            f64::NAN
+        })
+    }
+
+    /// The magnets in output order (`gap_1` first): the `[[vehicle.magnets]]` entries, or the
+    /// `[[vehicle.magnet_rows]]` expanded row by row and in list order within a row; fields
+    /// left out taken from `[vehicle.magnet_defaults]`. Each with the file's key of its fields.
+    fn magnet_inputs(
+        &mut self,
+        magnets: Option<Vec<RawMagnet>>,
+        rows: Option<Vec<RawMagnetRow>>,
+        shared: Option<RawMagnetDefaults>,
+    ) -> Vec<MagnetInput> {
+        let shared = shared.unwrap_or_default();
+        let fill = |input: &mut MagnetInput| {
+            let m = &mut input.magnet;
+            for (field, slot, value) in [
+                ("mass", &mut m.mass, shared.mass),
+                ("stiffness", &mut m.stiffness, shared.stiffness),
+                ("damping", &mut m.damping, shared.damping),
+                ("length", &mut m.length, shared.length),
+            ] {
+                if slot.is_none() && value.is_some() {
+                    *slot = value;
+                    input.keys[field_index(field)] = format!("vehicle.magnet_defaults.{field}");
+                }
+            }
+        };
+        let mut out = Vec::new();
+        if magnets.is_some() && rows.is_some() {
+            self.bad(
+                "vehicle.magnet_rows",
+                "give the magnets either as [[vehicle.magnets]] or as [[vehicle.magnet_rows]], not both",
+            );
+        }
+        if let Some(ms) = magnets {
+            for (i, magnet) in ms.into_iter().enumerate() {
+                let mut input = MagnetInput {
+                    magnet,
+                    keys: MAGNET_FIELDS.map(|f| format!("vehicle.magnets[{i}].{f}")),
+                };
+                fill(&mut input);
+                out.push(input);
+            }
+            return out;
+        }
+        let Some(rows) = rows else { return out };
+        self.file_keys
+            .insert("vehicle.magnets".into(), "vehicle.magnet_rows".into());
+        for (r, row) in rows.into_iter().enumerate() {
+            let key = |f: &str| format!("vehicle.magnet_rows[{r}].{f}");
+            let fields = [
+                ("x", &row.x),
+                ("y", &row.y),
+                ("mass", &row.mass),
+                ("stiffness", &row.stiffness),
+                ("damping", &row.damping),
+                ("length", &row.length),
+            ];
+            let lists: Vec<(&str, usize)> = fields
+                .iter()
+                .filter_map(|(f, v)| match v {
+                    Some(Numbers::Many(xs)) => Some((*f, xs.len())),
+                    _ => None,
+                })
+                .collect();
+            if let Some((f, _)) = lists.iter().find(|(_, n)| *n == 0) {
+                self.bad(key(f), "must list at least one value (one per magnet of the row)");
+                continue;
+            }
+            let n = lists.first().map_or(1, |l| l.1);
+            if let Some((f, m)) = lists.iter().find(|(_, m)| *m != n) {
+                self.bad(
+                    format!("vehicle.magnet_rows[{r}]"),
+                    format!(
+                        "lists of different lengths: {} has {n} values, {f} has {m}; each list gives one value per magnet of the row",
+                        lists[0].0
+                    ),
+                );
+                continue;
+            }
+            for i in 0..n {
+                let mut keys = MAGNET_FIELDS.map(|f| key(f));
+                let mut pick = |field: &str| -> Option<f64> {
+                    match fields
+                        .iter()
+                        .find(|(f, _)| *f == field)
+                        .and_then(|(_, v)| v.as_ref())?
+                    {
+                        Numbers::One(x) => Some(*x),
+                        Numbers::Many(xs) => {
+                            keys[field_index(field)] = format!("{}[{i}]", key(field));
+                            Some(xs[i])
+                        }
+                    }
+                };
+                let magnet = RawMagnet {
+                    bogie: row.bogie,
+                    x: pick("x"),
+                    y: pick("y"),
+                    mass: pick("mass"),
+                    stiffness: pick("stiffness"),
+                    damping: pick("damping"),
+                    length: pick("length"),
+                };
+                let mut input = MagnetInput { magnet, keys };
+                fill(&mut input);
+                out.push(input);
+            }
+        }
+        out
     }
     fn required(&mut self, key: &str, v: Option<f64>) -> f64 {
         match v {
@@ -643,7 +900,11 @@ impl Validator {
     }
     fn or_default(&mut self, key: &str, v: Option<f64>, default: f64) -> f64 {
         v.unwrap_or_else(|| {
-            self.defaults.push(format!("{key} = {default}"));
+            // A row of magnets shares one entry.
+            let entry = format!("{key} = {default}");
+            if !self.defaults.contains(&entry) {
+                self.defaults.push(entry);
+            }
             default
         })
     }
@@ -658,6 +919,7 @@ impl Validator {
                 .and_then(|r| r.strip_suffix(']'))
                 .and_then(|i| i.parse::<usize>().ok())
                 .and_then(|i| self.span_keys.get(i).cloned())
+                .or_else(|| self.file_keys.get(&p.key).cloned())
                 .unwrap_or(p.key);
             if !self.problems.iter().any(|(k, _)| *k == key) {
                 self.problems.push((key, p.reason));
@@ -896,7 +1158,10 @@ impl Validator {
                 ("body", v.body.is_some()),
                 ("bogies", v.bogies.is_some()),
                 ("magnets", v.magnets.is_some()),
+                ("magnet_rows", v.magnet_rows.is_some()),
+                ("magnet_defaults", v.magnet_defaults.is_some()),
                 ("springs", v.springs.is_some()),
+                ("spring_defaults", v.spring_defaults.is_some()),
             ];
             present
                 .iter()
@@ -907,7 +1172,15 @@ impl Validator {
         let allowed: &[&str] = match kind.as_str() {
             "moving_force" => &["forces"],
             "sprung_mass" => &["mass", "stiffness", "damping"],
-            "maglev" => &["body", "bogies", "magnets", "springs"],
+            "maglev" => &[
+                "body",
+                "bogies",
+                "magnets",
+                "magnet_rows",
+                "magnet_defaults",
+                "springs",
+                "spring_defaults",
+            ],
             "" => {
                 self.bad(
                     "vehicle.kind",
@@ -960,7 +1233,7 @@ impl Validator {
         }
     }
 
-    fn maglev(&mut self, v: RawVehicle, l: RawLevitation) -> Option<Vehicle> {
+    fn maglev(&mut self, mut v: RawVehicle, l: RawLevitation) -> Option<Vehicle> {
         let b = v.body.unwrap_or_default();
         let body = CarBody {
             mass: self.required("vehicle.body.mass", b.mass),
@@ -992,24 +1265,40 @@ impl Validator {
                 }),
             }
         };
-        let magnets: Vec<Magnet> = v
-            .magnets
-            .unwrap_or_default()
+        let magnets: Vec<Magnet> = self
+            .magnet_inputs(v.magnets.take(), v.magnet_rows.take(), v.magnet_defaults.take())
             .into_iter()
             .enumerate()
-            .map(|(i, m)| {
-                let k = |f: &str| format!("vehicle.magnets[{i}].{f}");
+            .map(|(j, MagnetInput { magnet: m, keys })| {
+                for (field, key) in MAGNET_FIELDS.iter().zip(&keys) {
+                    let expanded = format!("vehicle.magnets[{j}].{field}");
+                    if *key != expanded {
+                        self.file_keys.insert(expanded, key.clone());
+                    }
+                }
+                let k = |f: &str| keys[field_index(f)].clone();
                 Magnet {
                     bogie: index(self, k("bogie"), m.bogie),
                     x: self.required(&k("x"), m.x),
                     y: self.or_default(&k("y"), m.y, 0.0),
-                    mass: self.required(&k("mass"), m.mass),
-                    stiffness: self.required(&k("stiffness"), m.stiffness),
+                    mass: self.required_or_shared(&k("mass"), m.mass, "vehicle.magnet_defaults"),
+                    stiffness: self.required_or_shared(
+                        &k("stiffness"),
+                        m.stiffness,
+                        "vehicle.magnet_defaults",
+                    ),
                     damping: self.or_default(&k("damping"), m.damping, 0.0),
                     length: self.or_default(&k("length"), m.length, 1.0),
                 }
             })
             .collect();
+        let shared = v.spring_defaults.clone().unwrap_or_default();
+        if shared.damping.is_some() && shared.damping_ratio.is_some() {
+            self.bad(
+                "vehicle.spring_defaults.damping",
+                "give damping or damping_ratio, not both",
+            );
+        }
         let springs: Vec<SecondarySpring> = v
             .springs
             .unwrap_or_default()
@@ -1017,11 +1306,28 @@ impl Validator {
             .enumerate()
             .map(|(i, s)| {
                 let k = |f: &str| format!("vehicle.springs[{i}].{f}");
-                let damping = match (s.damping, s.damping_ratio) {
-                    (Some(_), Some(_)) => {
+                let from_defaults = |f: &str| format!("vehicle.spring_defaults.{f}");
+                let own_damping = s.damping.is_some() || s.damping_ratio.is_some();
+                let (c, z) = if own_damping {
+                    (s.damping, s.damping_ratio)
+                } else {
+                    for (f, given) in [
+                        ("damping", shared.damping),
+                        ("damping_ratio", shared.damping_ratio),
+                    ] {
+                        if given.is_some() {
+                            self.file_keys.insert(k(f), from_defaults(f));
+                        }
+                    }
+                    (shared.damping, shared.damping_ratio)
+                };
+                let damping = match (c, z) {
+                    (Some(_), Some(_)) if own_damping => {
                         self.bad(k("damping"), "give damping or damping_ratio, not both");
                         SpringDamping::Coefficient(0.0)
                     }
+                    // Both in spring_defaults: reported once above.
+                    (Some(_), Some(_)) => SpringDamping::Coefficient(0.0),
                     (Some(c), None) => SpringDamping::Coefficient(c),
                     (None, Some(z)) => SpringDamping::Ratio(z),
                     (None, None) => {
@@ -1029,11 +1335,19 @@ impl Validator {
                         SpringDamping::Ratio(0.0)
                     }
                 };
+                let stiffness = match s.stiffness {
+                    Some(x) => x,
+                    None if shared.stiffness.is_some() => {
+                        self.file_keys.insert(k("stiffness"), from_defaults("stiffness"));
+                        shared.stiffness.expect("given")
+                    }
+                    None => self.required_or_shared(&k("stiffness"), None, "vehicle.spring_defaults"),
+                };
                 SecondarySpring {
                     bogie: index(self, k("bogie"), s.bogie),
                     x: self.required(&k("x"), s.x),
                     y: self.or_default(&k("y"), s.y, 0.0),
-                    stiffness: self.required(&k("stiffness"), s.stiffness),
+                    stiffness,
                     damping,
                 }
             })
@@ -1082,9 +1396,36 @@ impl Validator {
     }
 }
 
-/// The scenario reference as a Markdown table (the README's copy is tested against this).
+/// Where positions are measured from, printed above the key table.
+const COORDINATES: &str = "\
+Positions. `x` runs along the guideway in the direction of travel, from its start (the first \
+support, x = 0) to its end (the sum of `guideway.spans`); `y` is lateral, positive to the left of \
+the vehicle's centre line. Before the start and past the end the ground is rigid and flat: a \
+magnet or force there deflects nothing and sees no deflection. The vehicle's *reference point* \
+is the point `motion.start` places and the `position` column follows: a maglev's car-body \
+centre of gravity, a sprung mass's contact point, the origin of moving forces' offsets. \
+`vehicle.bogies[].position` and `vehicle.springs[].x` are measured from the body's centre of \
+gravity, `vehicle.magnets[].x` (and `vehicle.magnet_rows[].x`) from the centre of the magnet's \
+bogie, every `y` from the centre line. Vehicle displacements are positive upward, guideway \
+deflections positive downward.
+
+Compact vehicle. Instead of one `[[vehicle.magnets]]` table per magnet, `[[vehicle.magnet_rows]]` \
+gives magnets of one bogie with a list per field (one value per magnet, all lists of a row \
+equally long) or one number shared by the row; they are numbered row by row, in list order \
+(`gap_1` is the first magnet of the first row). `[vehicle.magnet_defaults]` and \
+`[vehicle.spring_defaults]` give a value to every magnet or spring that leaves it out; its own \
+value wins. `--set` and `--vary` address keys as the file writes them \
+(`vehicle.magnet_rows[0].mass`, `vehicle.magnet_defaults.mass`); `[*]` stands for every entry of \
+an array (`vehicle.springs[*].damping_ratio`). `scenarios/odu_compact.toml` is the built-in \
+vehicle in this form.
+
+";
+
+/// The scenario reference in Markdown: where positions are measured from, then the key table
+/// (the README's copy is tested against this).
 pub fn keys_markdown() -> String {
-    let mut s = String::from("| key | unit | default | meaning |\n|---|---|---|---|\n");
+    let mut s = String::from(COORDINATES);
+    s.push_str("| key | unit | default | meaning |\n|---|---|---|---|\n");
     for k in KEYS {
         s.push_str(&format!(
             "| `{}` | {} | {} | {} |\n",
@@ -1193,6 +1534,21 @@ duration = 1.0
                     damping: Some(1.0),
                     length: Some(1.0),
                 }]),
+                magnet_rows: Some(vec![RawMagnetRow {
+                    bogie: Some(0),
+                    x: Some(Numbers::Many(vec![1.0, 2.0])),
+                    y: Some(Numbers::One(1.0)),
+                    mass: Some(Numbers::One(1.0)),
+                    stiffness: Some(Numbers::One(1.0)),
+                    damping: Some(Numbers::One(1.0)),
+                    length: Some(Numbers::One(1.0)),
+                }]),
+                magnet_defaults: Some(RawMagnetDefaults {
+                    mass: Some(1.0),
+                    stiffness: Some(1.0),
+                    damping: Some(1.0),
+                    length: Some(1.0),
+                }),
                 springs: Some(vec![RawSpring {
                     bogie: Some(0),
                     x: Some(1.0),
@@ -1201,6 +1557,11 @@ duration = 1.0
                     damping: Some(1.0),
                     damping_ratio: Some(1.0),
                 }]),
+                spring_defaults: Some(RawSpringDefaults {
+                    stiffness: Some(1.0),
+                    damping: Some(1.0),
+                    damping_ratio: Some(1.0),
+                }),
             }),
             levitation: Some(RawLevitation {
                 force_law: Some("x".into()),
@@ -1348,6 +1709,177 @@ duration = 1.0
             e.contains("vehicle.mass: is required") && e.contains("vehicle.forces: does not apply"),
             "{e}"
         );
+    }
+
+    const ODU_COMPACT: &str = include_str!("../../../scenarios/odu_compact.toml");
+
+    fn maglev_of(l: &Loaded) -> &MaglevVehicle {
+        match &l.scenario.vehicle {
+            Vehicle::Maglev(v, _) => v,
+            _ => panic!("not a maglev"),
+        }
+    }
+
+    #[test]
+    fn compact_odu_expands_to_the_built_in_model() {
+        let full = parse(ODU_TOML, "odu.toml", "odu", &[]).unwrap();
+        let compact = parse(ODU_COMPACT, "odu_compact.toml", "odu_compact", &[]).unwrap();
+        assert_eq!(compact.scenario.name, "odu_compact");
+        let renamed = Scenario {
+            name: full.scenario.name.clone(),
+            ..compact.scenario.clone()
+        };
+        assert_eq!(renamed, full.scenario);
+        assert_eq!(compact.defaults_used, full.defaults_used);
+        // The 96 lines of magnet tables are a few lines of rows.
+        assert!(ODU_COMPACT.lines().count() * 3 < ODU_TOML.lines().count() * 2);
+        assert_eq!(maglev_of(&compact).magnets.len(), 12);
+    }
+
+    #[test]
+    fn rows_take_lists_and_shared_numbers_and_defaults_only_fill_gaps() {
+        // Two rows on a bogie: a list per magnet, one number for the row, defaults for the rest.
+        let rows = [
+            "vehicle.magnet_rows=[\
+             { bogie = 0, x = [-1.5, 0.0, 1.5], y = 0.9, mass = [80.0, 85.0, 90.0] },\
+             { bogie = 0, x = [-1.5, 0.0, 1.5], y = -0.9, mass = 88.0, stiffness = 2.0e7 },\
+             { bogie = 1, x = [-1.5, 0.0, 1.5, -1.5, 0.0, 1.5], y = [0.9, 0.9, 0.9, -0.9, -0.9, -0.9], mass = 89.8 }]",
+            "vehicle.magnet_defaults.length=1.1",
+        ];
+        let sets: Vec<String> = rows.iter().map(|s| s.to_string()).collect();
+        let compact = parse(ODU_COMPACT, "c.toml", "c", &sets).unwrap();
+        let m = &maglev_of(&compact).magnets;
+        assert_eq!(m.len(), 12);
+        let want = |bogie, x, y, mass, stiffness| Magnet {
+            bogie,
+            x,
+            y,
+            mass,
+            stiffness,
+            damping: 2692.0,
+            length: 1.1,
+        };
+        assert_eq!(m[0], want(0, -1.5, 0.9, 80.0, 3.23e7));
+        assert_eq!(m[2], want(0, 1.5, 0.9, 90.0, 3.23e7));
+        // The row's own stiffness wins over vehicle.magnet_defaults.stiffness.
+        assert_eq!(m[3], want(0, -1.5, -0.9, 88.0, 2.0e7));
+        assert_eq!(m[5], want(0, 1.5, -0.9, 88.0, 2.0e7));
+        assert_eq!(m[6], want(1, -1.5, 0.9, 89.8, 3.23e7));
+        assert_eq!(m[11], want(1, 1.5, -0.9, 89.8, 3.23e7));
+        // A spring's own damping wins over vehicle.spring_defaults.damping_ratio.
+        let l = parse(
+            ODU_COMPACT,
+            "c.toml",
+            "c",
+            &["vehicle.springs[2].damping=5000.0".into()],
+        )
+        .unwrap();
+        let s = &maglev_of(&l).springs;
+        assert_eq!(s[2].damping, SpringDamping::Coefficient(5000.0));
+        assert_eq!(s[1].damping, SpringDamping::Ratio(0.025));
+    }
+
+    #[test]
+    fn compact_form_problems_name_the_key_the_file_gives() {
+        let e = |sets: &[&str]| errs(ODU_COMPACT, sets);
+        let cases: &[(&[&str], &str)] = &[
+            (
+                &["vehicle.magnet_rows[0].y=[0.9, -0.9]"],
+                "vehicle.magnet_rows[0]: lists of different lengths: x has 6 values, y has 2",
+            ),
+            (
+                &["vehicle.magnet_rows[1].bogie=5"],
+                "vehicle.magnet_rows[1].bogie: bogie 5 does not exist (there are 2 bogies",
+            ),
+            (&["vehicle.magnet_rows[0].x=[]"], "vehicle.magnet_rows[0].x: must list at least one value"),
+            (
+                &["vehicle.magnet_rows[0].x=\"front\""],
+                "vehicle.magnet_rows[0].x: must be a number or a list of numbers",
+            ),
+            (
+                &["vehicle.magnet_rows[0].mass=[89.8, 89.8, -1.0, 89.8, 89.8, 89.8]"],
+                "vehicle.magnet_rows[0].mass[2]: must be a positive finite number (got -1)",
+            ),
+            (
+                &["vehicle.magnet_defaults.stiffness=0.0"],
+                "vehicle.magnet_defaults.stiffness: must be a positive finite number (got 0)",
+            ),
+            (
+                &["vehicle.magnet_defaults={ stiffness = 3.23e7 }"],
+                "vehicle.magnet_rows[0].mass: is required (here or in vehicle.magnet_defaults)",
+            ),
+            (
+                &["vehicle.magnets=[{ bogie = 0, x = 0.0, mass = 1.0, stiffness = 1.0 }]"],
+                "vehicle.magnet_rows: give the magnets either as [[vehicle.magnets]] or as [[vehicle.magnet_rows]], not both",
+            ),
+            (
+                &["vehicle.magnet_rows=[]"],
+                "vehicle.magnet_rows: must list at least one magnet",
+            ),
+            (
+                &["vehicle.spring_defaults.damping=1000.0"],
+                "vehicle.spring_defaults.damping: give damping or damping_ratio, not both",
+            ),
+            (
+                &["vehicle.spring_defaults.damping_ratio=-0.1"],
+                "vehicle.spring_defaults.damping_ratio: must be a finite number >= 0",
+            ),
+            (
+                &["vehicle.magnet_rows[0].colour=1"],
+                "vehicle.magnet_rows[0].colour: unknown key",
+            ),
+        ];
+        for (sets, want) in cases {
+            let got = e(sets);
+            assert!(got.contains(want), "{sets:?}: expected `{want}` in\n{got}");
+        }
+        // A problem in a shared value is reported once, not once per magnet.
+        let got = e(&["vehicle.magnet_defaults.stiffness=0.0"]);
+        assert_eq!(got.matches("magnet_defaults.stiffness").count(), 1, "{got}");
+        // The compact keys belong to a maglev.
+        let got = errs(MF, &["vehicle.magnet_defaults.mass=1.0"]);
+        assert!(
+            got.contains("vehicle.magnet_defaults: does not apply to vehicle.kind = \"moving_force\""),
+            "{got}"
+        );
+    }
+
+    #[test]
+    fn star_index_sets_every_entry_of_an_array() {
+        let l = parse(
+            ODU_TOML,
+            "t",
+            "t",
+            &["vehicle.springs[*].damping_ratio=0.05".into()],
+        )
+        .unwrap();
+        let springs = &maglev_of(&l).springs;
+        assert_eq!(springs.len(), 4);
+        assert!(springs.iter().all(|s| s.damping == SpringDamping::Ratio(0.05)));
+        // Equal to setting each entry by hand.
+        let by_hand: Vec<String> = (0..4)
+            .map(|i| format!("vehicle.springs[{i}].damping_ratio=0.05"))
+            .collect();
+        assert_eq!(parse(ODU_TOML, "t", "t", &by_hand).unwrap().scenario, l.scenario);
+        // The array's length is the scenario's after the earlier overrides.
+        let l = parse(
+            ODU_COMPACT,
+            "t",
+            "t",
+            &[
+                "vehicle.magnet_rows=[{ bogie = 0, x = [-1.5, 1.5], y = [0.9, -0.9] }, { bogie = 1, x = [-1.5, 1.5], y = [-0.9, 0.9] }]".into(),
+                "vehicle.magnet_rows[*].y=0.5".into(),
+            ],
+        )
+        .unwrap();
+        assert!(maglev_of(&l).magnets.iter().all(|m| m.y == 0.5));
+        let bad = |sets: &[&str]| errs(ODU_TOML, sets);
+        assert!(bad(&["motion[*].speed=1.0"]).contains("`motion` is not an array in the scenario"));
+        assert!(bad(&["vehicle.body[*].mass=1.0"]).contains("`body` is not an array"));
+        assert!(bad(&["vehicle.springs[*]x=1.0"]).contains("bad index in `springs[*]x`"));
+        assert!(bad(&["guideway.spans[*].count=2"]).contains("`spans[0]` is not a table"));
+        assert!(errs(ODU_COMPACT, &["vehicle.magnets[*].mass=1.0"])
+            .contains("this vehicle gives its magnets as vehicle.magnet_rows"));
     }
 
     #[test]
