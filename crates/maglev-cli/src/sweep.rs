@@ -56,8 +56,12 @@ pub struct SweepArgs {
     #[command(flatten)]
     pub scenario: ScenarioArgs,
     /// Vary a scenario key (any key --set accepts): KEY=SPEC with SPEC a list of TOML values
-    /// `a,b,c` or a range `start:stop:step` (stop included when on the grid). Repeatable: the
-    /// grid is the cartesian product, the first key varying slowest.
+    /// `a,b,c` or a range `start:stop:step` (stop included when on the grid). `[*]` in KEY
+    /// stands for every entry of an array: 'vehicle.springs[*].damping_ratio=0.025,0.05'.
+    /// Keys that move together go in one --vary, joined by `;`, with as many values each:
+    /// 'motion.speed=10,20,40; run.duration=10,5.5,3.5' is 3 runs. Repeatable: the grid is the
+    /// cartesian product of the --vary, the first varying slowest. The table has one column
+    /// per key, named as given.
     #[arg(long, value_name = "KEY=SPEC", required = true)]
     pub vary: Vec<String>,
     /// Output folder (default: `<scenario name>-sweep`, or `...-shard-I-of-N` with --shard).
@@ -187,6 +191,9 @@ fn grid_fingerprint(g: &Grid) -> String {
     let mut parts = Vec::new();
     for a in &g.axes {
         parts.push(a.key.as_str());
+        if a.linked {
+            parts.push("\u{2}linked");
+        }
         for v in &a.values {
             parts.push(v.literal.as_str());
             parts.push(v.text.as_str());
@@ -358,21 +365,18 @@ fn fixed_columns(grid: &Grid) -> Vec<String> {
 pub fn sweep(a: &SweepArgs) -> Result<Outcome> {
     let started = std::time::Instant::now();
     let (text, source, stem) = scenario::read_source(a.scenario.scenario.as_deref())?;
-    let mut axes = Vec::new();
-    for v in &a.vary {
-        axes.push(Axis::parse(v).map_err(|e| anyhow!("--vary {v}: {e:#}"))?);
-    }
-    let grid = Grid::new(axes)?;
+    let grid = Grid::parse(&a.vary)?;
     let shard = a.shard.as_deref().map(Shard::parse).transpose()?;
     // Keys, literals and types are checked for every value before anything runs; values that
     // are out of range for the physics become `invalid` rows instead.
-    for (arg, axis) in a.vary.iter().zip(&grid.axes) {
+    for axis in &grid.axes {
         for v in &axis.values {
             let mut sets = a.scenario.set.clone();
             sets.push(format!("{}={}", axis.key, v.literal));
             scenario::check_structure(&text, &source, &sets).map_err(|e| {
                 anyhow!(
-                    "--vary {arg}: value {}: {}",
+                    "--vary {}: value {}: {}",
+                    axis.key,
                     v.literal,
                     format!("{e:#}").trim_end()
                 )
@@ -580,8 +584,12 @@ fn finish(
     w.write_all(csv_line(header.iter().map(String::as_str)).as_bytes())?;
     // A shard's partial table has neither report nor Parquet file.
     let mut study = meta.complete.then(|| {
-        let axes: Vec<String> = meta.grid.axes.iter().map(|a| a.key.clone()).collect();
-        Study::new(header, &axes)
+        // Plotted against the dimensions; a key linked to one adds no line of its own.
+        let dims: Vec<String> = grid::dimensions(&meta.grid.axes)
+            .into_iter()
+            .map(|d| d.keys[0].clone())
+            .collect();
+        Study::new(header, &dims)
     });
     let mut kinds = (meta.complete && format != Format::Csv).then(|| parquet::Kinds::new(header.len()));
     let mut counts = [0usize; 4];
@@ -630,7 +638,10 @@ fn finish(
         let html = study.html(
             &meta.scenario.name,
             &meta.scenario.source,
-            &meta.grid.axes,
+            &grid::dimensions(&meta.grid.axes)
+                .into_iter()
+                .map(|d| d.axis)
+                .collect::<Vec<_>>(),
             &report,
             &plots,
         );

@@ -1,5 +1,12 @@
 //! The grid of a sweep: `--vary KEY=SPEC` axes, their cartesian product, and `--shard I/N`.
 //!
+//! Each `--vary` is one dimension of the grid. It may move several keys together: `KEY=SPEC`
+//! parts joined by `;` (`--vary 'motion.speed=10,20,40; run.duration=10,5.5,3.5'`) give the
+//! values of the same index to every key (a zip, not a product), so all SPECs of one `--vary`
+//! have the same number of values. A KEY is any `--set` key; an index `[*]` stands for every
+//! entry of the array (`vehicle.springs[*].damping_ratio`), counted in the scenario after the
+//! `--set` overrides.
+//!
 //! A SPEC is a list of TOML literals `a,b,c` (commas inside brackets, braces or quotes do not
 //! split) or a numeric range `start:stop:step`. A range holds `start + i*step` for
 //! `i = 0, 1, ...` up to and including `stop` when `stop` lies on the grid (to a relative
@@ -31,6 +38,10 @@ pub struct Axis {
     pub key: String,
     /// Values in SPEC order.
     pub values: Vec<Value>,
+    /// Moves with the axis before it (a later `;` part of one `--vary`): same value index, no
+    /// dimension of its own.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub linked: bool,
 }
 
 impl Axis {
@@ -59,8 +70,58 @@ impl Axis {
         Ok(Self {
             key: key.to_string(),
             values,
+            linked: false,
         })
     }
+
+    /// Parse one `--vary` argument: `KEY=SPEC`, or `KEY=SPEC; KEY=SPEC; ...` for keys that move
+    /// together (every part after the first is [`Axis::linked`]).
+    pub fn parse_linked(arg: &str) -> Result<Vec<Self>> {
+        let mut axes = Vec::new();
+        for part in split_top_level(arg, ';') {
+            let mut a = Self::parse(part.trim())?;
+            a.linked = !axes.is_empty();
+            axes.push(a);
+        }
+        check_linked(&axes)?;
+        Ok(axes)
+    }
+}
+
+/// Linked axes have as many values as the axis they move with.
+fn check_linked(axes: &[Axis]) -> Result<()> {
+    for (i, a) in axes.iter().enumerate().filter(|(_, a)| a.linked) {
+        let Some(lead) = axes[..i].iter().rev().find(|b| !b.linked) else {
+            bail!("`{}` is linked to no key before it", a.key);
+        };
+        if a.values.len() != lead.values.len() {
+            bail!(
+                "keys varied together need the same number of values: {} has {}, {} has {}",
+                lead.key,
+                lead.values.len(),
+                a.key,
+                a.values.len()
+            );
+        }
+    }
+    Ok(())
+}
+
+/// Whether two `--set` keys reach a common value: the same path, or one inside the other, with
+/// `[*]` (or no index: the whole array) matching any index.
+fn overlap(a: &str, b: &str) -> bool {
+    let step = |p: &str| match p.split_once('[') {
+        Some((name, idx)) => (name.to_string(), Some(idx.trim_end_matches(']').to_string())),
+        None => (p.to_string(), None),
+    };
+    a.split('.').zip(b.split('.')).all(|(x, y)| {
+        let ((nx, ix), (ny, iy)) = (step(x), step(y));
+        nx == ny
+            && match (ix.as_deref(), iy.as_deref()) {
+                (None, _) | (_, None) | (Some("*"), _) | (_, Some("*")) => true,
+                (Some(i), Some(j)) => i == j,
+            }
+    })
 }
 
 /// Split at `sep` outside brackets, braces and quotes.
@@ -209,7 +270,18 @@ pub struct Grid {
 }
 
 impl Grid {
-    /// Check the axes: at least one, no key twice, at most [`MAX_POINTS`] points.
+    /// The grid of the `--vary` arguments, each one dimension ([`Axis::parse_linked`]).
+    pub fn parse(vary: &[String]) -> Result<Self> {
+        let mut axes = Vec::new();
+        for v in vary {
+            axes.extend(Axis::parse_linked(v).map_err(|e| anyhow!("--vary {v}: {e:#}"))?);
+        }
+        Self::new(axes)
+    }
+
+    /// Check the axes: at least one, no key twice (nor two keys reaching one value, such as
+    /// `a[*].b` and `a[0].b`), linked axes as long as the one they move with, at most
+    /// [`MAX_POINTS`] points.
     pub fn new(axes: Vec<Axis>) -> Result<Self> {
         if axes.is_empty() {
             bail!("nothing to vary: give at least one --vary KEY=SPEC");
@@ -221,9 +293,17 @@ impl Grid {
                     a.key
                 );
             }
+            if let Some(b) = axes[..i].iter().find(|b| overlap(&a.key, &b.key)) {
+                bail!(
+                    "--vary {}: overlaps --vary {} (both set the same value); vary each value once",
+                    a.key,
+                    b.key
+                );
+            }
         }
+        check_linked(&axes)?;
         let mut size: usize = 1;
-        for a in &axes {
+        for a in axes.iter().filter(|a| !a.linked) {
             size = size
                 .checked_mul(a.values.len())
                 .filter(|s| *s <= MAX_POINTS)
@@ -232,18 +312,30 @@ impl Grid {
         Ok(Self { axes })
     }
 
-    /// Number of points (runs).
+    /// Number of points (runs): the product over the dimensions (linked axes add none).
     pub fn len(&self) -> usize {
-        self.axes.iter().map(|a| a.values.len()).product()
+        self.axes
+            .iter()
+            .filter(|a| !a.linked)
+            .map(|a| a.values.len())
+            .product()
     }
 
-    /// The value index on every axis of run `run`.
+    /// The value index on every axis of run `run`; a linked axis takes the index of the axis
+    /// it moves with.
     pub fn indices(&self, run: usize) -> Vec<usize> {
         let mut rest = run;
         let mut idx = vec![0; self.axes.len()];
         for (slot, a) in idx.iter_mut().zip(&self.axes).rev() {
-            *slot = rest % a.values.len();
-            rest /= a.values.len();
+            if !a.linked {
+                *slot = rest % a.values.len();
+                rest /= a.values.len();
+            }
+        }
+        for i in 1..idx.len() {
+            if self.axes[i].linked {
+                idx[i] = idx[i - 1];
+            }
         }
         idx
     }
@@ -265,6 +357,36 @@ impl Grid {
             .map(|(v, a)| format!("{}={}", a.key, v.literal))
             .collect()
     }
+}
+
+/// One dimension of a grid: the keys of one `--vary`.
+pub struct Dimension {
+    /// The keys, in `--vary` order; the first is not linked.
+    pub keys: Vec<String>,
+    /// The dimension for display: the keys joined by `; ` as `--vary` takes them, with the
+    /// values of the first.
+    pub axis: Axis,
+}
+
+/// The dimensions of `axes`: each axis with the linked axes that follow it.
+pub fn dimensions(axes: &[Axis]) -> Vec<Dimension> {
+    let mut out: Vec<Dimension> = Vec::new();
+    for a in axes {
+        match out.last_mut() {
+            Some(d) if a.linked => {
+                d.keys.push(a.key.clone());
+                d.axis.key = d.keys.join("; ");
+            }
+            _ => out.push(Dimension {
+                keys: vec![a.key.clone()],
+                axis: Axis {
+                    linked: false,
+                    ..a.clone()
+                },
+            }),
+        }
+    }
+    out
 }
 
 /// `--shard I/N`: the I-th (from 1) of N interleaved parts of the grid, the runs with
@@ -403,6 +525,62 @@ mod tests {
             Axis::parse("b=1:1001:1").unwrap(),
         ]);
         assert!(format!("{:#}", big.unwrap_err()).contains("more than"));
+    }
+
+    fn grid(vary: &[&str]) -> Result<Grid> {
+        Grid::parse(&vary.iter().map(|v| v.to_string()).collect::<Vec<_>>())
+    }
+
+    #[test]
+    fn keys_joined_by_semicolons_move_together() {
+        let g = grid(&["a=1,2,3; b=4:6:1"]).unwrap();
+        assert_eq!(g.len(), 3, "a zip, not a product");
+        assert_eq!(g.sets(0), ["a=1", "b=4"]);
+        assert_eq!(g.sets(2), ["a=3", "b=6"]);
+        // With another dimension: row-major over the dimensions, linked keys alongside.
+        let g = grid(&["c=10,20", "a=1,2,3;b=4,5,6;d=7,8,9"]).unwrap();
+        assert_eq!(g.len(), 6);
+        assert_eq!(g.sets(4), ["c=20", "a=2", "b=5", "d=8"]);
+        let dims = dimensions(&g.axes);
+        assert_eq!(dims.len(), 2);
+        assert_eq!(dims[1].keys, ["a", "b", "d"]);
+        assert_eq!(dims[1].axis.key, "a; b; d");
+        assert_eq!(dims[1].axis.values.len(), 3);
+        // A `;` inside quotes is part of a string value.
+        let g = grid(&[r#"name="x;y","z""#]).unwrap();
+        assert_eq!(g.len(), 2);
+        assert_eq!(g.axes[0].values[0].text, "x;y");
+        // Serialised without the flag when it is false (sweep.json of earlier versions).
+        let json = serde_json::to_string(&grid(&["a=1;b=2"]).unwrap().axes).unwrap();
+        assert_eq!(json.matches("linked").count(), 1, "{json}");
+    }
+
+    #[test]
+    fn bad_linked_and_overlapping_keys_are_named() {
+        let e = |v: &[&str]| format!("{:#}", grid(v).unwrap_err());
+        assert_eq!(
+            e(&["a=1,2,3; b=4,5"]),
+            "--vary a=1,2,3; b=4,5: keys varied together need the same number of values: a has 3, b has 2"
+        );
+        assert!(
+            e(&["a=1,2;"]).contains("--vary a=1,2;: expected KEY=SPEC"),
+            "{}",
+            e(&["a=1,2;"])
+        );
+        assert!(e(&["a=1; a=2"]).contains("varied twice"));
+        assert!(e(&["v.s[*].d=1,2", "v.s[0].d=3"]).contains("--vary v.s[0].d: overlaps --vary v.s[*].d"));
+        assert!(e(&["v.s=[1.0]", "v.s[0]=3"]).contains("overlaps"));
+        for fine in [
+            &["v.s[*].d=1", "v.s[*].dr=2"][..],
+            &["v.s[0].d=1", "v.s[1].d=2"],
+            &["v.mass=1", "v.magnet_defaults.mass=2"],
+        ] {
+            assert!(grid(fine).is_ok(), "{fine:?}");
+        }
+        // A linked axis with no dimension before it (a hand-edited sweep.json) is refused.
+        let mut a = Axis::parse("a=1").unwrap();
+        a.linked = true;
+        assert!(format!("{:#}", Grid::new(vec![a]).unwrap_err()).contains("linked to no key"));
     }
 
     #[test]
