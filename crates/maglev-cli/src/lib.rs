@@ -21,7 +21,8 @@ pub struct ScenarioArgs {
     #[arg(long, value_name = "FILE")]
     pub scenario: Option<PathBuf>,
     /// Override a scenario key: KEY.PATH=VALUE with VALUE a TOML literal (repeatable), e.g.
-    /// --set 'guideway.spans=[27.0]' --set 'guideway.support="simply_supported"'.
+    /// --set 'guideway.spans=[27.0]' --set 'guideway.support="simply_supported"'; `[*]` sets
+    /// every entry of an array: --set 'vehicle.springs[*].damping_ratio=0.05'.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
 }

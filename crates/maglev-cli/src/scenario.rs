@@ -859,7 +859,7 @@ impl Validator {
                 continue;
             }
             for i in 0..n {
-                let mut keys = MAGNET_FIELDS.map(|f| key(f));
+                let mut keys = MAGNET_FIELDS.map(&key);
                 let mut pick = |field: &str| -> Option<f64> {
                     match fields
                         .iter()

@@ -9,8 +9,12 @@ use maglev_core::vehicle::Vehicle;
 use proptest::prelude::*;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
-const BASES: [(&str, &str); 3] = [
+const BASES: [(&str, &str); 4] = [
     ("odu.toml", scenario::ODU_TOML),
+    (
+        "odu_compact.toml",
+        include_str!("../../../scenarios/odu_compact.toml"),
+    ),
     (
         "moving_force.toml",
         include_str!("../../../scenarios/moving_force.toml"),
@@ -205,7 +209,7 @@ proptest! {
     #[test]
     fn random_tables_never_panic(
         base in 0usize..BASES.len(),
-        table in prop::sample::select(vec!["guideway", "vehicle", "vehicle.body", "levitation", "motion", "run", "vehicle.magnets", "vehicle.bogies", "vehicle.springs", "vehicle.forces"]),
+        table in prop::sample::select(vec!["guideway", "vehicle", "vehicle.body", "levitation", "motion", "run", "vehicle.magnets", "vehicle.bogies", "vehicle.springs", "vehicle.forces", "vehicle.magnet_rows", "vehicle.magnet_defaults", "vehicle.spring_defaults"]),
         v in value(),
     ) {
         exercise(base, &[format!("{table}={v}")]);
