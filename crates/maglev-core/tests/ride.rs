@@ -127,6 +127,19 @@ fn default_segment_for_short_crossing() {
     assert!((psd.resolution_hz - 500.0 / 1333.0).abs() < 1e-12);
 }
 
+/// The default rule keeps 8 s segments on long records (README "Welch options"): 60 s at
+/// 1 kHz gives 8000-sample segments, 0.125 Hz bins and floor((60000 - 8000) / 4000) + 1 = 14
+/// segments at 50 % overlap; 20 s at 500 Hz gives 4000 samples and 4 segments.
+#[test]
+fn default_segment_is_8_s_on_long_records() {
+    let psd = welch(&white_noise(60_000, 5), 1000.0, &WelchOptions::default()).expect("valid input");
+    assert_eq!(psd.segment_length, 8000);
+    assert_eq!(psd.segments, 14);
+    assert!((psd.resolution_hz - 0.125).abs() < 1e-15);
+    let psd = welch(&white_noise(10_000, 6), 500.0, &WelchOptions::default()).expect("valid input");
+    assert_eq!((psd.segment_length, psd.segments), (4000, 4));
+}
+
 /// Signal of `tools/welch_fixture.py` (its docstring defines it), regenerated in Rust.
 fn fixture_signal() -> Vec<f64> {
     let fs = 500.0;
@@ -611,4 +624,124 @@ fn bad_input_is_an_error() {
         Err(RideError::EmptyBand { .. })
     ));
     assert!(slow.band_power(0.5, 80.0).is_err());
+}
+
+// ---------------------------------------------------------------------------------------
+// Huge and tiny values
+// ---------------------------------------------------------------------------------------
+
+/// A record scaled by k has every measure scaled as physics says: peak, mean, RMS and a_w
+/// by k, Sperling by k^0.3 (Wz ~ power^0.15), the PSD by k^2. Checked against the unscaled
+/// record for k = 1e-200 (squares underflow), 1e150, 1e200 (the PSD itself overflows) and
+/// 1e308 (so do the squares): a_w and Wz stay finite and correct, never 0 or NaN, and the
+/// verdicts are the failing ones. Tolerance 1e-12: k is not a power of two, so the scaled
+/// samples are rounded.
+#[test]
+fn scaled_records_scale_their_measures() {
+    let fs = 500.0;
+    let x = sine(1.0, 5.0, fs, 10_000);
+    let curve = LimitCurve::new("loose", vec![(0.5, 1.0), (50.0, 1.0)]).expect("valid");
+    let o = WelchOptions::default();
+    let base = assess(&x, fs, Axis::Vertical, &o, std::slice::from_ref(&curve)).expect("valid input");
+    assert!(base.criteria[0].pass);
+    let peak_bin = 40; // 5 Hz at 0.125 Hz bins
+    assert!((base.psd.frequency_hz[peak_bin] - 5.0).abs() < 1e-12);
+    for k in [1e-200, 1e150, 1e200, 1e308] {
+        let big: Vec<f64> = x.iter().map(|v| v * k).collect();
+        let r = assess(&big, fs, Axis::Vertical, &o, std::slice::from_ref(&curve)).expect("valid input");
+        let close = |got: f64, want: f64, what: &str| {
+            assert!(
+                got.is_finite() && rel_err(got, want) < 1e-12,
+                "k = {k:e}: {what} {got:e} vs {want:e}"
+            );
+        };
+        close(r.max_abs_accel, base.max_abs_accel * k, "peak");
+        close(r.rms_accel, base.rms_accel * k, "RMS");
+        close(r.iso_weighted_rms, base.iso_weighted_rms * k, "a_w");
+        close(r.sperling, base.sperling * k.powf(0.3), "Sperling");
+        assert!(
+            (r.mean_accel - base.mean_accel * k).abs() <= 1e-12 * r.rms_accel,
+            "k = {k:e}: mean {:e}",
+            r.mean_accel
+        );
+        let want_peak = base.psd.density[peak_bin] * k * k;
+        if want_peak.is_normal() {
+            close(r.psd.density[peak_bin], want_peak, "PSD peak");
+        } else if want_peak.is_infinite() {
+            assert_eq!(r.psd.density[peak_bin], f64::INFINITY, "k = {k:e}");
+        } else {
+            assert!(
+                r.psd.density[peak_bin] < f64::MIN_POSITIVE,
+                "k = {k:e}: PSD underflows"
+            );
+        }
+        assert!(
+            r.psd.density.iter().all(|g| !g.is_nan()),
+            "k = {k:e}: NaN in the PSD"
+        );
+        if k > 1.0 {
+            assert!(!r.peak_ok, "k = {k:e}");
+            assert_eq!(r.iso_comfort, "extremely uncomfortable", "k = {k:e}");
+            assert!(
+                r.sperling_comfort.starts_with("extremely unpleasant"),
+                "k = {k:e}"
+            );
+            assert!(!r.criteria[0].pass, "k = {k:e}: {:?}", r.criteria[0]);
+        } else {
+            assert_eq!(r.iso_comfort, "not uncomfortable");
+        }
+    }
+}
+
+/// The largest finite samples: every measure is finite or +inf, and none reads as
+/// comfortable (the user's report: +-1e308 gave a_w = 0, "not uncomfortable").
+#[test]
+fn largest_samples_never_read_comfortable() {
+    let mut rng = Rng(7);
+    let x: Vec<f64> = (0..10_000)
+        .map(|_| if rng.uniform() < 0.5 { f64::MAX } else { -f64::MAX })
+        .collect();
+    let r = assess(&x, 500.0, Axis::Vertical, &WelchOptions::default(), &[]).expect("valid input");
+    // Wz ~ (2e4 a^2 / Hz)^0.15 ~ (1e620)^0.15 ~ 1e93.
+    for (what, v, floor) in [
+        ("peak", r.max_abs_accel, 1e308),
+        ("RMS", r.rms_accel, 1e308),
+        ("a_w", r.iso_weighted_rms, 1e300),
+        ("Sperling", r.sperling, 1e90),
+    ] {
+        assert!(!v.is_nan() && v > floor, "{what} = {v:e}");
+    }
+    assert_eq!(r.iso_comfort, "extremely uncomfortable");
+    assert!(r.sperling_comfort.starts_with("extremely unpleasant"));
+}
+
+/// A NaN in a PSD gives a NaN a_w and Wz ("undefined" wording), not 0 ("not uncomfortable").
+#[test]
+fn nan_psd_is_not_comfortable() {
+    let mut psd = welch(&sine(1.0, 5.0, 500.0, 4000), 500.0, &WelchOptions::default()).expect("valid");
+    psd.density[20] = f64::NAN;
+    let a_w = weighted_rms_from_psd(&psd, Weighting::Wk, ISO_F_LO_HZ, ISO_F_HI_HZ).expect("bins");
+    assert!(a_w.is_nan(), "{a_w}");
+    assert!(maglev_core::ride::comfort_reaction(a_w).starts_with("undefined"));
+    let (lo, hi) = SPERLING_BAND_HZ;
+    let wz = sperling_from_psd(&psd, Axis::Vertical, lo, hi).expect("bins");
+    assert!(wz.is_nan(), "{wz}");
+}
+
+/// The time-domain weighting is linear: a record 1e308 times larger gives an output 1e308
+/// times larger (it overflowed to inf/NaN in the filter states before).
+#[test]
+fn filter_of_huge_record_is_scaled() {
+    let fs = 500.0;
+    let x = sine(1.0, 5.0, fs, 2000);
+    let y = filter(&x, fs, Weighting::Wk).expect("valid");
+    let big: Vec<f64> = x.iter().map(|v| v * 1e308).collect();
+    let y_big = filter(&big, fs, Weighting::Wk).expect("valid");
+    let y_max = y.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    for (a, b) in y_big.iter().zip(&y) {
+        assert!(
+            a.is_finite() && (a / 1e308 - b).abs() <= 1e-12 * y_max,
+            "{a} vs {b}"
+        );
+    }
 }

@@ -3,8 +3,8 @@
 use super::criteria::{CriterionResult, LimitCurve};
 use super::error::RideError;
 use super::iso2631::{comfort_reaction, weighted_rms_from_psd, Weighting, ISO_F_HI_HZ, ISO_F_LO_HZ};
-use super::psd::{welch, Psd, WelchOptions};
-use super::sperling::{sperling_comfort, sperling_from_psd, SPERLING_BAND_HZ};
+use super::psd::{welch_scaled, Psd, WelchOptions};
+use super::sperling::{sperling_comfort, sperling_from_scaled_psd, SPERLING_BAND_HZ};
 use super::Axis;
 
 /// Standard gravity g_n (m/s^2), used for every conversion to g.
@@ -75,8 +75,12 @@ pub struct RideAssessment {
 /// (Wk vertical, Wd lateral, 0.5–80 Hz), Sperling Wz (B_z vertical, B_y lateral,
 /// 0.5–30 Hz) and every limit curve in `criteria` (compared with the PSD in g^2/Hz).
 ///
+/// Every measure is finite for finite input unless its true value exceeds `f64::MAX`
+/// (then `+inf`, e.g. the PSD of accelerations above about 1e154 m/s^2); a non-finite
+/// measure never reads as comfortable or passing.
+///
 /// # Errors
-/// Any input error of [`welch`], or [`RideError::EmptyBand`] when the PSD has no bin in the
+/// Any input error of [`welch`](super::welch), or [`RideError::EmptyBand`] when the PSD has no bin in the
 /// ISO or Sperling band (very low sample rate).
 pub fn assess(
     signal: &[f64],
@@ -85,18 +89,24 @@ pub fn assess(
     opts: &WelchOptions,
     criteria: &[LimitCurve],
 ) -> Result<RideAssessment, RideError> {
-    // `welch` checks the signal and the sample rate first, as this function documents.
-    let psd = welch(signal, fs, opts)?;
-    let psd_g2 = psd.scaled(1.0 / (STANDARD_GRAVITY * STANDARD_GRAVITY));
+    // `welch_scaled` checks the signal and the sample rate first, as this function documents.
+    // Every measure is computed on `signal / scale` (a power of two, exact) and scaled back,
+    // so that records of huge values give their finite measures (or +inf), never a NaN
+    // turned into a comfortable 0.
+    let (unit_psd, scale) = welch_scaled(signal, fs, opts)?;
     let iso_weighting = axis.iso_weighting();
-    let iso_weighted_rms = weighted_rms_from_psd(&psd, iso_weighting, ISO_F_LO_HZ, ISO_F_HI_HZ)?;
+    let iso_weighted_rms = weighted_rms_from_psd(&unit_psd, iso_weighting, ISO_F_LO_HZ, ISO_F_HI_HZ)? * scale;
     let (s_lo, s_hi) = SPERLING_BAND_HZ;
-    let sperling = sperling_from_psd(&psd, axis, s_lo, s_hi)?;
+    let sperling = sperling_from_scaled_psd(&unit_psd, scale, axis, s_lo, s_hi)?;
+    let psd = unit_psd.rescaled(scale);
+    let psd_g2 = psd.scaled(1.0 / (STANDARD_GRAVITY * STANDARD_GRAVITY));
     let criteria = criteria.iter().map(|c| c.compare(&psd_g2)).collect();
 
     let (peak_index, max_abs_accel) = peak(signal);
     let peak_limit = PEAK_LIMIT;
     let n = signal.len() as f64;
+    let mean_unit = signal.iter().map(|a| a / scale).sum::<f64>() / n;
+    let mean_square_unit = signal.iter().map(|a| (a / scale) * (a / scale)).sum::<f64>() / n;
     let welch = WelchOptions {
         segment_length: Some(psd.segment_length),
         ..*opts
@@ -112,8 +122,8 @@ pub fn assess(
         peak_limit,
         peak_ratio: max_abs_accel / peak_limit,
         peak_ok: max_abs_accel <= peak_limit,
-        mean_accel: signal.iter().sum::<f64>() / n,
-        rms_accel: (signal.iter().map(|a| a * a).sum::<f64>() / n).sqrt(),
+        mean_accel: mean_unit * scale,
+        rms_accel: mean_square_unit.sqrt() * scale,
         psd,
         psd_g2,
         iso_weighting,

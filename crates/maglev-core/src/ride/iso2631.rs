@@ -19,7 +19,7 @@ use std::f64::consts::{FRAC_1_SQRT_2, PI};
 use rustfft::num_complex::Complex64;
 
 use super::error::{check_sample_rate, check_signal, RideError};
-use super::psd::Psd;
+use super::psd::{power_of_two_scale, Psd};
 
 /// Lower edge of the ISO 2631-1 comfort/health evaluation band (Hz).
 pub const ISO_F_LO_HZ: f64 = 0.5;
@@ -275,7 +275,16 @@ pub fn weighted_rms_from_psd(
     f_hi: f64,
 ) -> Result<f64, RideError> {
     let power = psd.integrate(f_lo, f_hi, |f| weighting.magnitude(f).powi(2))?;
-    Ok(power.max(0.0).sqrt())
+    Ok(non_negative(power).sqrt())
+}
+
+/// `x`, or 0 when negative (rounding); NaN stays NaN (`f64::max` would turn it into 0).
+pub(crate) fn non_negative(x: f64) -> f64 {
+    if x < 0.0 {
+        0.0
+    } else {
+        x
+    }
 }
 
 /// Time-domain weighting of `signal` sampled at `fs` (Hz): the analog stages discretised
@@ -284,6 +293,9 @@ pub fn weighted_rms_from_psd(
 /// compression makes it read low near Nyquist (about -0.3 dB at 80 Hz for Wk at 1 kHz,
 /// -1.3 dB at 500 Hz), so use fs >= 500 Hz or [`filter_with`] with pre-warping. Discard
 /// the first few seconds of output (the 0.4 Hz high-pass settles slowly).
+///
+/// Records of very large or very small values are filtered divided by a power of two (exact)
+/// so that the filter states do not overflow; an output too large for `f64` is `+inf`.
 ///
 /// # Errors
 /// Fewer than 2 samples, a non-finite sample or a non-positive sample rate.
@@ -315,9 +327,10 @@ pub fn filter_with(
         weighting.analog_sections(|w| w)
     };
     let mut sections: Vec<Biquad> = analog.iter().map(|s| s.bilinear(k)).collect();
+    let scale = power_of_two_scale(signal);
     Ok(signal
         .iter()
-        .map(|&x| sections.iter_mut().fold(x, |y, s| s.step(y)))
+        .map(|&x| sections.iter_mut().fold(x / scale, |y, s| s.step(y)) * scale)
         .collect())
 }
 

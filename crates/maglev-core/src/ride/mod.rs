@@ -14,11 +14,11 @@ mod sperling;
 
 pub use assess::{assess, RideAssessment, PEAK_LIMIT, PEAK_LIMIT_G, STANDARD_GRAVITY};
 pub use criteria::{CriterionResult, LimitCurve};
-pub use error::RideError;
+pub use error::{compact_number, RideError};
 pub use iso2631::{
     comfort_reaction, filter, filter_with, weighted_rms_from_psd, Weighting, ISO_F_HI_HZ, ISO_F_LO_HZ,
 };
-pub use psd::{default_segment_length, welch, Detrend, Psd, WelchOptions, Window};
+pub use psd::{default_segment_length, welch, Detrend, Psd, WelchOptions, Window, DEFAULT_SEGMENT_S};
 pub use sperling::{
     sperling_comfort, sperling_correction, sperling_from_psd, sperling_sine, sperling_weighting,
     SPERLING_BAND_HZ,

@@ -15,12 +15,9 @@ use rustfft::FftPlanner;
 
 use super::error::{check_band, check_sample_rate, check_signal, RideError};
 
-/// Shortest default segment duration (s): 8 s gives a 0.125 Hz bin spacing, i.e. four bins
-/// in the 0.5–1 Hz octave where the ISO 2631-1 and Sperling bands start.
-const DEFAULT_MIN_SEGMENT_S: f64 = 8.0;
-
-/// Number of averaged segments the default aims for on long records (Welch 1967 used ~8).
-const DEFAULT_TARGET_SEGMENTS: f64 = 8.0;
+/// Default segment duration (s): 8 s gives a 0.125 Hz bin spacing, i.e. four bins in the
+/// 0.5–1 Hz octave where the ISO 2631-1 and Sperling bands start.
+pub const DEFAULT_SEGMENT_S: f64 = 8.0;
 
 /// Data window applied to each Welch segment. All are the periodic ("DFT-even") forms used
 /// by `scipy.signal.get_window`, i.e. `w_n` for `n = 0..L` with period `L`.
@@ -69,17 +66,16 @@ pub struct WelchOptions {
     pub window: Window,
     /// Segment length (samples). `None` chooses it with the rule below.
     ///
-    /// **Default rule.** Resolution first, then averaging, and never a single raw periodogram
-    /// when the record allows two segments:
-    /// `L = min(max(L_8, L_res), L_2)`, where `L_8` fits 8 overlapping segments in the
-    /// record, `L_res = round(8 s * fs)` gives a 0.125 Hz bin spacing, and `L_2` is the
-    /// longest segment that still leaves 2 overlapping segments (about N / (2 - overlap)
-    /// samples; never below 2 samples, so records of 2–3 samples get one segment). A 4 s
-    /// crossing sampled at 500 Hz (N = 2000) thus gets L = 1333 (2.67 s, 0.375 Hz bins, 2 segments
-    /// that use the whole record); a 60 s record at 1 kHz gets L = 13333 (8 segments,
-    /// 0.075 Hz). Short records need the resolution because the ISO 2631-1 and Sperling bands
-    /// begin at 0.5 Hz; long records benefit from the variance reduction of averaging.
-    /// Power-of-two lengths are not needed: rustfft handles any length.
+    /// **Default rule.** 8 s segments ([`DEFAULT_SEGMENT_S`], 0.125 Hz bins), shortened so
+    /// that at least 2 overlapping segments fit the record: `L = min(L_res, L_2)`, where
+    /// `L_res = round(8 s * fs)` and `L_2` is the longest segment that still leaves 2
+    /// overlapping segments (about N / (2 - overlap) samples; never below 2 samples, so
+    /// records of 2–3 samples get one segment). A 4 s crossing sampled at 500 Hz (N = 2000)
+    /// thus gets L = 1333 (2.67 s, 0.375 Hz bins, 2 segments that use the whole record); a
+    /// 60 s record at 1 kHz gets L = 8000 (0.125 Hz bins, 14 segments): long records are
+    /// averaged over more segments, not given longer ones, so the bin spacing stays 0.125 Hz
+    /// and the estimate's variance falls with the record length. Power-of-two lengths are not
+    /// needed: rustfft handles any length.
     pub segment_length: Option<usize>,
     /// Fraction of a segment shared with the next one, in [0, 1) (default 0.5). The overlap
     /// in samples is `floor(overlap * L)`, a product within 1e-9 of an integer being taken
@@ -130,6 +126,19 @@ impl Psd {
         }
     }
 
+    /// The spectrum of a signal `scale` times larger: every density times `scale^2`,
+    /// multiplied in two steps so that a representable result is not lost to an
+    /// intermediate overflow (`+inf` when the result is too large).
+    pub(crate) fn rescaled(self, scale: f64) -> Psd {
+        if scale == 1.0 {
+            return self;
+        }
+        Psd {
+            density: self.density.iter().map(|g| g * scale * scale).collect(),
+            ..self
+        }
+    }
+
     /// Sum of `G(f_k) * resolution_hz` over all bins (unit^2): the mean square of the
     /// detrended record (its variance with [`Detrend::Mean`]).
     pub fn total_power(&self) -> f64 {
@@ -174,12 +183,21 @@ impl Psd {
 /// Welch one-sided PSD of `signal` sampled at `fs` (Hz), in signal unit^2/Hz.
 ///
 /// Segments start every `L - noverlap` samples; trailing samples that do not fill a
-/// segment are not used (as in scipy).
+/// segment are not used (as in scipy). Records of very large or very small values (beyond
+/// about 1e77 or below 1e-77) are analysed divided by a power of two, which is exact, so the
+/// squares do not overflow or underflow; a density too large for `f64` is `+inf`, never NaN.
 ///
 /// # Errors
 /// Fewer than 2 samples, a non-finite sample, a non-positive sample rate, a segment length
 /// below 2 or above the record length, or an overlap outside [0, 1).
 pub fn welch(signal: &[f64], fs: f64, opts: &WelchOptions) -> Result<Psd, RideError> {
+    let (psd, scale) = welch_scaled(signal, fs, opts)?;
+    Ok(psd.rescaled(scale))
+}
+
+/// The Welch PSD of `signal / scale` and `scale`, the power of two of
+/// [`power_of_two_scale`]: the PSD of `signal` is this one times `scale^2`.
+pub(crate) fn welch_scaled(signal: &[f64], fs: f64, opts: &WelchOptions) -> Result<(Psd, f64), RideError> {
     check_signal(signal)?;
     check_sample_rate(fs)?;
     check_overlap(opts.overlap)?;
@@ -188,18 +206,42 @@ pub fn welch(signal: &[f64], fs: f64, opts: &WelchOptions) -> Result<Psd, RideEr
         None => default_segment_length(signal.len(), fs, opts.overlap),
     };
     let noverlap = overlap_samples(opts.overlap, len);
-    Ok(averaged_periodogram(signal, fs, opts, len, noverlap))
+    let scale = power_of_two_scale(signal);
+    let psd = if scale == 1.0 {
+        averaged_periodogram(signal, fs, opts, len, noverlap)
+    } else {
+        let unit: Vec<f64> = signal.iter().map(|x| x / scale).collect();
+        averaged_periodogram(&unit, fs, opts, len, noverlap)
+    };
+    Ok((psd, scale))
+}
+
+/// The power of two `2^k` that brings the largest |x| of `signal` into [1, 2) when it lies
+/// outside `2^-256..2^256` (about 1e-77 to 1e77), else 1. Dividing by a power of two is exact
+/// and commutes with every step of the analysis (sums, products, FFT, square roots of
+/// squares), so results scaled back are those of the unscaled computation whenever that one
+/// neither overflows nor underflows.
+pub(crate) fn power_of_two_scale(signal: &[f64]) -> f64 {
+    let max = signal.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    if !max.is_finite() || max == 0.0 {
+        return 1.0;
+    }
+    // Unbiased binary exponent of max; subnormals count as the smallest normal exponent.
+    let exponent = (((max.to_bits() >> 52) & 0x7ff) as i32 - 1023).max(-1022);
+    if (-256..=256).contains(&exponent) {
+        1.0
+    } else {
+        f64::from_bits(((exponent + 1023) as u64) << 52)
+    }
 }
 
 /// The segment length the default rule of [`WelchOptions::segment_length`] picks for a
 /// record of `samples` samples at `fs` (Hz) with the given overlap fraction.
 pub fn default_segment_length(samples: usize, fs: f64, overlap: f64) -> usize {
     let n = samples as f64;
-    let step = 1.0 - overlap;
-    let for_eight = (n / (1.0 + (DEFAULT_TARGET_SEGMENTS - 1.0) * step)).floor();
-    let for_resolution = (DEFAULT_MIN_SEGMENT_S * fs).round();
+    let for_resolution = (DEFAULT_SEGMENT_S * fs).round();
     let for_two = (n / (2.0 - overlap)).floor();
-    let wanted = for_eight.max(for_resolution).min(for_two);
+    let wanted = for_resolution.min(for_two);
     let mut len = (wanted.max(2.0) as usize).min(samples);
     // Shorten until two overlapping segments fit (the overlap is rounded to samples).
     while len > 2 && len + (len - overlap_samples(overlap, len)) > samples {
@@ -299,7 +341,10 @@ mod tests {
     #[test]
     fn default_segment_rule_examples() {
         assert_eq!(default_segment_length(2000, 500.0, 0.5), 1333);
-        assert_eq!(default_segment_length(60_000, 1000.0, 0.5), 13_333);
+        // 60 s at 1 kHz: 8 s segments (8000 samples), not longer ones.
+        assert_eq!(default_segment_length(60_000, 1000.0, 0.5), 8000);
+        // An hour at 1 kHz still gets 8 s segments.
+        assert_eq!(default_segment_length(3_600_000, 1000.0, 0.5), 8000);
         // 20 s at 500 Hz: the 8 s resolution floor wins (4000 samples, 4 segments).
         assert_eq!(default_segment_length(10_000, 500.0, 0.5), 4000);
         assert_eq!(default_segment_length(2, 500.0, 0.5), 2);

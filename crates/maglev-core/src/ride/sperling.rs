@@ -3,6 +3,7 @@
 //! (comfpy `weighting.py`/`filters.py`, janiex `sperling.m`, Garg & Dukkipati F(f)).
 
 use super::error::RideError;
+use super::iso2631::non_negative;
 use super::psd::Psd;
 use super::Axis;
 
@@ -76,8 +77,26 @@ pub fn sperling_sine(amplitude: f64, frequency_hz: f64, axis: Axis) -> Result<f6
 /// # Errors
 /// An invalid band or a band containing no PSD bin (see [`Psd::integrate`]).
 pub fn sperling_from_psd(psd: &Psd, axis: Axis, f_lo: f64, f_hi: f64) -> Result<f64, RideError> {
+    sperling_from_scaled_psd(psd, 1.0, axis, f_lo, f_hi)
+}
+
+/// [`sperling_from_psd`] of the PSD `psd * scale^2`, without forming that product: when
+/// `2 integral B^2 G df` would overflow or underflow, `Wz` is still right
+/// (`(P scale^2)^0.15 = P^0.15 scale^0.3`).
+pub(crate) fn sperling_from_scaled_psd(
+    psd: &Psd,
+    scale: f64,
+    axis: Axis,
+    f_lo: f64,
+    f_hi: f64,
+) -> Result<f64, RideError> {
     let power = psd.integrate(f_lo, f_hi, |f| sperling_weighting(f, axis).powi(2))?;
-    Ok((2.0 * CM_PER_M_SQUARED * power).max(0.0).powf(0.15))
+    let weighted = non_negative(2.0 * CM_PER_M_SQUARED * power);
+    Ok(if scale == 1.0 {
+        weighted.powf(0.15)
+    } else {
+        weighted.powf(0.15) * scale.powf(0.3)
+    })
 }
 
 /// Passenger-comfort wording of a Sperling index (Urban Rail Transit 2015, Table 4,
