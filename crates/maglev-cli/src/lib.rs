@@ -3,6 +3,7 @@
 
 pub mod check;
 pub mod commands;
+pub mod input;
 pub mod output;
 pub mod parquet_file;
 pub mod plots;

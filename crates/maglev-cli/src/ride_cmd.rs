@@ -7,14 +7,21 @@
 //! in g^2/Hz), frequencies strictly increasing, both positive. Lines starting with `#` are
 //! comments; `# name: TEXT` names the curve (default: the file stem). The curve is
 //! interpolated log-log between vertices and applies only between its first and last
-//! frequency (`maglev_core::ride::LimitCurve`).
+//! frequency (`maglev_core::ride::LimitCurve`). At most 16 MiB are read
+//! ([`crate::input::MAX_TEXT_FILE_BYTES`]).
+//!
+//! **Acceleration CSV** (`maglev ride FILE`): streamed row by row, at most
+//! [`crate::input::MAX_RECORD_ROWS`] rows (10 h at 1 kHz) of at most
+//! [`crate::input::MAX_ROW_BYTES`] each.
 
 use crate::commands::Outcome;
+use crate::input::{read_text, RowBound, RowTooLong, MAX_RECORD_ROWS, MAX_ROW_BYTES, MAX_TEXT_FILE_BYTES};
 use crate::output::num;
 use crate::scenario::Loaded;
 use anyhow::{anyhow, Context, Result};
 use maglev_core::ride::{
-    assess, Axis, CriterionResult, LimitCurve, RideAssessment, RideError, WelchOptions, Window, PEAK_LIMIT_G,
+    assess, compact_number, Axis, CriterionResult, LimitCurve, RideAssessment, RideError, WelchOptions,
+    Window, PEAK_LIMIT_G, STANDARD_GRAVITY,
 };
 use maglev_core::simulation::Record;
 use serde_json::{json, Value};
@@ -61,13 +68,18 @@ impl RideOptions {
                 let len = (s * fs).round();
                 if len.is_nan() || len < 2.0 {
                     return Err(anyhow!(
-                        "{segment_name} = {s} s is {len} samples at {fs} Hz; a Welch segment needs at least 2 samples"
+                        "{segment_name} = {} s is {} samples at {} Hz; a Welch segment needs at least 2 samples",
+                        compact_number(s),
+                        compact_number(len),
+                        compact_number(fs)
                     ));
                 }
                 if len > samples as f64 {
                     return Err(anyhow!(
-                        "{segment_name} = {s} s ({len} samples) is longer than the record ({samples} samples, {:.4} s); choose a shorter segment or leave it out for the default",
-                        samples as f64 / fs
+                        "{segment_name} = {} s ({} samples) is longer than the record ({samples} samples, {} s); choose a shorter segment or leave it out for the default",
+                        compact_number(s),
+                        compact_number(len),
+                        fixed(samples as f64 / fs, 4)
                     ));
                 }
                 Some(len as usize)
@@ -133,10 +145,17 @@ fn axis_name(a: Axis) -> &'static str {
     }
 }
 
-/// Reads a limit-curve file (format in the module documentation).
+/// `text` for a message: whole when short, else its first 40 characters and `...`.
+fn excerpt(text: &str) -> std::borrow::Cow<'_, str> {
+    match text.char_indices().nth(40) {
+        None => text.into(),
+        Some((cut, _)) => format!("{}...", &text[..cut]).into(),
+    }
+}
+
+/// Reads a limit-curve file (format in the module documentation), at most 16 MiB.
 pub fn load_criterion_file(path: &Path) -> Result<Criterion> {
-    let text = std::fs::read_to_string(path)
-        .with_context(|| format!("cannot read criterion file {}", path.display()))?;
+    let text = read_text(path, "criterion file", MAX_TEXT_FILE_BYTES)?;
     let stem = path
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
@@ -166,8 +185,9 @@ pub fn parse_criterion(text: &str, file: &str, stem: &str) -> Result<Criterion> 
         if !header_seen {
             if fields != CRITERION_HEADER {
                 return Err(anyhow!(
-                    "{file}:{line_no}: expected the header `{}`, found `{line}`",
-                    CRITERION_HEADER.join(",")
+                    "{file}:{line_no}: expected the header `{}`, found `{}`",
+                    CRITERION_HEADER.join(","),
+                    excerpt(line)
                 ));
             }
             header_seen = true;
@@ -181,9 +201,12 @@ pub fn parse_criterion(text: &str, file: &str, stem: &str) -> Result<Criterion> 
         }
         let mut pair = [0.0; 2];
         for (c, (field, column)) in fields.iter().zip(CRITERION_HEADER).enumerate() {
-            pair[c] = field
-                .parse::<f64>()
-                .map_err(|_| anyhow!("{file}:{line_no}: column {column}: `{field}` is not a number"))?;
+            pair[c] = field.parse::<f64>().map_err(|_| {
+                anyhow!(
+                    "{file}:{line_no}: column {column}: `{}` is not a number",
+                    excerpt(field)
+                )
+            })?;
         }
         vertices.push((pair[0], pair[1]));
         lines.push(line_no);
@@ -221,11 +244,13 @@ pub struct Signal {
     pub rate_source: String,
 }
 
-/// Sample rate of evenly spaced, strictly increasing times (s). On failure returns the index
-/// of the offending sample and the reason.
+/// Sample rate (1 / mean step) of strictly increasing times (s) whose every step lies within
+/// [`TIME_STEP_TOLERANCE`] of the median step. On failure returns the index of the offending
+/// sample (the first whose step is off: the median is not moved by one glitch, as the mean
+/// would be) and the reason.
 pub fn sample_rate_from_times(t: &[f64]) -> std::result::Result<f64, (usize, String)> {
     if let Some(i) = t.iter().position(|x| !x.is_finite()) {
-        return Err((i, format!("time {} is not a finite number", t[i])));
+        return Err((i, format!("time {} is not a finite number", compact_number(t[i]))));
     }
     for i in 1..t.len() {
         if t[i] <= t[i - 1] {
@@ -233,8 +258,8 @@ pub fn sample_rate_from_times(t: &[f64]) -> std::result::Result<f64, (usize, Str
                 i,
                 format!(
                     "time {} s is not after the previous sample's {} s; time must increase",
-                    t[i],
-                    t[i - 1]
+                    compact_number(t[i]),
+                    compact_number(t[i - 1])
                 ),
             ));
         }
@@ -242,46 +267,120 @@ pub fn sample_rate_from_times(t: &[f64]) -> std::result::Result<f64, (usize, Str
     if t.len() < 2 {
         return Err((0, "one sample: at least 2 are needed".into()));
     }
-    let dt = (t[t.len() - 1] - t[0]) / (t.len() - 1) as f64;
+    let mut steps: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();
+    let middle = steps.len() / 2;
+    let median = *steps.select_nth_unstable_by(middle, f64::total_cmp).1;
+    drop(steps);
     for i in 1..t.len() {
         let step = t[i] - t[i - 1];
-        if (step - dt).abs() > TIME_STEP_TOLERANCE * dt {
+        if (step - median).abs() > TIME_STEP_TOLERANCE * median {
             return Err((
                 i,
                 format!(
-                    "time {} s is not evenly spaced: step {step} s differs from the mean step {dt} s by more than {} %; resample the record, or pass --rate HZ to ignore the time column",
-                    t[i],
+                    "time {} s is not evenly spaced: step {} s differs from the median step {} s by more than {} %; resample the record, or pass --rate HZ to ignore the time column",
+                    compact_number(t[i]),
+                    compact_number(step),
+                    compact_number(median),
                     TIME_STEP_TOLERANCE * 100.0
                 ),
             ));
         }
     }
-    Ok(1.0 / dt)
+    Ok((t.len() - 1) as f64 / (t[t.len() - 1] - t[0]))
+}
+
+/// Line numbers of the rows of a file, stored only where they stop following one another
+/// (comment or blank lines, quoted line breaks), so that millions of rows cost nothing.
+#[derive(Debug, Default)]
+struct RowLines {
+    /// `(row index, line)` of every row whose line is not the previous row's line + 1.
+    breaks: Vec<(usize, u64)>,
+    rows: usize,
+}
+
+impl RowLines {
+    fn push(&mut self, line: u64) {
+        if self.rows == 0 || self.line(self.rows - 1) + 1 != line {
+            self.breaks.push((self.rows, line));
+        }
+        self.rows += 1;
+    }
+
+    /// Line of row `row` (1-based lines, as the CSV reader counts them).
+    fn line(&self, row: usize) -> u64 {
+        let at = self.breaks.partition_point(|&(r, _)| r <= row);
+        self.breaks
+            .get(at.wrapping_sub(1))
+            .map_or(0, |&(r, line)| line + (row - r) as u64)
+    }
+}
+
+/// Positions (1-based) of `name` among the header's columns.
+fn column_positions(headers: &csv::StringRecord, name: &str) -> Vec<usize> {
+    headers
+        .iter()
+        .enumerate()
+        .filter(|(_, h)| *h == name)
+        .map(|(i, _)| i + 1)
+        .collect()
+}
+
+/// The single position (0-based) of column `name`, `None` if absent; an error naming every
+/// position when the header has it more than once (which one to read would be a guess).
+fn unique_column(headers: &csv::StringRecord, name: &str, file: &str) -> Result<Option<usize>> {
+    let at = column_positions(headers, name);
+    match at.as_slice() {
+        [] => Ok(None),
+        [one] => Ok(Some(one - 1)),
+        [init @ .., last] => Err(anyhow!(
+            "{file}: the header names column `{name}` {} times (columns {} and {last}); rename the copies so that the column to read is unambiguous",
+            at.len(),
+            init.iter().map(usize::to_string).collect::<Vec<_>>().join(", ")
+        )),
+    }
 }
 
 /// Reads column `column` of a CSV file of accelerations (m/s^2); the sample rate is `rate`
 /// (Hz) when given (any `time` column is then ignored), else it comes from a `time` column
-/// (s), which must be evenly spaced. Lines starting with `#` are comments.
+/// (s), which must be evenly spaced. Lines starting with `#` are comments. The file is
+/// streamed row by row: at most [`MAX_RECORD_ROWS`] rows of at most [`MAX_ROW_BYTES`].
 pub fn read_signal(path: &Path, column: &str, rate: Option<f64>) -> Result<Signal> {
     let file = path.display().to_string();
+    let opened = std::fs::File::open(path).with_context(|| format!("cannot read {file}"))?;
+    read_signal_from(opened, &file, column, rate, MAX_RECORD_ROWS)
+}
+
+/// [`read_signal`] of the CSV text `input`, named `file` in messages, with at most
+/// `max_rows` data rows.
+fn read_signal_from(
+    input: impl std::io::Read,
+    file: &str,
+    column: &str,
+    rate: Option<f64>,
+    max_rows: usize,
+) -> Result<Signal> {
     if let Some(r) = rate {
         if !(r.is_finite() && r > 0.0) {
-            return Err(anyhow!("--rate must be a positive number of Hz, got {r}"));
+            return Err(anyhow!(
+                "--rate must be a positive number of Hz, got {}",
+                compact_number(r)
+            ));
         }
     }
+    let (bounded, rows_done) = RowBound::new(input, MAX_ROW_BYTES);
     let mut reader = csv::ReaderBuilder::new()
         .comment(Some(b'#'))
         .trim(csv::Trim::All)
-        .from_path(path)
-        .with_context(|| format!("cannot read {file}"))?;
-    let headers = reader.headers().map_err(|e| csv_error(&file, e))?.clone();
+        .from_reader(bounded);
+    let headers = reader.headers().map_err(|e| csv_error(file, e, 1))?.clone();
+    rows_done.next_row();
     if headers.is_empty() || headers.iter().all(str::is_empty) {
         return Err(anyhow!(
             "{file}: empty file; expected a header line naming the columns"
         ));
     }
-    let find = |name: &str| headers.iter().position(|h| h == name);
-    let value_col = find(column).ok_or_else(|| {
+    let header_line = headers.position().map_or(1, |p| p.line());
+    let value_col = unique_column(&headers, column, file)?.ok_or_else(|| {
         anyhow!(
             "{file}: no column `{column}`; the columns are: {}",
             headers.iter().collect::<Vec<_>>().join(", ")
@@ -289,29 +388,45 @@ pub fn read_signal(path: &Path, column: &str, rate: Option<f64>) -> Result<Signa
     })?;
     let time_col = match rate {
         Some(_) => None,
-        None => Some(find("time").ok_or_else(|| {
+        None => Some(unique_column(&headers, "time", file)?.ok_or_else(|| {
             anyhow!("{file}: no `time` column; pass --rate HZ for evenly sampled data without one")
         })?),
     };
     let mut values = Vec::new();
     let mut times = Vec::new();
-    let mut lines = Vec::new();
-    for rec in reader.records() {
-        let rec = rec.map_err(|e| csv_error(&file, e))?;
+    let mut lines = RowLines::default();
+    let mut rec = csv::StringRecord::new();
+    loop {
+        let next_line = rec.position().map_or(header_line, |p| p.line()) + 1;
+        if !reader
+            .read_record(&mut rec)
+            .map_err(|e| csv_error(file, e, next_line))?
+        {
+            break;
+        }
+        rows_done.next_row();
+        if values.len() == max_rows {
+            return Err(anyhow!(
+                "{file}:{}: more than {max_rows} rows, the limit of maglev ride ({MAX_RECORD_ROWS} rows are 10 hours at 1 kHz); split or decimate the record",
+                rec.position().map_or(0, |p| p.line())
+            ));
+        }
         let line = rec.position().map_or(0, |p| p.line());
         let get = |c: usize| -> Result<f64> {
             let name = &headers[c];
             let field = rec.get(c).unwrap_or("");
             let v: f64 = field.parse().map_err(|_| {
                 anyhow!(
-                    "{file}:{line}: column {name} (column {}): `{field}` is not a number",
-                    c + 1
+                    "{file}:{line}: column {name} (column {}): `{}` is not a number",
+                    c + 1,
+                    excerpt(field)
                 )
             })?;
             if !v.is_finite() {
                 return Err(anyhow!(
-                    "{file}:{line}: column {name} (column {}): `{field}` is not finite; remove or interpolate NaN/infinite samples",
-                    c + 1
+                    "{file}:{line}: column {name} (column {}): `{}` is not finite; remove or interpolate NaN/infinite samples",
+                    c + 1,
+                    excerpt(field)
                 ));
             }
             Ok(v)
@@ -322,6 +437,7 @@ pub fn read_signal(path: &Path, column: &str, rate: Option<f64>) -> Result<Signa
         }
         lines.push(line);
     }
+    drop(reader);
     if values.len() < 2 {
         return Err(anyhow!(
             "{file}: column {column} has {} sample{}; at least 2 are needed",
@@ -330,12 +446,12 @@ pub fn read_signal(path: &Path, column: &str, rate: Option<f64>) -> Result<Signa
         ));
     }
     let (fs, rate_source) = match rate {
-        Some(r) => (r, format!("--rate {r} Hz")),
+        Some(r) => (r, format!("--rate {} Hz", compact_number(r))),
         None => {
             let fs = sample_rate_from_times(&times).map_err(|(i, why)| {
                 anyhow!(
                     "{file}:{}: column time (column {}): {why}",
-                    lines[i],
+                    lines.line(i),
                     time_col.unwrap_or(0) + 1
                 )
             })?;
@@ -349,8 +465,13 @@ pub fn read_signal(path: &Path, column: &str, rate: Option<f64>) -> Result<Signa
     })
 }
 
-fn csv_error(file: &str, e: csv::Error) -> anyhow::Error {
+/// A CSV reading error as a message naming the file and line; `line` is the line the reader
+/// was about to read, for errors that carry no position (a row too long).
+fn csv_error(file: &str, e: csv::Error, line: u64) -> anyhow::Error {
     match e.kind() {
+        csv::ErrorKind::Io(io) if io.get_ref().is_some_and(|inner| inner.is::<RowTooLong>()) => {
+            anyhow!("{file}:{line}: {io}")
+        }
         csv::ErrorKind::UnequalLengths {
             pos,
             expected_len,
@@ -555,6 +676,16 @@ fn criterion_json(r: &CriterionResult, c: &Criterion) -> Value {
     })
 }
 
+/// `x` with `places` decimals for text output when that is short (|x| < 1e6), else in the
+/// compact form of [`compact_number`] (`1e308`, `inf`): never hundreds of digits.
+pub fn fixed(x: f64, places: usize) -> String {
+    if x.is_finite() && x.abs() < 1e6 {
+        format!("{x:.places$}")
+    } else {
+        compact_number(x)
+    }
+}
+
 /// Human-readable lines of an assessment.
 pub fn assessment_text(a: &RideAssessment, criteria: &[Criterion]) -> String {
     let mut s = String::new();
@@ -562,64 +693,73 @@ pub fn assessment_text(a: &RideAssessment, criteria: &[Criterion]) -> String {
         s.push_str(&t);
         s.push('\n');
     };
+    let c = compact_number;
     line(format!(
-        "{} samples at {} Hz ({:.3} s), axis {}",
+        "{} samples at {} Hz ({} s), axis {}",
         a.samples,
-        a.sample_rate_hz,
-        a.duration_s,
+        c(a.sample_rate_hz),
+        fixed(a.duration_s, 3),
         axis_name(a.axis)
     ));
     line(format!(
-        "peak |a| = {:.4} m/s2 = {:.4} g at t = {:.3} s: {} the 0.05 g limit (ratio {:.3})",
-        a.max_abs_accel,
-        a.max_abs_accel_g,
-        a.max_abs_accel_time_s,
+        "peak |a| = {} m/s2 = {} g at t = {} s: {} the 0.05 g limit (ratio {})",
+        fixed(a.max_abs_accel, 4),
+        fixed(a.max_abs_accel_g, 4),
+        fixed(a.max_abs_accel_time_s, 3),
         if a.peak_ok { "within" } else { "EXCEEDS" },
-        a.peak_ratio
+        fixed(a.peak_ratio, 3)
     ));
     line(format!(
-        "RMS = {:.4} m/s2 (mean {:.4} m/s2 included)",
-        a.rms_accel, a.mean_accel
+        "RMS = {} m/s2 (mean {} m/s2 included)",
+        fixed(a.rms_accel, 4),
+        fixed(a.mean_accel, 4)
     ));
     line(format!(
-        "ISO 2631-1 {}: a_w = {:.4} m/s2 over {}-{} Hz: {}",
+        "ISO 2631-1 {}: a_w = {} m/s2 over {}-{} Hz: {}",
         a.iso_weighting.label(),
-        a.iso_weighted_rms,
-        a.iso_band_hz.0,
-        a.iso_band_hz.1,
+        fixed(a.iso_weighted_rms, 4),
+        c(a.iso_band_hz.0),
+        c(a.iso_band_hz.1),
         a.iso_comfort
     ));
     line(format!(
-        "Sperling Wz = {:.3} over {}-{} Hz: {} [{}]",
-        a.sperling, a.sperling_band_hz.0, a.sperling_band_hz.1, a.sperling_comfort, SPERLING_CONVENTION
+        "Sperling Wz = {} over {}-{} Hz: {} [{}]",
+        fixed(a.sperling, 3),
+        c(a.sperling_band_hz.0),
+        c(a.sperling_band_hz.1),
+        a.sperling_comfort,
+        SPERLING_CONVENTION
     ));
     line(format!(
-        "Welch PSD: {} window, segment {} samples ({:.3} s), overlap {:.3}, {} segment{}, bins {:.4} Hz",
+        "Welch PSD: {} window, segment {} samples ({} s), overlap {}, {} segment{}, bins {} Hz",
         window_name(a.welch.window),
         a.psd.segment_length,
-        a.psd.segment_length as f64 / a.sample_rate_hz,
-        a.psd.overlap,
+        fixed(a.psd.segment_length as f64 / a.sample_rate_hz, 3),
+        fixed(a.psd.overlap, 3),
         a.psd.segments,
         if a.psd.segments == 1 { "" } else { "s" },
-        a.psd.resolution_hz
+        fixed(a.psd.resolution_hz, 4)
     ));
-    for (r, c) in a.criteria.iter().zip(criteria) {
-        let (lo, hi) = c.curve.frequency_range();
+    for (r, cr) in a.criteria.iter().zip(criteria) {
+        let (lo, hi) = cr.curve.frequency_range();
         line(match (r.worst_ratio, r.worst_frequency_hz) {
             (Some(ratio), Some(f)) => format!(
-                "criterion {} ({}): worst PSD / limit = {:.3} at {:.3} Hz over {} bins in {}-{} Hz: {}",
+                "criterion {} ({}): worst PSD / limit = {} at {} Hz over {} bins in {}-{} Hz: {}",
                 r.name,
-                c.source,
-                ratio,
-                f,
+                cr.source,
+                fixed(ratio, 3),
+                fixed(f, 3),
                 r.bins_compared,
-                lo,
-                hi,
+                c(lo),
+                c(hi),
                 if r.pass { "pass" } else { "FAIL" }
             ),
             _ => format!(
                 "criterion {} ({}): no PSD bin lies in {}-{} Hz: not checked (FAIL)",
-                r.name, c.source, lo, hi
+                r.name,
+                cr.source,
+                c(lo),
+                c(hi)
             ),
         });
     }
@@ -627,6 +767,24 @@ pub fn assessment_text(a: &RideAssessment, criteria: &[Criterion]) -> String {
         line(NO_UTACV.to_string());
     }
     s
+}
+
+/// Relative distance from standard gravity within which the mean of a record suggests that
+/// gravity was left in (10 %).
+pub const GRAVITY_HINT_TOLERANCE: f64 = 0.1;
+
+/// Hints about an assessed record: a mean within 10 % of +-9.81 m/s2 means gravity was
+/// probably not removed (it counts in the peak and the RMS; the PSD, a_w and Sperling remove
+/// each segment's mean).
+pub fn record_hints(a: &RideAssessment) -> Vec<String> {
+    let mut hints = Vec::new();
+    if (a.mean_accel.abs() - STANDARD_GRAVITY).abs() <= GRAVITY_HINT_TOLERANCE * STANDARD_GRAVITY {
+        hints.push(format!(
+            "the record's mean is {} m/s2: gravity may be left in; remove it (e.g. subtract the mean) so that the peak and the RMS are those of the dynamic acceleration (the PSD, a_w and Sperling already remove each segment's mean)",
+            fixed(a.mean_accel, 2)
+        ));
+    }
+    hints
 }
 
 /// Window option of `maglev ride`.
@@ -694,12 +852,15 @@ pub fn ride(args: &RideArgs) -> Result<Outcome> {
     if !(args.overlap.is_finite() && (0.0..1.0).contains(&args.overlap)) {
         return Err(anyhow!(
             "--overlap must be a fraction in [0, 1), got {}",
-            args.overlap
+            compact_number(args.overlap)
         ));
     }
     if let Some(s) = args.segment {
         if !(s.is_finite() && s > 0.0) {
-            return Err(anyhow!("--segment must be a positive number of seconds, got {s}"));
+            return Err(anyhow!(
+                "--segment must be a positive number of seconds, got {}",
+                compact_number(s)
+            ));
         }
     }
     let criteria = args
@@ -723,11 +884,13 @@ pub fn ride(args: &RideArgs) -> Result<Outcome> {
     };
     let a = assess_signal(&signal, axis, &opts, &criteria, "--segment")
         .with_context(|| format!("{}: column {}", args.file.display(), args.column))?;
+    let hints = record_hints(&a);
     if args.json {
         let mut v = json!({
             "file": args.file.display().to_string(),
             "column": args.column,
             "rate_source": signal.rate_source,
+            "hints": hints,
         });
         if let (Value::Object(m), Value::Object(extra)) = (&mut v, assessment_json(&a, &criteria, true)) {
             m.extend(extra);
@@ -741,6 +904,9 @@ pub fn ride(args: &RideArgs) -> Result<Outcome> {
             signal.rate_source
         );
         print!("{}", assessment_text(&a, &criteria));
+        for h in &hints {
+            println!("hint: {h}");
+        }
     }
     Ok(if args.fail_on_criterion && !all_pass(&a) {
         Outcome::CriterionFailed
@@ -786,6 +952,62 @@ mod tests {
         let (i, why) = sample_rate_from_times(&[0.0, 0.1, 0.25, 0.3]).unwrap_err();
         assert_eq!(i, 2);
         assert!(why.contains("not evenly spaced"), "{why}");
+        // One long step at the end shifts the mean step (0.125 s) away from every other step;
+        // the median (0.1 s) does not move, so the long step itself is named.
+        let (i, why) = sample_rate_from_times(&[0.0, 0.1, 0.2, 0.3, 0.5]).unwrap_err();
+        assert_eq!(i, 4, "{why}");
+        assert!(
+            why.contains("step 0.2 s differs from the median step 0.1 s"),
+            "{why}"
+        );
+        // Steps within 0.1 % of the median pass; the rate is 1 / mean step.
+        let fs = sample_rate_from_times(&[0.0, 0.1, 0.20005, 0.3]).unwrap();
+        assert!((fs - 10.0).abs() < 1e-12, "{fs}");
+    }
+
+    /// Line numbers kept only at breaks give every row's line.
+    #[test]
+    fn row_lines_across_breaks() {
+        let mut l = RowLines::default();
+        let lines = [2, 3, 5, 6, 7, 10, 11];
+        for line in lines {
+            l.push(line);
+        }
+        assert_eq!(l.breaks.len(), 3);
+        for (row, line) in lines.iter().enumerate() {
+            assert_eq!(l.line(row), *line);
+        }
+    }
+
+    /// More rows than the limit: an error naming the first row beyond it; at the limit, fine.
+    #[test]
+    fn row_limit_is_enforced() {
+        let text = "a\n1\n2\n3\n";
+        let s = read_signal_from(text.as_bytes(), "r.csv", "a", Some(10.0), 3).unwrap();
+        assert_eq!(s.values, vec![1.0, 2.0, 3.0]);
+        let e = read_signal_from(text.as_bytes(), "r.csv", "a", Some(10.0), 2)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("r.csv:4: more than 2 rows, the limit of maglev ride"),
+            "{e}"
+        );
+    }
+
+    /// A long unparsable field is quoted only in part.
+    #[test]
+    fn long_fields_are_shortened_in_messages() {
+        let text = format!("a\n1\n{}\n", "x".repeat(5000));
+        let e = read_signal_from(text.as_bytes(), "r.csv", "a", Some(10.0), 10)
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            e,
+            format!(
+                "r.csv:3: column a (column 1): `{}...` is not a number",
+                "x".repeat(40)
+            )
+        );
     }
 
     #[test]

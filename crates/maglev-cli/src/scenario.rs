@@ -312,12 +312,12 @@ pub fn base_dir(path: Option<&std::path::Path>) -> &std::path::Path {
 }
 
 /// The text of a scenario file (or of the built-in ODU scenario), how to name its source in
-/// messages, and its file stem (the default scenario name): `(text, source, stem)`.
+/// messages, and its file stem (the default scenario name): `(text, source, stem)`. A file
+/// larger than [`crate::input::MAX_TEXT_FILE_BYTES`] (16 MiB) is refused.
 pub fn read_source(path: Option<&std::path::Path>) -> Result<(String, String, String)> {
     Ok(match path {
         Some(p) => {
-            let t = std::fs::read_to_string(p)
-                .map_err(|e| anyhow!("cannot read scenario {}: {e}", p.display()))?;
+            let t = crate::input::read_text(p, "scenario", crate::input::MAX_TEXT_FILE_BYTES)?;
             let stem = p
                 .file_stem()
                 .map(|s| s.to_string_lossy().into_owned())

@@ -446,3 +446,316 @@ fn bad_input_messages() {
         "word.csv:3: column limit_g2_per_hz: `lots` is not a number",
     );
 }
+
+/// Runs `maglev` like [`maglev`] but kills it and fails the test if it has not finished
+/// within `seconds`, so that a regression to unbounded reading cannot hang the test run.
+fn maglev_within(args: &[&str], dir: &Path, seconds: f64) -> Output {
+    use std::process::{Command, Stdio};
+    use std::time::{Duration, Instant};
+    let mut child = Command::new(env!("CARGO_BIN_EXE_maglev"))
+        .args(args)
+        .current_dir(dir)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("run maglev");
+    let start = Instant::now();
+    while child.try_wait().expect("wait for maglev").is_none() {
+        if start.elapsed() > Duration::from_secs_f64(seconds) {
+            child.kill().ok();
+            child.wait().ok();
+            panic!("{args:?} still running after {seconds} s");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    child.wait_with_output().expect("maglev output")
+}
+
+/// Endless input (`/dev/zero`) as a scenario, a record, a criterion file and a scenario's
+/// `ride.criteria[].file` fails within seconds with exit 2 and a message naming the file and
+/// the limit (16 MiB for scenario and criterion files, 1 MiB for a record's row).
+#[test]
+fn endless_inputs_fail_fast() {
+    let d = tmp("ride", "devzero");
+    sine_csv(&d, "ok.csv", 0.1, 5.0, 500.0, 4.0, true);
+    let scenario = std::fs::read_to_string(common::scenario_path("moving_force.toml")).unwrap();
+    write(
+        &d,
+        "with_zero.toml",
+        &format!("{scenario}\n[[ride.criteria]]\nfile = \"/dev/zero\"\n"),
+    );
+    let cases: [(&[&str], &str); 5] = [
+        (
+            &["check", "--scenario", "/dev/zero"],
+            "cannot read scenario /dev/zero: larger than the 16 MiB limit",
+        ),
+        (
+            &["run", "--scenario", "/dev/zero", "--out", "out"],
+            "cannot read scenario /dev/zero: larger than the 16 MiB limit",
+        ),
+        (
+            &["ride", "/dev/zero", "--column", "az"],
+            "/dev/zero:1: no complete row within 1 MiB",
+        ),
+        (
+            &["ride", "ok.csv", "--column", "a", "--criterion", "/dev/zero"],
+            "cannot read criterion file /dev/zero: larger than the 16 MiB limit",
+        ),
+        (
+            &["check", "--scenario", "with_zero.toml"],
+            "ride.criteria[0].file: cannot read criterion file /dev/zero: larger than the 16 MiB limit",
+        ),
+    ];
+    for (args, needle) in cases {
+        let o = maglev_within(args, &d, 10.0);
+        let e = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {e}");
+        assert!(e.contains(needle), "{args:?}: expected `{needle}` in\n{e}");
+    }
+    assert!(!d.join("out").exists(), "nothing written for a refused scenario");
+}
+
+/// A regular scenario file over the limit is refused with its size; one just under it is
+/// read (and then judged as TOML).
+#[test]
+fn oversized_scenario_names_its_size() {
+    let d = tmp("ride", "bigscenario");
+    let limit = 16 * 1024 * 1024;
+    let comment = |bytes: usize| format!("#{}\n", "x".repeat(bytes - 2));
+    write(&d, "big.toml", &comment(limit + 1));
+    let o = maglev_within(&["check", "--scenario", "big.toml"], &d, 20.0);
+    assert_eq!(o.status.code(), Some(2));
+    let e = stderr(&o);
+    assert!(
+        e.contains("cannot read scenario big.toml: larger than the 16 MiB limit of scenarios (it has 16777217 bytes)"),
+        "{e}"
+    );
+    write(&d, "edge.toml", &comment(limit));
+    let o = maglev_within(&["check", "--scenario", "edge.toml"], &d, 20.0);
+    assert_eq!(o.status.code(), Some(2));
+    let e = stderr(&o);
+    assert!(!e.contains("limit") && e.contains("guideway.spans"), "{e}");
+}
+
+/// The line of an uneven step is that of the offending row, counting the header, comment
+/// and blank lines, even when the glitch is at the end (where it moves the mean step).
+#[test]
+fn uneven_step_names_its_line() {
+    let d = tmp("ride", "uneven");
+    write(
+        &d,
+        "late.csv",
+        "# measured\ntime,a\n0,1\n0.1,1\n\n# gap\n0.2,1\n0.3,1\n0.5,1\n",
+    );
+    bad(
+        &d,
+        &["ride", "late.csv", "--column", "a"],
+        "late.csv:9: column time (column 1): time 0.5 s is not evenly spaced: step 0.2 s differs from the median step 0.1 s",
+    );
+    write(&d, "early.csv", "time,a\n0,1\n0.3,1\n0.4,1\n0.5,1\n0.6,1\n");
+    bad(
+        &d,
+        &["ride", "early.csv", "--column", "a"],
+        "early.csv:3: column time (column 1): time 0.3 s is not evenly spaced",
+    );
+}
+
+/// A column read by `maglev ride` that the header names twice is refused with both
+/// positions; a duplicate the command does not read is harmless, and so is a second `time`
+/// column when `--rate` is given (the time column is then ignored).
+#[test]
+fn duplicate_columns_are_refused() {
+    let d = tmp("ride", "dup");
+    write(
+        &d,
+        "dup.csv",
+        "time,a,b,a\n0,1,2,3\n0.1,1,2,3\n0.2,1,2,3\n0.3,1,2,3\n",
+    );
+    bad(
+        &d,
+        &["ride", "dup.csv", "--column", "a"],
+        "dup.csv: the header names column `a` 2 times (columns 2 and 4)",
+    );
+    write(&d, "three.csv", "a,a,a\n1,2,3\n1,2,3\n");
+    bad(
+        &d,
+        &["ride", "three.csv", "--column", "a", "--rate", "10"],
+        "three.csv: the header names column `a` 3 times (columns 1, 2 and 3)",
+    );
+    let v = json(&maglev(&["ride", "dup.csv", "--column", "b", "--json"], &d));
+    assert_eq!(num(&v, "max_abs_accel"), 2.0);
+    write(&d, "time2.csv", "time,a,time\n0,1,0\n0.1,2,0\n0.2,1,0\n0.3,2,0\n");
+    bad(
+        &d,
+        &["ride", "time2.csv", "--column", "a"],
+        "time2.csv: the header names column `time` 2 times (columns 1 and 3)",
+    );
+    let v = json(&maglev(
+        &["ride", "time2.csv", "--column", "a", "--rate", "10", "--json"],
+        &d,
+    ));
+    assert_eq!(v["samples"], 4);
+}
+
+/// A record whose mean is within 10 % of +-g gets a gravity hint (text and JSON `hints`);
+/// a dynamic record does not.
+#[test]
+fn gravity_left_in_gets_a_hint() {
+    let d = tmp("ride", "gravity");
+    let offset_sine = |name: &str, mean: f64| {
+        let mut s = String::from("time,az\n");
+        for i in 0..5000 {
+            let t = i as f64 / 500.0;
+            writeln!(s, "{t},{}", mean + 0.1 * (2.0 * PI * 5.0 * t).sin()).unwrap();
+        }
+        write(&d, name, &s);
+    };
+    offset_sine("up.csv", 9.81);
+    offset_sine("down.csv", -9.0);
+    offset_sine("dynamic.csv", 0.0);
+    offset_sine("half.csv", 5.0);
+    for (file, hint) in [
+        ("up.csv", Some("9.81")),
+        ("down.csv", Some("-9.00")),
+        ("dynamic.csv", None),
+        ("half.csv", None),
+    ] {
+        let v = json(&maglev(&["ride", file, "--column", "az", "--json"], &d));
+        let hints = v["hints"].as_array().expect("hints array");
+        let o = maglev(&["ride", file, "--column", "az"], &d);
+        let text = String::from_utf8_lossy(&o.stdout).into_owned();
+        match hint {
+            Some(mean) => {
+                let want = format!("the record's mean is {mean} m/s2: gravity may be left in");
+                assert_eq!(hints.len(), 1, "{file}: {hints:?}");
+                assert!(hints[0].as_str().unwrap().starts_with(&want), "{file}: {hints:?}");
+                assert!(text.contains(&format!("hint: {want}")), "{file}: {text}");
+            }
+            None => {
+                assert!(hints.is_empty(), "{file}: {hints:?}");
+                assert!(!text.contains("hint:"), "{file}: {text}");
+            }
+        }
+    }
+}
+
+/// Samples of +-1e308 (the user's report: RMS inf but a_w 0 "not uncomfortable"): every
+/// measure is a finite number scaled as the record (a_w and RMS by 1e308 against the same
+/// record at +-1), the verdicts are the uncomfortable ones and no printed number runs to
+/// hundreds of digits.
+#[test]
+fn huge_samples_are_not_comfortable() {
+    let d = tmp("ride", "huge");
+    let record = |scale: f64| {
+        let mut s = String::from("a\n");
+        let mut x: u64 = 0x2545_F491_4F6C_DD1D;
+        for _ in 0..10_000 {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            writeln!(s, "{}", if x & 1 == 0 { scale } else { -scale }).unwrap();
+        }
+        s
+    };
+    write(&d, "huge.csv", &record(1e308));
+    write(&d, "unit.csv", &record(1.0));
+    let args = |f: &'static str| ["ride", f, "--column", "a", "--rate", "500", "--json"];
+    let huge = json(&maglev(&args("huge.csv"), &d));
+    let unit = json(&maglev(&args("unit.csv"), &d));
+    for key in ["rms_accel", "weighted_rms_wk", "max_abs_accel", "mean_accel"] {
+        let (h, u) = (num(&huge, key), num(&unit, key));
+        assert!(
+            (h / 1e308 - u).abs() <= 1e-9 * num(&unit, "rms_accel"),
+            "{key}: {h:e} vs {u:e}"
+        );
+    }
+    // Wz ~ (power)^0.15 and power ~ scale^2.
+    let wz = num(&huge, "sperling_vertical") / num(&unit, "sperling_vertical");
+    assert!((wz / 1e308f64.powf(0.3) - 1.0).abs() < 1e-9, "{wz:e}");
+    assert_eq!(huge["iso_comfort"], "extremely uncomfortable");
+    assert_eq!(
+        huge["sperling_comfort"],
+        "extremely unpleasant; prolonged exposure harmful"
+    );
+    assert_eq!(huge["verdicts"]["all_pass"], false);
+
+    let o = maglev(&["ride", "huge.csv", "--column", "a", "--rate", "500"], &d);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let text = String::from_utf8_lossy(&o.stdout).into_owned();
+    assert!(
+        text.contains("a_w = ") && text.contains("extremely uncomfortable"),
+        "{text}"
+    );
+    assert!(!text.contains("not uncomfortable"), "{text}");
+    assert!(text.contains("RMS = 1e308 m/s2"), "{text}");
+    assert_no_long_numbers(&text);
+}
+
+/// No run of more than 20 digits in `text`.
+fn assert_no_long_numbers(text: &str) {
+    let longest = text
+        .split(|c: char| !c.is_ascii_digit())
+        .map(str::len)
+        .max()
+        .unwrap_or(0);
+    assert!(longest <= 20, "a {longest}-digit number in\n{text}");
+}
+
+/// Numbers in messages are compact: `--rate 1e308` and friends give short messages.
+#[test]
+fn messages_have_compact_numbers() {
+    let d = tmp("ride", "compact");
+    sine_csv(&d, "ok.csv", 0.1, 5.0, 500.0, 4.0, false);
+    for (extra, needle) in [
+        (
+            &["--rate", "1e308"][..],
+            // 1333-sample segments (2000 samples, 2 segments): bins 1e308 / 1333 Hz apart,
+            // the last at 666 of them.
+            "no PSD bin lies in [0.5, 80] Hz (bin spacing 7.50188e304 Hz, last bin 4.99625e307 Hz)",
+        ),
+        (&["--rate", "500", "--overlap", "1e300"], "got 1e300"),
+        (
+            &["--rate", "500", "--segment", "1e300"],
+            "--segment = 1e300 s (5e302 samples) is longer than the record (2000 samples, 4.0000 s)",
+        ),
+        (
+            &["--rate=-1e-300"],
+            "--rate must be a positive number of Hz, got -1e-300",
+        ),
+    ] {
+        let mut args = vec!["ride", "ok.csv", "--column", "a"];
+        args.extend_from_slice(extra);
+        bad(&d, &args, needle);
+        assert_no_long_numbers(&stderr(&maglev(&args, &d)));
+    }
+    write(
+        &d,
+        "steps.csv",
+        "time,a\n0,1\n0.1,1\n0.2,1\n0.30000000000000004,1\n0.45,1\n",
+    );
+    bad(
+        &d,
+        &["ride", "steps.csv", "--column", "a"],
+        "steps.csv:6: column time (column 1): time 0.45 s is not evenly spaced: step 0.15 s differs from the median step 0.1 s",
+    );
+}
+
+/// The README's Welch examples: default segments of 8 s, shortened to leave two segments
+/// (a 4 s crossing at 500 Hz gets 1333 samples, 2.67 s), and long records averaged over more
+/// 8 s segments (60 s at 1 kHz: 8000 samples, 14 segments, 0.125 Hz).
+#[test]
+fn default_segment_follows_the_readme() {
+    let d = tmp("ride", "segment");
+    for (fs, seconds, length, segments) in [(500.0, 4.0, 1333, 2), (1000.0, 60.0, 8000, 14)] {
+        sine_csv(&d, "r.csv", 0.1, 5.0, fs, seconds, false);
+        let rate = fs.to_string();
+        let v = json(&maglev(
+            &["ride", "r.csv", "--column", "a", "--rate", &rate, "--json"],
+            &d,
+        ));
+        assert_eq!(v["segment_length"], length, "{seconds} s at {fs} Hz");
+        assert_eq!(v["segments"], segments, "{seconds} s at {fs} Hz");
+        let segment_s = num(&v, "segment_s");
+        assert!((segment_s - (length as f64 / fs)).abs() < 1e-12 && segment_s <= 8.0);
+    }
+}
