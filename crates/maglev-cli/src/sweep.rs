@@ -17,7 +17,7 @@ use study::Basis;
 use table::{column_order, Status};
 
 use crate::commands::{self, summary_json, Outcome};
-use crate::output::{write_csv, write_json, Staging};
+use crate::output::{sha256_file, write_csv, write_json, Staging};
 use crate::scenario::{self, ScenarioErrors};
 use crate::ScenarioArgs;
 use anyhow::{anyhow, bail, Context, Result};
@@ -32,7 +32,7 @@ use study::Study;
 use table::{csv_line, flatten_summary, one_line, parse_csv_line};
 
 /// Identifies the layout of `sweep.json` and `sweep.csv`.
-const FORMAT: &str = "maglev-sweep/1";
+pub(crate) const FORMAT: &str = "maglev-sweep/1";
 /// The columns every table starts with, around the varied keys.
 const RUN: &str = "run";
 const STATUS: &str = "status";
@@ -169,6 +169,10 @@ struct TableInfo {
     failed: usize,
     invalid: usize,
     error: usize,
+    /// SHA-256 of `sweep.csv` as written (absent when no `sweep.csv` is written, and in tables
+    /// of versions before it was recorded): `maglev sweep merge` checks it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    csv_sha256: Option<String>,
 }
 
 /// FNV-1a, 64 bit, of the parts separated by NUL: a stable fingerprint (not a security hash).
@@ -304,8 +308,9 @@ fn run_point_inner(b: &Base, run: usize) -> Result<RunRow> {
     let res = model.run();
     let summary = summary_json(&loaded, &res, &ops);
     if let Some(dir) = &b.series {
+        // Not `create_dir_all`: a staging folder removed on a signal must not be made again.
         let d = dir.join(run.to_string());
-        std::fs::create_dir_all(&d).with_context(|| format!("cannot create {}", d.display()))?;
+        std::fs::create_dir(&d).with_context(|| format!("cannot create {}", d.display()))?;
         write_csv(&d.join("timeseries.csv"), &res.record)?;
         write_json(&d.join("summary.json"), &summary)?;
     }
@@ -403,6 +408,9 @@ pub fn sweep(a: &SweepArgs) -> Result<Outcome> {
         series: a.keep_series.then(|| staging.path("runs")),
         ..base
     };
+    if let Some(runs) = &base.series {
+        std::fs::create_dir(runs).with_context(|| format!("cannot create {}", runs.display()))?;
+    }
     let runs: Vec<usize> = (0..grid.len())
         .filter(|&r| shard.is_none_or(|s| s.holds(r)))
         .collect();
@@ -445,11 +453,11 @@ pub fn sweep(a: &SweepArgs) -> Result<Outcome> {
         study: None,
     };
 
+    let threads = thread_count(a.jobs, runs.len(), a.quiet);
     let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(a.jobs.map_or(0, usize::from))
+        .num_threads(threads)
         .build()
         .context("cannot start the worker threads")?;
-    let threads = pool.current_num_threads();
     let show = !a.quiet && std::io::IsTerminal::is_terminal(&std::io::stderr());
     let scratch = staging.path(".rows.jsonl");
     let (offsets, columns) = execute(&base, &runs, &pool, show, &scratch)?;
@@ -480,6 +488,30 @@ pub fn sweep(a: &SweepArgs) -> Result<Outcome> {
         print_report(&written, &dir, Some(threads));
     }
     Ok(Outcome::Ok)
+}
+
+/// Threads for `runs` runs: the number asked for (`--jobs`, else `RAYON_NUM_THREADS`, else one
+/// per core), but no more than the runs nor than the machine's cores, and at least one.
+fn thread_count(jobs: Option<u16>, runs: usize, quiet: bool) -> usize {
+    let machine = std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get);
+    let asked = jobs.map(usize::from).or_else(|| {
+        std::env::var("RAYON_NUM_THREADS")
+            .ok()
+            .and_then(|v| v.trim().parse::<usize>().ok())
+            .filter(|&n| n > 0)
+    });
+    let used = asked.unwrap_or(machine).min(runs).min(machine).max(1);
+    if let (Some(n), false) = (jobs, quiet) {
+        if usize::from(n) > used {
+            eprintln!(
+                "note: --jobs {n}: {used} thread{} used ({runs} run{}, {machine} core{})",
+                if used == 1 { "" } else { "s" },
+                if runs == 1 { "" } else { "s" },
+                if machine == 1 { "" } else { "s" }
+            );
+        }
+    }
+    used
 }
 
 /// Run `runs` on the pool; rows go to `scratch` as they finish. Returns every run's
@@ -610,7 +642,9 @@ fn finish(
         failed: counts[Status::Failed as usize],
         invalid: counts[Status::Invalid as usize],
         error: counts[Status::Error as usize],
+        csv_sha256: None,
     });
+    let csv_sha256 = sha256_file(&csv_path).with_context(|| format!("cannot read {}", csv_path.display()))?;
     let report = if let Some(study) = study {
         let report = study.report(meta.resonance_basis.as_ref());
         // A figure that cannot be drawn does not cost the table.
@@ -621,7 +655,7 @@ fn finish(
                 Vec::new()
             });
         if !plots.is_empty() {
-            std::fs::create_dir_all(staging.path("plots"))?;
+            std::fs::create_dir(staging.path("plots")).context("cannot create plots/")?;
         }
         for p in &plots {
             let path = staging.path(&format!("plots/{}.svg", p.file));
@@ -646,6 +680,11 @@ fn finish(
     } else {
         None
     };
+    if staging.path("sweep.csv").exists() {
+        if let Some(t) = &mut meta.table {
+            t.csv_sha256 = Some(csv_sha256);
+        }
+    }
     write_json(&staging.path("sweep.json"), &serde_json::to_value(&meta)?)?;
     Ok(Written {
         meta,
@@ -843,6 +882,14 @@ pub fn merge(a: &MergeArgs) -> Result<Outcome> {
         }
     }
     let grid = Grid::new(first.grid.axes.clone())?;
+    let target = a
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(format!("{}-sweep", first.scenario.name)));
+    refuse_out_over_inputs(&target, &a.dirs)?;
+    for (d, m) in a.dirs.iter().zip(&metas) {
+        check_table(d, m)?;
+    }
     // Pass 1: headers, run numbers, coverage; nothing is written before it passes.
     let mut owner: Vec<Option<usize>> = vec![None; grid.len()];
     let mut columns = Columns::default();
@@ -923,10 +970,6 @@ pub fn merge(a: &MergeArgs) -> Result<Outcome> {
         );
     }
     // Pass 2: write, reading the inputs side by side in run order.
-    let target = a
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from(format!("{}-sweep", first.scenario.name)));
     let staging = Staging::new(&target, a.force)?;
     let header = columns.header(&fixed);
     let mut partials = a
@@ -955,9 +998,95 @@ pub fn merge(a: &MergeArgs) -> Result<Outcome> {
         ..first.clone()
     };
     let written = finish(&staging, meta, &header, rows, a.format, started)?;
+    // A table changed while it was read does not make a result.
+    for (d, m) in a.dirs.iter().zip(&metas) {
+        check_table(d, m)?;
+    }
     let dir = staging.commit()?;
     if !a.quiet {
         print_report(&written, &dir, None);
     }
     Ok(Outcome::Ok)
+}
+
+/// The shard's `sweep.csv` is the table its `sweep.json` describes (its SHA-256 matches), or
+/// the shard was written before the checksum was recorded (a warning says it is not checked).
+fn check_table(dir: &Path, m: &Meta) -> Result<()> {
+    let Some(want) = m.table.as_ref().and_then(|t| t.csv_sha256.as_deref()) else {
+        eprintln!(
+            "warning: {}: sweep.json records no checksum of sweep.csv (written by an older maglev); its table is merged unchecked",
+            dir.display()
+        );
+        return Ok(());
+    };
+    let path = dir.join("sweep.csv");
+    let got = sha256_file(&path).with_context(|| format!("{}: cannot read sweep.csv", dir.display()))?;
+    if got != want {
+        bail!(
+            "{}: sweep.csv was changed after the shard wrote it (its SHA-256 is {got}, sweep.json records {want}); rerun that shard or restore its table",
+            dir.display()
+        );
+    }
+    Ok(())
+}
+
+/// `path` made absolute with its existing part resolved (symbolic links, `..`), for comparing
+/// folders that may not exist yet.
+fn resolved(path: &Path) -> PathBuf {
+    let joined = std::env::current_dir().map_or_else(|_| path.to_path_buf(), |d| d.join(path));
+    // `.` and `..` resolved by name first, so that a missing folder before a `..` cannot hide
+    // the path.
+    let mut abs = PathBuf::new();
+    for c in joined.components() {
+        match c {
+            std::path::Component::CurDir => {}
+            std::path::Component::ParentDir => {
+                abs.pop();
+            }
+            c => abs.push(c),
+        }
+    }
+    let mut rest = Vec::new();
+    let mut base = abs.as_path();
+    let root = loop {
+        if let Ok(c) = base.canonicalize() {
+            break c;
+        }
+        match (base.parent(), base.file_name()) {
+            (Some(p), Some(n)) => {
+                rest.push(n.to_os_string());
+                base = p;
+            }
+            _ => break base.to_path_buf(),
+        }
+    };
+    let mut out = root;
+    for n in rest.into_iter().rev() {
+        out.push(n);
+    }
+    out
+}
+
+/// `--out` must not be an input shard, lie inside one, or hold one: the merge would replace
+/// the tables it reads.
+fn refuse_out_over_inputs(target: &Path, dirs: &[PathBuf]) -> Result<()> {
+    let t = resolved(target);
+    for d in dirs {
+        let s = resolved(d);
+        let how = if t == s {
+            "is the input shard"
+        } else if t.starts_with(&s) {
+            "lies inside the input shard"
+        } else if s.starts_with(&t) {
+            "holds the input shard"
+        } else {
+            continue;
+        };
+        bail!(
+            "--out {} {how} {}: the merge would replace a table it reads; choose another --out",
+            target.display(),
+            d.display()
+        );
+    }
+    Ok(())
 }
