@@ -44,6 +44,8 @@ fn pending() -> MutexGuard<'static, Vec<Pending>> {
 pub struct Staging {
     tmp: PathBuf,
     target: PathBuf,
+    /// The folder that holds the target (`.` for a bare name).
+    parent: PathBuf,
     name: String,
     force: bool,
     /// Identity of what was at `target` when staging began (`None`: nothing).
@@ -110,7 +112,7 @@ impl Staging {
             )
         })?;
         install_signal_handlers();
-        let tmp = parent.join(leftover_name(&name, Kind::Partial));
+        let tmp = target.with_file_name(leftover_name(&name, Kind::Partial));
         let mut reg = pending();
         remove_all(&tmp);
         std::fs::create_dir(&tmp).with_context(|| {
@@ -126,6 +128,7 @@ impl Staging {
         Ok(Self {
             tmp,
             target: target.to_path_buf(),
+            parent,
             name,
             force,
             found,
@@ -145,12 +148,8 @@ impl Staging {
         manifest::write(&self.tmp)?;
         fault("staged");
         let mut reg = pending();
-        let parent = self
-            .tmp
-            .parent()
-            .map_or_else(|| PathBuf::from("."), Path::to_path_buf);
         // Processes committing into one folder take turns; the lock goes with the file.
-        let lock = lock_dir(&parent);
+        let lock = lock_dir(&self.parent);
         let shown = self.target.display().to_string();
         let now = identity(&self.target);
         let clash = match (self.found, now) {
@@ -172,14 +171,13 @@ impl Staging {
             },
         };
         if let Some(why) = clash {
-            return self.keep_beside(&mut reg, &parent, &why);
+            return self.keep_beside(&mut reg, &why);
         }
         if now.is_none() {
             return match rename_noreplace(&self.tmp, &self.target) {
                 Ok(()) => Ok(self.done(&mut reg)),
                 Err(e) if is_taken(&e) => self.keep_beside(
                     &mut reg,
-                    &parent,
                     &format!("{shown} was written by another process while this one ran"),
                 ),
                 Err(e) => Err(anyhow!(e).context(format!("cannot move results into {shown}"))),
@@ -201,7 +199,7 @@ impl Staging {
                 Err(e) => return Err(anyhow!(e).context(format!("cannot replace output folder {shown}"))),
             }
         }
-        let old = parent.join(leftover_name(&self.name, Kind::Old));
+        let old = self.target.with_file_name(leftover_name(&self.name, Kind::Old));
         remove_all(&old);
         std::fs::rename(&self.target, &old)
             .with_context(|| format!("cannot replace output folder {shown}"))?;
@@ -229,9 +227,9 @@ impl Staging {
     }
 
     /// Keep the result in the first free sibling `NAME.k` of the target and say why.
-    fn keep_beside(&mut self, reg: &mut Vec<Pending>, parent: &Path, why: &str) -> Result<PathBuf> {
+    fn keep_beside(&mut self, reg: &mut Vec<Pending>, why: &str) -> Result<PathBuf> {
         for k in 1..=9999 {
-            let sibling = parent.join(format!("{}.{k}", self.name));
+            let sibling = self.target.with_file_name(format!("{}.{k}", self.name));
             match rename_noreplace(&self.tmp, &sibling) {
                 Ok(()) => {
                     eprintln!(
@@ -343,9 +341,10 @@ fn recover(parent: &Path, name: &str, target: &Path) {
         if h.is_some_and(|h| h != here) || alive(pid) {
             continue;
         }
+        let path = target.with_file_name(&file);
         match kind {
-            Kind::Partial => partials.push((pid, e.path())),
-            Kind::Old => olds.push((pid, e.path())),
+            Kind::Partial => partials.push((pid, path)),
+            Kind::Old => olds.push((pid, path)),
         }
     }
     partials.sort();
