@@ -2,7 +2,8 @@
 //!
 //! Exit codes: 0 success; 1 the simulation ran but failed physically (gap closed, levitation
 //! lost, current limit, divergence); 2 bad input or usage; 3 `maglev ride --fail-on-criterion`
-//! and a ride criterion failed.
+//! and a ride criterion failed; 130 / 143 stopped by SIGINT / SIGTERM (the unfinished output
+//! folder removed, see `output::Staging`).
 
 use maglev_cli::{check, commands, ride_cmd, scenario, sweep, ScenarioArgs};
 
@@ -10,8 +11,8 @@ use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-const SWEEP_EXIT_CODES: &str = "Exit codes: 0 the table is complete (runs that failed physically or were invalid are rows with their status and reason); 2 bad input or usage.";
-const EXIT_CODES: &str = "Exit codes: 0 success; 1 the simulation ran but failed physically (gap closed, levitation lost, current limit, divergence); 2 bad input or usage; 3 `maglev ride --fail-on-criterion` and the 0.05 g peak or a PSD criterion failed.";
+const SWEEP_EXIT_CODES: &str = "Exit codes: 0 the table is complete (runs that failed physically or were invalid are rows with their status and reason); 2 bad input or usage; 130 / 143 stopped by SIGINT / SIGTERM (the unfinished output removed).";
+const EXIT_CODES: &str = "Exit codes: 0 success; 1 the simulation ran but failed physically (gap closed, levitation lost, current limit, divergence); 2 bad input or usage; 3 `maglev ride --fail-on-criterion` and the 0.05 g peak or a PSD criterion failed; 130 / 143 stopped by SIGINT / SIGTERM (the unfinished output removed).";
 
 #[derive(Parser)]
 #[command(name = "maglev", version, about = "Maglev vehicle / flexible guideway dynamic interaction simulator", after_help = EXIT_CODES)]

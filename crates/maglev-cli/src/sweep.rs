@@ -888,7 +888,7 @@ pub fn merge(a: &MergeArgs) -> Result<Outcome> {
         .unwrap_or_else(|| PathBuf::from(format!("{}-sweep", first.scenario.name)));
     refuse_out_over_inputs(&target, &a.dirs)?;
     for (d, m) in a.dirs.iter().zip(&metas) {
-        check_table(d, m)?;
+        check_table(d, m, true)?;
     }
     // Pass 1: headers, run numbers, coverage; nothing is written before it passes.
     let mut owner: Vec<Option<usize>> = vec![None; grid.len()];
@@ -1000,7 +1000,7 @@ pub fn merge(a: &MergeArgs) -> Result<Outcome> {
     let written = finish(&staging, meta, &header, rows, a.format, started)?;
     // A table changed while it was read does not make a result.
     for (d, m) in a.dirs.iter().zip(&metas) {
-        check_table(d, m)?;
+        check_table(d, m, false)?;
     }
     let dir = staging.commit()?;
     if !a.quiet {
@@ -1010,9 +1010,13 @@ pub fn merge(a: &MergeArgs) -> Result<Outcome> {
 }
 
 /// The shard's `sweep.csv` is the table its `sweep.json` describes (its SHA-256 matches), or
-/// the shard was written before the checksum was recorded (a warning says it is not checked).
-fn check_table(dir: &Path, m: &Meta) -> Result<()> {
+/// the shard was written before the checksum was recorded (with `warn`, a warning says it is
+/// not checked).
+fn check_table(dir: &Path, m: &Meta, warn: bool) -> Result<()> {
     let Some(want) = m.table.as_ref().and_then(|t| t.csv_sha256.as_deref()) else {
+        if !warn {
+            return Ok(());
+        }
         eprintln!(
             "warning: {}: sweep.json records no checksum of sweep.csv (written by an older maglev); its table is merged unchecked",
             dir.display()

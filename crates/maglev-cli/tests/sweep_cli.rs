@@ -176,7 +176,7 @@ fn thread_count_does_not_change_the_table() {
     let d = tmp("sweep", "jobs");
     ok(&small_sweep(&d, "j1", &["--jobs", "1"]));
     ok(&small_sweep(&d, "j2", &["--jobs", "2"]));
-    for f in ["sweep.csv", "sweep.json", "sweep.html"] {
+    for f in ["sweep.csv", "sweep.json", "sweep.html", "maglev-manifest.json"] {
         let a = std::fs::read(d.join("j1").join(f)).unwrap();
         let b = std::fs::read(d.join("j2").join(f)).unwrap();
         assert!(a == b, "{f} differs between --jobs 1 and --jobs 2");

@@ -142,6 +142,9 @@ pub enum Verdict {
     Foreign(Vec<String>),
 }
 
+/// Which paths (relative, and whether a folder) a result may hold.
+type Allowed = Box<dyn Fn(&str, bool) -> bool>;
+
 /// Is `dir` (an existing folder) empty, a previous result, or something else?
 pub fn judge(dir: &Path) -> std::io::Result<Verdict> {
     let found = walk(dir)?;
@@ -149,7 +152,7 @@ pub fn judge(dir: &Path) -> std::io::Result<Verdict> {
         return Ok(Verdict::Empty);
     }
     let mut way = Vec::new();
-    let allowed: Box<dyn Fn(&str, bool) -> bool> = match read(dir) {
+    let allowed: Allowed = match read(dir) {
         Some(Ok(m)) => {
             let files: std::collections::HashSet<String> = m.files.into_iter().map(|f| f.path).collect();
             let dirs: std::collections::HashSet<String> = files
@@ -210,7 +213,7 @@ const LEGACY_FIGURES: [&str; 5] = [
 /// The test for a folder without manifest: which paths a result written before the manifest
 /// existed may hold. A `summary.json` or `sweep.json` that is not this program's is noted in
 /// `way` with the reason.
-fn legacy(dir: &Path, way: &mut Vec<String>) -> Box<dyn Fn(&str, bool) -> bool> {
+fn legacy(dir: &Path, way: &mut Vec<String>) -> Allowed {
     let json = |name: &str| -> Option<serde_json::Value> {
         let path = dir.join(name);
         std::fs::symlink_metadata(&path).ok()?;
