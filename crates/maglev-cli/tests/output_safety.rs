@@ -502,46 +502,58 @@ fn leftovers_of_live_processes_and_other_hosts_are_left_alone() {
 
 /// A long run starts into `race`, a short one into the same folder starts after it and ends
 /// first: the long one finds the folder written by another process and keeps its own result
-/// beside it in `race.1`, with a warning and exit 0.
+/// beside it in the first free `race.k`, with a warning and exit 0. Both when the folder did
+/// not exist and when it held a previous result (then replaced by the short run).
 #[test]
 fn two_runs_racing_into_one_folder_both_keep_their_results() {
     let d = tmp("safety", "race");
-    let mut long = spawn(
-        &[
-            "run",
-            "--quiet",
-            "--set",
-            "run.duration=1000",
-            "--set",
-            "run.output_interval=0.1",
-            "--out",
-            "race",
-        ],
-        &d,
-    );
-    wait_for_staging(&d, "race", None, &mut long);
-    let short = mf_run(&d, "race", "0.2", &[]);
-    assert_ok(&short);
-    assert!(
-        long.try_wait().unwrap().is_none(),
-        "the long run ended first: no race to test"
-    );
-    let o = long.wait_with_output().unwrap();
-    assert_ok(&o);
-    assert!(
-        stderr(&o).contains("warning: race was written by another process while this one ran; this result was kept in race.1 instead"),
-        "{}",
-        stderr(&o)
-    );
-    assert!(stdout(&o).contains("results written to race.1"), "{}", stdout(&o));
-    assert_eq!(
-        read_json(&d.join("race/summary.json"))["scenario"],
-        "moving_force"
-    );
-    assert_eq!(simulated(&d.join("race")), 0.2);
-    assert_eq!(read_json(&d.join("race.1/summary.json"))["scenario"], "odu");
-    assert_eq!(simulated(&d.join("race.1")), 1000.0);
-    assert!(leftovers(&d).is_empty());
+    for (previous, sibling, verb) in [(false, "race.1", "written"), (true, "race.2", "replaced")] {
+        if previous {
+            assert_ok(&mf_run(&d, "race", "0.3", &[]));
+        }
+        let mut long = spawn(
+            &[
+                "run",
+                "--quiet",
+                "--set",
+                "run.duration=1000",
+                "--set",
+                "run.output_interval=0.1",
+                "--out",
+                "race",
+            ],
+            &d,
+        );
+        wait_for_staging(&d, "race", None, &mut long);
+        let short = mf_run(&d, "race", "0.2", &[]);
+        assert_ok(&short);
+        assert!(
+            long.try_wait().unwrap().is_none(),
+            "the long run ended first: no race to test"
+        );
+        let o = long.wait_with_output().unwrap();
+        assert_ok(&o);
+        let warning = format!(
+            "warning: race was {verb} by another process while this one ran; this result was kept in {sibling} instead"
+        );
+        assert!(stderr(&o).contains(&warning), "{}", stderr(&o));
+        assert!(
+            stdout(&o).contains(&format!("results written to {sibling}\n")),
+            "{}",
+            stdout(&o)
+        );
+        assert_eq!(
+            read_json(&d.join("race/summary.json"))["scenario"],
+            "moving_force"
+        );
+        assert_eq!(simulated(&d.join("race")), 0.2);
+        assert_eq!(
+            read_json(&d.join(sibling).join("summary.json"))["scenario"],
+            "odu"
+        );
+        assert_eq!(simulated(&d.join(sibling)), 1000.0);
+        assert!(leftovers(&d).is_empty());
+    }
 }
 
 // ---------------------------------------------------------------------------------------
