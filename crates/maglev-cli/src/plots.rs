@@ -1,30 +1,62 @@
-//! Figures of a run, as SVG and PNG: air gaps (paper Fig. 11), body vertical acceleration
-//! with the 0.05 g lines (Fig. 12), mid-span deflections (Fig. 13), body-acceleration PSD
-//! with the limit curves (Fig. 14) and the vehicle position. Drawn with `plotters`; text in
-//! the PNGs uses the DejaVu Sans font shipped in `assets/` (licence beside it), so they look
-//! the same on every machine. Nothing here embeds a time or a random id: same record, same
-//! bytes.
+//! Figures of a run, as SVG and PNG: air gaps grouped by bogie and side with the nominal
+//! gap (paper Fig. 11), body vertical acceleration with the 0.05 g lines (Fig. 12),
+//! mid-span deflections (Fig. 13), body-acceleration PSD over the ride band with the limit
+//! curves (Fig. 14) and the vehicle position; the sweep plots use the same drawing.
+//!
+//! Drawn with `plotters`. The PNGs are drawn at twice the SVG size ([`PNG_SCALE`]) with
+//! their text set by [`text::FontBackend`] from the DejaVu Sans font shipped in `assets/`
+//! (licence beside it), so they look the same on every machine. Lines are cut at the
+//! frame, ticks are chosen so their labels differ, and the legend goes where it hides no
+//! line ([`layout::place_legend`]), or beside the plot. Nothing here embeds a time or a
+//! random id: same record, same bytes.
+
+pub mod layout;
+pub mod text;
 
 use crate::ride_cmd::Criterion;
+use layout::{Occupancy, Rect, Ticks};
 use maglev_core::ride::RideAssessment;
-use maglev_core::simulation::Record;
+use maglev_core::simulation::{Record, Scenario};
+use maglev_core::vehicle::Vehicle;
+use plotters::coord::ranged1d::{DefaultFormatting, KeyPointHint, Ranged};
+use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
+use std::cell::RefCell;
 use std::path::Path;
+use std::rc::Rc;
+use text::{text_width, FontBackend, FAMILY};
 
-/// Figure width and height (px).
+/// Figure width and height of the SVG (px).
 pub const SIZE: (u32, u32) = (960, 540);
+
+/// The PNG is drawn this many times larger than the SVG (1920 x 1080).
+pub const PNG_SCALE: u32 = 2;
 
 /// Colour of the 0.05 g limit lines.
 const LIMIT_RED: (u8, u8, u8) = (214, 39, 40);
 
-/// DejaVu Sans (Bitstream Vera licence, `assets/DejaVuSans-LICENSE.txt`).
-static FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
+/// Grey of supports and the nominal gap.
+const GREY: (u8, u8, u8) = (110, 110, 110);
+
+/// Font sizes (plotters units at scale 1): title, tick labels, axis titles, legend, marks.
+const TITLE: f64 = 24.0;
+const TICK: f64 = 17.0;
+const DESC: f64 = 19.0;
+const LEGEND: f64 = 16.0;
+const MARK: f64 = 14.0;
+
+/// Legend rows at most; further labelled lines are counted in a last row.
+const MAX_LEGEND_ROWS: usize = 12;
+
+/// Numbered channels beyond this many share one legend entry.
+const MAX_NUMBERED_LEGEND: usize = 10;
 
 /// One line of a figure: legend label and (x, y) points.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct Series {
-    /// Legend label.
+    /// Legend label; empty for none.
     pub label: String,
     /// Points; non-finite ones are skipped.
     pub points: Vec<(f64, f64)>,
@@ -32,6 +64,10 @@ pub struct Series {
     pub reference: bool,
     /// Line colour (RGB); `None` picks the next colour of the palette.
     pub color: Option<(u8, u8, u8)>,
+    /// Data drawn dashed (a second group of lines).
+    pub dashed: bool,
+    /// A dot at every point (few points, as in sweeps).
+    pub markers: bool,
 }
 
 impl Series {
@@ -40,8 +76,7 @@ impl Series {
         Self {
             label: label.into(),
             points,
-            reference: false,
-            color: None,
+            ..Self::default()
         }
     }
     /// A dashed reference line.
@@ -51,12 +86,35 @@ impl Series {
             points,
             reference: true,
             color,
+            ..Self::default()
         }
     }
 }
 
-/// A figure to draw: axes, labels and lines.
+/// A vertical line at `x` (a resonance speed), labelled above the frame.
 #[derive(Debug, Clone, PartialEq)]
+pub struct Mark {
+    /// Position on the x axis.
+    pub x: f64,
+    /// Short label above the frame.
+    pub label: String,
+    /// What it marks (one legend entry per kind).
+    pub kind: String,
+    /// Colour.
+    pub color: (u8, u8, u8),
+}
+
+/// A point ringed and named in the legend (the worst point of a sweep).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Highlight {
+    /// The point.
+    pub point: (f64, f64),
+    /// Legend text.
+    pub label: String,
+}
+
+/// A figure to draw: axes, labels and lines.
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct Plot {
     /// Title drawn above the axes.
     pub title: String,
@@ -68,6 +126,16 @@ pub struct Plot {
     pub series: Vec<Series>,
     /// Log-log axes (for the PSD).
     pub log_log: bool,
+    /// x range shown (data units); `None` fits the data.
+    pub x_range: Option<(f64, f64)>,
+    /// y range shown (data units); `None` fits the data.
+    pub y_range: Option<(f64, f64)>,
+    /// Vertical marks.
+    pub marks: Vec<Mark>,
+    /// Names of the x positions 0, 1, 2 ... for a categorical x axis.
+    pub x_categories: Vec<String>,
+    /// A point to ring.
+    pub highlight: Option<Highlight>,
 }
 
 /// What became of one figure.
@@ -85,7 +153,10 @@ pub struct FigureOutcome {
 
 /// Stems and captions of the figures, in report order.
 pub const FIGURES: [(&str, &str); 5] = [
-    ("fig11_gaps", "Air gap of every magnet against time (paper Fig. 11)."),
+    (
+        "fig11_gaps",
+        "Air gap of every magnet against time, coloured by bogie, solid left and dashed right, with the nominal gap (paper Fig. 11).",
+    ),
     (
         "fig12_body_accel",
         "Body vertical acceleration (gravity removed) with the +-0.05 g lines (paper Fig. 12).",
@@ -96,29 +167,135 @@ pub const FIGURES: [(&str, &str); 5] = [
     ),
     (
         "fig14_psd",
-        "One-sided Welch PSD of the body vertical acceleration with every limit curve loaded (paper Fig. 14).",
+        "One-sided Welch PSD of the body vertical acceleration over the ISO 2631-1 band with every limit curve loaded (paper Fig. 14).",
     ),
     ("position", "Position of the vehicle's reference point on the guideway against time, with the supports."),
 ];
 
-/// Register the compiled-in font under "sans-serif" (once): plotters draws no text without it.
+/// Register the compiled-in font with plotters (once), under "sans-serif" and the family
+/// the figures name: plotters measures some text through it.
 pub fn register_font() {
     static ONCE: std::sync::Once = std::sync::Once::new();
     ONCE.call_once(|| {
         // The font is compiled in; a failure would show as missing figures, not a crash.
-        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
+        for family in ["sans-serif", FAMILY] {
+            let _ = plotters::style::register_font(family, FontStyle::Normal, text::FONT_BYTES);
+        }
     });
 }
 
+/// Side of a magnet from its lateral offset (positive left).
+fn side(y: f64) -> &'static str {
+    if y > 0.0 {
+        "left"
+    } else if y < 0.0 {
+        "right"
+    } else {
+        "centre"
+    }
+}
+
+/// The air-gap lines: one per magnet (mm), coloured by bogie, solid on the left and dashed
+/// on the right, one legend entry per bogie and side naming its magnets; then the nominal
+/// gap.
+fn gap_series(rec: &Record, time: &[f64], scenario: &Scenario) -> Option<Vec<Series>> {
+    let Vehicle::Maglev(v, lev) = &scenario.vehicle else {
+        return None;
+    };
+    let columns: Vec<Vec<f64>> = (1..=v.magnets.len())
+        .map(|j| rec.column(&format!("gap_{j}")))
+        .collect::<Option<_>>()?;
+    let front_rear = v.bogies.len() == 2 && v.bogies[0].position != v.bogies[1].position;
+    let bogie_name = |b: usize| {
+        let mut s = format!("bogie {}", b + 1);
+        if front_rear {
+            let front = v.bogies[b].position > v.bogies[1 - b].position;
+            s.push_str(if front { " (front)" } else { " (rear)" });
+        }
+        s
+    };
+    let mut groups: Vec<(usize, &'static str, Vec<usize>)> = Vec::new();
+    for (j, m) in v.magnets.iter().enumerate() {
+        let key = (m.bogie, side(m.y));
+        match groups.iter_mut().find(|g| (g.0, g.1) == key) {
+            Some(g) => g.2.push(j),
+            None => groups.push((key.0, key.1, vec![j])),
+        }
+    }
+    let order = |s: &str| ["left", "right", "centre"].iter().position(|x| *x == s);
+    groups.sort_by_key(|g| (g.0, order(g.1)));
+    let mut out = Vec::new();
+    for (bogie, side, magnets) in &groups {
+        let (r, g, b) = palette(*bogie);
+        let names: Vec<String> = magnets.iter().map(|j| (j + 1).to_string()).collect();
+        let word = if magnets.len() == 1 { "magnet" } else { "magnets" };
+        for (i, &j) in magnets.iter().enumerate() {
+            out.push(Series {
+                label: if i == 0 {
+                    format!("{} {side}: {word} {}", bogie_name(*bogie), names.join(", "))
+                } else {
+                    String::new()
+                },
+                points: time.iter().zip(&columns[j]).map(|(&t, &g)| (t, g * 1e3)).collect(),
+                color: Some((r, g, b)),
+                dashed: *side == "right",
+                ..Series::default()
+            });
+        }
+    }
+    let (t0, t1) = (time.first().copied()?, time.last().copied()?);
+    let g0 = lev.nominal_gap * 1e3;
+    out.push(Series::reference(
+        format!("nominal gap {g0:.2} mm"),
+        vec![(t0, g0), (t1, g0)],
+        Some(GREY),
+    ));
+    Some(out)
+}
+
+/// The y range of the PSD: from a little above the highest value in the band (body or
+/// limit curve) down to five decades below the decade of the body's peak (lower values add
+/// nothing to any ride figure), or to the lowest body value in the band if that is higher;
+/// always including the limit curves.
+fn psd_range(body: &[(f64, f64)], curves: &[&[(f64, f64)]], band: (f64, f64)) -> Option<(f64, f64)> {
+    let in_band = |p: &&(f64, f64)| p.0 >= band.0 && p.0 <= band.1 && p.1 > 0.0 && p.1.is_finite();
+    let data: Vec<f64> = body.iter().filter(in_band).map(|p| p.1).collect();
+    let limits: Vec<f64> = curves
+        .iter()
+        .filter(|c| c.first().is_some_and(|f| f.0 <= band.1) && c.last().is_some_and(|l| l.0 >= band.0))
+        .flat_map(|c| c.iter().map(|p| p.1))
+        .filter(|v| *v > 0.0 && v.is_finite())
+        .collect();
+    let max = |v: &[f64]| v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let min = |v: &[f64]| v.iter().copied().fold(f64::INFINITY, f64::min);
+    let top = max(&data).max(max(&limits));
+    if !top.is_finite() {
+        return None;
+    }
+    let hi = 10f64.powf((top.log10() + 0.15).ceil());
+    let mut lo = hi / 1e6;
+    if !data.is_empty() {
+        lo = 10f64
+            .powf(max(&data).log10().floor() - 5.0)
+            .max(10f64.powf((min(&data).log10() - 0.1).floor()));
+    }
+    if min(&limits).is_finite() {
+        lo = lo.min(10f64.powf((min(&limits).log10() - 0.15).floor()));
+    }
+    Some((lo, hi))
+}
+
 /// The figures of a run record. `ride` is the body-acceleration assessment (if any),
-/// `why_no_ride` the reason when there is none; `supports` the support positions (m).
+/// `why_no_ride` the reason when there is none; the scenario gives the supports, the
+/// magnets' bogies and sides and the nominal gap.
 pub fn run_plots(
     rec: &Record,
     ride: Option<&RideAssessment>,
     why_no_ride: &str,
     criteria: &[Criterion],
-    supports: &[f64],
+    scenario: &Scenario,
 ) -> Vec<(&'static str, Result<Plot, String>)> {
+    let supports = crate::report::support_positions(scenario);
     let time = rec.column("time").unwrap_or_default();
     let xy = |ys: &[f64], scale: f64| -> Vec<(f64, f64)> {
         time.iter().zip(ys).map(|(&t, &y)| (t, y * scale)).collect()
@@ -128,31 +305,53 @@ pub fn run_plots(
         time.last().copied().unwrap_or(0.0),
     );
     let time_axis = "time (s)".to_string();
-    // One line per channel `<prefix>1`, `<prefix>2`, ... (mm), labelled `<word> <j>`.
+    // One line per channel `<prefix>1`, `<prefix>2`, ... (mm), labelled `<word> <j>`, or
+    // one entry for them all when there are many.
     let numbered = |prefix: &str, title: &str, y_label: &str, word: &str, missing: &str| {
-        let lines: Vec<Series> = (1..)
-            .map_while(|j| rec.column(&format!("{prefix}{j}")).map(|c| (j, c)))
-            .map(|(j, c)| Series::data(format!("{word} {j}"), xy(&c, 1e3)))
+        let cols: Vec<Vec<f64>> = (1..)
+            .map_while(|j| rec.column(&format!("{prefix}{j}")))
             .collect();
-        if lines.is_empty() {
+        if cols.is_empty() {
             return Err(missing.to_string());
         }
+        let n = cols.len();
+        let lines = cols
+            .iter()
+            .enumerate()
+            .map(|(i, c)| {
+                let label = match (n > MAX_NUMBERED_LEGEND, i) {
+                    (false, _) => format!("{word} {}", i + 1),
+                    (true, 0) => format!("{word}s 1 to {n}, one line each"),
+                    (true, _) => String::new(),
+                };
+                Series::data(label, xy(c, 1e3))
+            })
+            .collect();
         Ok(Plot {
             title: title.into(),
             x_label: time_axis.clone(),
             y_label: y_label.into(),
             series: lines,
-            log_log: false,
+            ..Plot::default()
         })
     };
 
-    let gaps = numbered(
-        "gap_",
-        "Air gaps",
-        "air gap (mm)",
-        "magnet",
-        "no magnets in this vehicle (no gap_<j> channels)",
-    );
+    let gaps = match gap_series(rec, &time, scenario) {
+        Some(series) => Ok(Plot {
+            title: "Air gaps".into(),
+            x_label: time_axis.clone(),
+            y_label: "air gap (mm)".into(),
+            series,
+            ..Plot::default()
+        }),
+        None => numbered(
+            "gap_",
+            "Air gaps",
+            "air gap (mm)",
+            "magnet",
+            "no magnets in this vehicle (no gap_<j> channels)",
+        ),
+    };
 
     let accel = match rec.column("body_accel") {
         None => Err("no car body in this vehicle (no body_accel channel)".to_string()),
@@ -165,13 +364,13 @@ pub fn run_plots(
                 series: vec![
                     Series::data("body", xy(&a, 1.0)),
                     Series::reference(
-                        format!("+0.05 g = {limit:.4} m/s2"),
+                        format!("+-0.05 g = +-{limit:.4} m/s2"),
                         vec![(t0, limit), (t1, limit)],
                         Some(LIMIT_RED),
                     ),
-                    Series::reference("-0.05 g", vec![(t0, -limit), (t1, -limit)], Some(LIMIT_RED)),
+                    Series::reference("", vec![(t0, -limit), (t1, -limit)], Some(LIMIT_RED)),
                 ],
-                log_log: false,
+                ..Plot::default()
             })
         }
     };
@@ -187,7 +386,7 @@ pub fn run_plots(
     let psd = match ride {
         None => Err(why_no_ride.to_string()),
         Some(a) => {
-            let body = a
+            let body: Vec<(f64, f64)> = a
                 .psd_g2
                 .frequency_hz
                 .iter()
@@ -195,6 +394,9 @@ pub fn run_plots(
                 .filter(|(f, g)| **f > 0.0 && **g > 0.0)
                 .map(|(&f, &g)| (f, g))
                 .collect();
+            let band = a.iso_band_hz;
+            let curves: Vec<&[(f64, f64)]> = criteria.iter().map(|c| c.curve.vertices()).collect();
+            let y_range = psd_range(&body, &curves, band);
             let mut series = vec![Series::data("body acceleration", body)];
             series.extend(
                 criteria
@@ -202,11 +404,17 @@ pub fn run_plots(
                     .map(|c| Series::reference(c.curve.name(), c.curve.vertices().to_vec(), None)),
             );
             Ok(Plot {
-                title: "PSD of body vertical acceleration".into(),
+                title: format!(
+                    "PSD of body vertical acceleration, ISO 2631-1 band {}-{} Hz",
+                    band.0, band.1
+                ),
                 x_label: "frequency (Hz)".into(),
                 y_label: "PSD (g2/Hz)".into(),
                 series,
                 log_log: true,
+                x_range: Some(band),
+                y_range,
+                ..Plot::default()
             })
         }
     };
@@ -217,14 +425,14 @@ pub fn run_plots(
             let mut series = vec![Series::data("vehicle reference point", xy(&p, 1.0))];
             series.extend(supports.iter().enumerate().map(|(i, &x)| {
                 let label = if i == 0 { "supports" } else { "" };
-                Series::reference(label, vec![(t0, x), (t1, x)], Some((127, 127, 127)))
+                Series::reference(label, vec![(t0, x), (t1, x)], Some(GREY))
             }));
             Ok(Plot {
                 title: "Vehicle position on the guideway".into(),
                 x_label: time_axis.clone(),
                 y_label: "position (m)".into(),
                 series,
-                log_log: false,
+                ..Plot::default()
             })
         }
     };
@@ -275,26 +483,48 @@ pub fn write_figures(dir: &Path, plots: Vec<(&'static str, Result<Plot, String>)
         .collect()
 }
 
-/// The plot as SVG text.
+/// The plot as SVG text ([`SIZE`]).
 pub fn render_svg(plot: &Plot) -> Result<String, String> {
     register_font();
     let mut s = String::new();
     {
-        let root = SVGBackend::with_string(&mut s, SIZE).into_drawing_area();
-        guarded(|| draw(&root, plot))?;
+        let backend = FontBackend::new(SVGBackend::with_string(&mut s, SIZE), false, None);
+        let root = backend.into_drawing_area();
+        guarded(|| draw(&root, plot, 1.0).map(|_| ()))?;
         root.present().map_err(|e| format!("drawing failed: {e}"))?;
     }
     Ok(s)
 }
 
-/// The plot as PNG bytes (8-bit RGB).
+/// The plot as PNG bytes (8-bit RGB, [`SIZE`] times [`PNG_SCALE`]).
 pub fn render_png(plot: &Plot) -> Result<Vec<u8>, String> {
+    render_png_with(plot, None).map(|(png, _)| png)
+}
+
+/// What was drawn where in a figure, for checks.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Drawn {
+    /// The plotting area (px).
+    pub frame: Rect,
+    /// The legend box (px), if any.
+    pub legend: Option<Rect>,
+    /// Every line drawn, as pixel polylines.
+    pub lines: Vec<Vec<(f64, f64)>>,
+}
+
+/// The PNG, and with `texts` every string drawn (to check glyphs); also what went where.
+pub fn render_png_with(
+    plot: &Plot,
+    texts: Option<Rc<RefCell<Vec<String>>>>,
+) -> Result<(Vec<u8>, Drawn), String> {
     register_font();
-    let (w, h) = SIZE;
-    let mut pixels = vec![0u8; (w * h * 3) as usize];
+    let (w, h) = (SIZE.0 * PNG_SCALE, SIZE.1 * PNG_SCALE);
+    let mut pixels = vec![255u8; (w * h * 3) as usize];
+    let drawn;
     {
-        let root = BitMapBackend::with_buffer(&mut pixels, SIZE).into_drawing_area();
-        guarded(|| draw(&root, plot))?;
+        let backend = FontBackend::new(BitMapBackend::with_buffer(&mut pixels, (w, h)), true, texts);
+        let root = backend.into_drawing_area();
+        drawn = guarded(|| draw(&root, plot, f64::from(PNG_SCALE)))?;
         root.present().map_err(|e| format!("drawing failed: {e}"))?;
     }
     let mut out = Vec::new();
@@ -302,6 +532,7 @@ pub fn render_png(plot: &Plot) -> Result<Vec<u8>, String> {
         let mut enc = png::Encoder::new(&mut out, w, h);
         enc.set_color(png::ColorType::Rgb);
         enc.set_depth(png::BitDepth::Eight);
+        enc.set_compression(png::Compression::High);
         let mut writer = enc
             .write_header()
             .map_err(|e| format!("PNG encoding failed: {e}"))?;
@@ -309,11 +540,11 @@ pub fn render_png(plot: &Plot) -> Result<Vec<u8>, String> {
             .write_image_data(&pixels)
             .map_err(|e| format!("PNG encoding failed: {e}"))?;
     }
-    Ok(out)
+    Ok((out, drawn))
 }
 
 /// Runs a drawing step, turning a panic inside the plotting library into an error message.
-fn guarded(f: impl FnOnce() -> Result<(), String>) -> Result<(), String> {
+fn guarded<T>(f: impl FnOnce() -> Result<T, String>) -> Result<T, String> {
     std::panic::catch_unwind(std::panic::AssertUnwindSafe(f))
         .unwrap_or_else(|_| Err("the plotting library failed on this data".to_string()))
 }
@@ -368,8 +599,9 @@ fn range(values: impl Iterator<Item = f64>, log: bool) -> Option<(f64, f64)> {
     })
 }
 
-fn color(i: usize) -> RGBColor {
-    // Tableau 10, then darker variants: distinct on white, colour-blind friendlier than HSV.
+/// Colour `i` of the palette (Tableau 10, then darker variants): distinct on white,
+/// colour-blind friendlier than HSV.
+fn palette(i: usize) -> (u8, u8, u8) {
     const C: [(u8, u8, u8); 12] = [
         (31, 119, 180),
         (255, 127, 14),
@@ -384,119 +616,154 @@ fn color(i: usize) -> RGBColor {
         (0, 60, 120),
         (120, 60, 0),
     ];
-    let (r, g, b) = C[i % C.len()];
-    RGBColor(r, g, b)
+    C[i % C.len()]
 }
 
-/// Tick label with `decimals` decimals, never "-0".
-fn tick(v: f64, decimals: usize) -> String {
-    let s = format!("{v:.decimals$}");
-    if s.starts_with('-') && s[1..].chars().all(|c| c == '0' || c == '.') {
-        s[1..].to_string()
-    } else {
-        s
-    }
+/// One axis: shown range and ticks, in axis units (log10 of the values on a log axis).
+struct Axis {
+    lo: f64,
+    hi: f64,
+    log: bool,
+    ticks: Ticks,
 }
 
-/// Tick label of a log axis, 3 significant digits: 1e-6, 2.5e-5, 0.01, 1, 100 ...
-fn log_tick(v: f64) -> String {
-    if !(v.is_finite() && v > 0.0) {
-        return format!("{v}");
-    }
-    let mut e = v.log10().floor() as i32;
-    let mut m = (v / 10f64.powi(e) * 100.0).round() / 100.0;
-    if m >= 10.0 {
-        m /= 10.0;
-        e += 1;
-    }
-    if (-3..=3).contains(&e) {
-        format!("{}", (m * 10f64.powi(e) * 1e6).round() / 1e6)
-    } else {
-        format!("{m}e{e}")
-    }
-}
-
-/// Decimals for ticks on an axis spanning `lo..hi` (about 10 ticks).
-fn decimals(lo: f64, hi: f64) -> usize {
-    let step = (hi - lo).abs() / 10.0;
-    if step > 0.0 && step.is_finite() {
-        (-step.log10().floor()).clamp(0.0, 12.0) as usize
-    } else {
-        3
-    }
-}
-
-macro_rules! chart_body {
-    ($root:expr, $plot:expr, $x:expr, $y:expr, $xf:expr, $yf:expr) => {{
-        let mut chart = ChartBuilder::on($root)
-            .caption(&$plot.title, ("sans-serif", 24))
-            .margin(12)
-            .x_label_area_size(48)
-            .y_label_area_size(80)
-            .build_cartesian_2d($x, $y)
-            .map_err(|e| format!("drawing failed: {e}"))?;
-        chart
-            .configure_mesh()
-            .x_desc($plot.x_label.as_str())
-            .y_desc($plot.y_label.as_str())
-            .x_label_formatter($xf)
-            .y_label_formatter($yf)
-            .label_style(("sans-serif", 15))
-            .axis_desc_style(("sans-serif", 17))
-            .light_line_style(RGBColor(235, 235, 235))
-            .draw()
-            .map_err(|e| format!("drawing failed: {e}"))?;
-        let mut palette_i = 0;
-        let mut labelled = false;
-        for s in &$plot.series {
-            let pts: Vec<(f64, f64)> = s
-                .points
-                .iter()
-                .copied()
-                .filter(|(x, y)| x.is_finite() && y.is_finite() && (!$plot.log_log || (*x > 0.0 && *y > 0.0)))
-                .collect();
-            let pts = decimate(&pts, SIZE.0 as usize);
-            let c = match s.color {
-                Some((r, g, b)) => RGBColor(r, g, b),
-                None => {
-                    palette_i += 1;
-                    color(palette_i - 1)
-                }
-            };
-            let style = ShapeStyle::from(&c).stroke_width(if s.reference { 2 } else { 1 });
-            let drawn = if s.reference {
-                chart.draw_series(DashedLineSeries::new(pts, 8, 5, style))
-            } else {
-                chart.draw_series(LineSeries::new(pts, style))
+impl Axis {
+    fn new(values: impl Iterator<Item = f64>, given: Option<(f64, f64)>, log: bool, max_ticks: usize) -> Option<Self> {
+        let given = given.filter(|(a, b)| a.is_finite() && b.is_finite() && b > a && (!log || *a > 0.0));
+        let (lo, hi) = match given {
+            Some(r) => r,
+            None => range(values, log)?,
+        };
+        Some(if log {
+            let (lo, hi) = (lo.log10(), hi.log10());
+            Self {
+                lo,
+                hi,
+                log,
+                ticks: layout::log_ticks(lo, hi),
             }
-            .map_err(|e| format!("drawing failed: {e}"))?;
-            if !s.label.is_empty() {
-                labelled = true;
-                drawn.label(s.label.clone()).legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], ShapeStyle::from(&c).stroke_width(2))
-                });
+        } else {
+            Self {
+                lo,
+                hi,
+                log,
+                ticks: layout::linear_ticks(lo, hi, max_ticks),
             }
+        })
+    }
+
+    fn categorical(names: &[String]) -> Self {
+        Self {
+            lo: -0.5,
+            hi: names.len() as f64 - 0.5,
+            log: false,
+            ticks: Ticks {
+                major: (0..names.len()).map(|i| i as f64).collect(),
+                minor: Vec::new(),
+                labels: names.to_vec(),
+            },
         }
-        if labelled {
-            chart
-                .configure_series_labels()
-                .position(SeriesLabelPosition::UpperRight)
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK)
-                .label_font(("sans-serif", 14))
-                .draw()
-                .map_err(|e| format!("drawing failed: {e}"))?;
+    }
+
+    /// A value in axis units (`None` if it cannot be shown on a log axis).
+    fn to_axis(&self, v: f64) -> Option<f64> {
+        match (self.log, v.is_finite()) {
+            (_, false) => None,
+            (true, _) if v <= 0.0 => None,
+            (true, _) => Some(v.log10()),
+            (false, _) => Some(v),
         }
-    }};
+    }
+
+    fn coord(&self) -> TickCoord {
+        TickCoord {
+            inner: (self.lo..self.hi).into(),
+            major: self.ticks.major.clone(),
+            minor: self.ticks.minor.clone(),
+        }
+    }
 }
 
-fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, plot: &Plot) -> Result<(), String> {
-    root.fill(&WHITE).map_err(|e| format!("drawing failed: {e}"))?;
-    let xs = plot.series.iter().flat_map(|s| s.points.iter().map(|p| p.0));
-    let ys = plot.series.iter().flat_map(|s| s.points.iter().map(|p| p.1));
+/// A linear coordinate with given grid positions (plotters' own `WithKeyPoints` cannot take
+/// a label formatter).
+struct TickCoord {
+    inner: RangedCoordf64,
+    major: Vec<f64>,
+    minor: Vec<f64>,
+}
+
+impl Ranged for TickCoord {
+    type FormatOption = DefaultFormatting;
+    type ValueType = f64;
+    fn map(&self, value: &f64, limit: (i32, i32)) -> i32 {
+        self.inner.map(value, limit)
+    }
+    fn key_points<H: KeyPointHint>(&self, hint: H) -> Vec<f64> {
+        if hint.weight().allow_light_points() {
+            self.minor.clone()
+        } else {
+            self.major.clone()
+        }
+    }
+    fn range(&self) -> std::ops::Range<f64> {
+        self.inner.range()
+    }
+}
+
+/// A line ready to draw: pieces inside the frame (axis units) and its style.
+struct Line {
+    pieces: Vec<Vec<(f64, f64)>>,
+    dots: Vec<(f64, f64)>,
+    color: RGBColor,
+    dashed: bool,
+    width: f64,
+}
+
+/// What a legend row shows.
+enum Sample {
+    Line { color: RGBColor, dashed: bool, width: f64, dot: bool },
+    Ring,
+    Nothing,
+}
+
+type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<TickCoord, TickCoord>>;
+
+/// Pixel sizes of a figure at scale `s`.
+struct Geometry {
+    s: f64,
+    margin: f64,
+    x_area: f64,
+    y_area: f64,
+    band: f64,
+}
+
+fn font(size: f64) -> TextStyle<'static> {
+    TextStyle::from((FAMILY, size).into_font())
+}
+
+fn err<E: std::error::Error + Send + Sync>(e: DrawingAreaErrorKind<E>) -> String {
+    format!("drawing failed: {e}")
+}
+
+fn build<'a, DB: DrawingBackend>(
+    area: &'a DrawingArea<DB, Shift>,
+    g: &Geometry,
+    x: &Axis,
+    y: &Axis,
+) -> Result<Chart<'a, DB>, String> {
+    ChartBuilder::on(area)
+        .margin(g.margin.round() as u32)
+        .margin_top((g.margin + g.band).round() as u32)
+        .x_label_area_size(g.x_area.round() as u32)
+        .y_label_area_size(g.y_area.round() as u32)
+        .build_cartesian_2d(x.coord(), y.coord())
+        .map_err(err)
+}
+
+/// Draws `plot` on `root` at scale `s` (1 for the SVG, [`PNG_SCALE`] for the PNG).
+fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, plot: &Plot, s: f64) -> Result<Drawn, String> {
+    root.fill(&WHITE).map_err(err)?;
     let no_data = || format!("no finite data to draw in \"{}\"", plot.title);
-    let (x0, x1) = range(xs, plot.log_log).ok_or_else(no_data)?;
-    let (y0, y1) = range(ys, plot.log_log).ok_or_else(no_data)?;
     if !plot
         .series
         .iter()
@@ -504,14 +771,401 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, plot: &Plot) -> Resul
     {
         return Err(no_data());
     }
-    if plot.log_log {
-        let lt = |v: &f64| log_tick(*v);
-        chart_body!(root, plot, (x0..x1).log_scale(), (y0..y1).log_scale(), &lt, &lt);
+    let xs = plot.series.iter().flat_map(|s| s.points.iter().map(|p| p.0));
+    let ys = plot.series.iter().flat_map(|s| s.points.iter().map(|p| p.1));
+    let xa = if plot.x_categories.is_empty() {
+        Axis::new(xs, plot.x_range, plot.log_log, 10).ok_or_else(no_data)?
     } else {
-        let (dx, dy) = (decimals(x0, x1), decimals(y0, y1));
-        let xt = move |v: &f64| tick(*v, dx);
-        let yt = move |v: &f64| tick(*v, dy);
-        chart_body!(root, plot, x0..x1, y0..y1, &xt, &yt);
+        Axis::categorical(&plot.x_categories)
+    };
+    let ya = Axis::new(ys, plot.y_range, plot.log_log, 8).ok_or_else(no_data)?;
+    let w = f64::from(root.dim_in_pixel().0);
+
+    // Lines in axis units, thinned to the figure's resolution and cut at the frame.
+    let mut lines = Vec::new();
+    let mut palette_i = 0;
+    for sr in &plot.series {
+        let pts: Vec<(f64, f64)> = sr
+            .points
+            .iter()
+            .filter_map(|&(x, y)| Some((xa.to_axis(x)?, ya.to_axis(y)?)))
+            .collect();
+        let pts = decimate(&pts, (w / s) as usize);
+        let color = match sr.color {
+            Some((r, g, b)) => RGBColor(r, g, b),
+            None => {
+                palette_i += 1;
+                let (r, g, b) = palette(palette_i - 1);
+                RGBColor(r, g, b)
+            }
+        };
+        let inside = |p: &&(f64, f64)| p.0 >= xa.lo && p.0 <= xa.hi && p.1 >= ya.lo && p.1 <= ya.hi;
+        lines.push((
+            sr,
+            Line {
+                pieces: layout::clip_polyline(&pts, (xa.lo, xa.hi), (ya.lo, ya.hi)),
+                dots: if sr.markers {
+                    pts.iter().filter(inside).copied().collect()
+                } else {
+                    Vec::new()
+                },
+                color,
+                dashed: sr.dashed || sr.reference,
+                width: if sr.reference || sr.markers { 2.0 } else { 1.0 },
+            },
+        ));
+    }
+
+    // Legend rows.
+    let mut rows: Vec<(Sample, String)> = Vec::new();
+    for (sr, l) in &lines {
+        if !sr.label.is_empty() {
+            rows.push((
+                Sample::Line {
+                    color: l.color,
+                    dashed: l.dashed,
+                    width: l.width.max(2.0),
+                    dot: sr.markers,
+                },
+                sr.label.clone(),
+            ));
+        }
+    }
+    if rows.len() > MAX_LEGEND_ROWS {
+        let more = rows.len() - (MAX_LEGEND_ROWS - 1);
+        rows.truncate(MAX_LEGEND_ROWS - 1);
+        rows.push((Sample::Nothing, format!("and {more} more lines")));
+    }
+    let marks: Vec<&Mark> = plot
+        .marks
+        .iter()
+        .filter(|m| xa.to_axis(m.x).is_some_and(|x| x >= xa.lo && x <= xa.hi))
+        .collect();
+    let mut kinds: Vec<&Mark> = Vec::new();
+    for m in &marks {
+        if !kinds.iter().any(|k| k.kind == m.kind) {
+            kinds.push(m);
+        }
+    }
+    for k in &kinds {
+        let (r, g, b) = k.color;
+        rows.push((
+            Sample::Line {
+                color: RGBColor(r, g, b),
+                dashed: true,
+                width: 1.0,
+                dot: false,
+            },
+            k.kind.clone(),
+        ));
+    }
+    let highlight = plot.highlight.as_ref().and_then(|hl| {
+        let p = (xa.to_axis(hl.point.0)?, ya.to_axis(hl.point.1)?);
+        (p.0 >= xa.lo && p.0 <= xa.hi && p.1 >= ya.lo && p.1 <= ya.hi).then_some((p, hl))
+    });
+    if let Some((_, hl)) = highlight {
+        rows.push((Sample::Ring, hl.label.clone()));
+    }
+
+    // Geometry: title, a band for the mark labels, label areas sized to their text.
+    let em = |size: f64| f64::from(text::em(size * s));
+    let title_h = (em(TITLE) * 1.8).ceil();
+    let mark_rows = marks.len().min(3);
+    let mark_row_h = (em(MARK) * 1.35).ceil();
+    let widest_y = ya
+        .ticks
+        .labels
+        .iter()
+        .map(|l| text_width(l, TICK * s))
+        .fold(0.0, f64::max);
+    let geo = Geometry {
+        s,
+        margin: 12.0 * s,
+        x_area: em(TICK) * 1.2 + 10.0 * s + em(DESC) * 1.7,
+        y_area: widest_y + 14.0 * s + em(DESC) * 1.9,
+        band: mark_rows as f64 * mark_row_h,
+    };
+    let legend_row_h = (em(LEGEND) * 1.55).ceil();
+    let pad = 8.0 * s;
+    let sample_w = 30.0 * s;
+    let legend_w = rows
+        .iter()
+        .map(|(_, t)| text_width(t, LEGEND * s))
+        .fold(0.0, f64::max)
+        + sample_w
+        + 3.0 * pad;
+    let legend_h = rows.len() as f64 * legend_row_h + pad;
+
+    let (title_area, body) = root.split_vertically(title_h.round() as u32);
+    // The plot beside an outside legend (declared here: the charts borrow it).
+    let split;
+    title_area
+        .draw(&Text::new(
+            plot.title.clone(),
+            ((w / 2.0).round() as i32, (em(TITLE) * 0.45).round() as i32),
+            font(TITLE * s).pos(Pos::new(HPos::Center, VPos::Top)),
+        ))
+        .map_err(err)?;
+
+    let frame_of = |c: &Chart<DB>| {
+        let (xr, yr) = c.plotting_area().get_pixel_range();
+        Rect {
+            x0: f64::from(xr.start),
+            y0: f64::from(yr.start),
+            x1: f64::from(xr.end - 1),
+            y1: f64::from(yr.end - 1),
+        }
+    };
+    let to_px = |c: &Chart<DB>, p: (f64, f64)| {
+        let (x, y) = c.backend_coord(&p);
+        (f64::from(x), f64::from(y))
+    };
+    let occupancy = |c: &Chart<DB>| {
+        let mut occ = Occupancy::new(frame_of(c), 6.0 * s);
+        for (_, l) in &lines {
+            for piece in &l.pieces {
+                if piece.len() == 1 {
+                    let p = to_px(c, piece[0]);
+                    occ.segment(p, p);
+                }
+                for seg in piece.windows(2) {
+                    occ.segment(to_px(c, seg[0]), to_px(c, seg[1]));
+                }
+            }
+            for &d in &l.dots {
+                let (x, y) = to_px(c, d);
+                let r = 4.0 * s;
+                occ.rect(&Rect {
+                    x0: x - r,
+                    y0: y - r,
+                    x1: x + r,
+                    y1: y + r,
+                });
+            }
+        }
+        for m in &marks {
+            if let Some(x) = xa.to_axis(m.x) {
+                occ.segment(to_px(c, (x, ya.lo)), to_px(c, (x, ya.hi)));
+            }
+        }
+        if let Some((p, _)) = highlight {
+            let (x, y) = to_px(c, p);
+            let r = 9.0 * s;
+            occ.rect(&Rect {
+                x0: x - r,
+                y0: y - r,
+                x1: x + r,
+                y1: y + r,
+            });
+        }
+        occ
+    };
+
+    let first = build(&body, &geo, &xa, &ya)?;
+    let inside = if rows.is_empty() {
+        None
+    } else {
+        layout::place_legend(&occupancy(&first), (legend_w, legend_h), 8.0 * s, 4.0 * s)
+    };
+    let (chart, legend) = match (rows.is_empty(), inside) {
+        (true, _) => (first, None),
+        (false, Some(r)) => (first, Some(r)),
+        (false, None) => {
+            drop(first);
+            let keep = (w - legend_w - pad).max(w / 2.0).round() as u32;
+            split = body.split_horizontally(keep);
+            let c = build(&split.0, &geo, &xa, &ya)?;
+            let f = frame_of(&c);
+            let x0 = f64::from(keep) + 0.5 * pad;
+            (
+                c,
+                Some(Rect {
+                    x0,
+                    y0: f.y0,
+                    x1: x0 + legend_w,
+                    y1: f.y0 + legend_h,
+                }),
+            )
+        }
+    };
+    let mut chart = chart;
+
+    let xf = |v: &f64| xa.ticks.label(*v);
+    let yf = |v: &f64| ya.ticks.label(*v);
+    let sw = s.round().max(1.0) as u32;
+    chart
+        .configure_mesh()
+        .x_desc(plot.x_label.as_str())
+        .y_desc(plot.y_label.as_str())
+        .x_label_formatter(&xf)
+        .y_label_formatter(&yf)
+        .x_labels(xa.ticks.major.len().max(1))
+        .y_labels(ya.ticks.major.len().max(1))
+        .label_style(font(TICK * s))
+        .axis_desc_style(font(DESC * s))
+        .bold_line_style(RGBColor(200, 200, 200).stroke_width(sw))
+        .light_line_style(RGBColor(236, 236, 236).stroke_width(sw))
+        .axis_style(BLACK.stroke_width(sw))
+        .set_all_tick_mark_size((5.0 * s).round() as u32)
+        .draw()
+        .map_err(err)?;
+
+    // Marks first, so the data stays on top.
+    let mut placed: Vec<Vec<(f64, f64)>> = vec![Vec::new(); mark_rows];
+    let frame = frame_of(&chart);
+    for m in &marks {
+        let Some(x) = xa.to_axis(m.x) else { continue };
+        let (r, g, b) = m.color;
+        let c = RGBColor(r, g, b);
+        chart
+            .draw_series(DashedLineSeries::new(
+                [(x, ya.lo), (x, ya.hi)],
+                (6.0 * s) as u32,
+                (4.0 * s) as u32,
+                c.stroke_width(sw),
+            ))
+            .map_err(err)?;
+        // The label goes in the first row of the band where it overlaps no other label.
+        let px = to_px(&chart, (x, ya.hi)).0;
+        let half = text_width(&m.label, MARK * s) / 2.0 + 3.0 * s;
+        let row = (0..mark_rows)
+            .find(|&r| placed[r].iter().all(|&(a, b)| px + half < a || px - half > b))
+            .unwrap_or_else(|| {
+                (0..mark_rows)
+                    .min_by_key(|&r| placed[r].len())
+                    .unwrap_or(0)
+            });
+        if let Some(p) = placed.get_mut(row) {
+            p.push((px - half, px + half));
+        }
+        let y = frame.y0 - geo.band + row as f64 * mark_row_h + 0.15 * mark_row_h;
+        root.draw(&Text::new(
+            m.label.clone(),
+            (px.round() as i32, y.round() as i32),
+            font(MARK * s).color(&c).pos(Pos::new(HPos::Center, VPos::Top)),
+        ))
+        .map_err(err)?;
+    }
+
+    let mut drawn_lines = Vec::new();
+    for (_, l) in &lines {
+        let style = ShapeStyle::from(&l.color).stroke_width((l.width * s).round() as u32);
+        for piece in &l.pieces {
+            drawn_lines.push(piece.iter().map(|&p| to_px(&chart, p)).collect());
+            if l.dashed {
+                chart
+                    .draw_series(DashedLineSeries::new(
+                        piece.iter().copied(),
+                        (8.0 * s) as u32,
+                        (5.0 * s) as u32,
+                        style,
+                    ))
+                    .map_err(err)?;
+            } else {
+                chart
+                    .draw_series(LineSeries::new(piece.iter().copied(), style))
+                    .map_err(err)?;
+            }
+        }
+        if !l.dots.is_empty() {
+            let r = (3.0 * s).round() as u32;
+            chart
+                .draw_series(l.dots.iter().map(|&p| Circle::new(p, r, l.color.filled())))
+                .map_err(err)?;
+        }
+    }
+    if let Some((p, _)) = highlight {
+        chart
+            .draw_series(std::iter::once(Circle::new(
+                p,
+                (8.0 * s).round() as u32,
+                BLACK.stroke_width((2.0 * s).round() as u32),
+            )))
+            .map_err(err)?;
+    }
+
+    if let Some(r) = legend {
+        draw_legend(root, &r, &rows, &geo, legend_row_h, sample_w)?;
+    }
+    Ok(Drawn {
+        frame,
+        legend,
+        lines: drawn_lines,
+    })
+}
+
+/// The legend box at `r` (px): a sample of each line and its label.
+fn draw_legend<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    r: &Rect,
+    rows: &[(Sample, String)],
+    g: &Geometry,
+    row_h: f64,
+    sample_w: f64,
+) -> Result<(), String> {
+    let s = g.s;
+    let sw = s.round().max(1.0) as u32;
+    let px = |v: f64| v.round() as i32;
+    root.draw(&Rectangle::new(
+        [(px(r.x0), px(r.y0)), (px(r.x1), px(r.y1))],
+        WHITE.filled(),
+    ))
+    .map_err(err)?;
+    root.draw(&Rectangle::new(
+        [(px(r.x0), px(r.y0)), (px(r.x1), px(r.y1))],
+        RGBColor(120, 120, 120).stroke_width(sw),
+    ))
+    .map_err(err)?;
+    let pad = 8.0 * s;
+    for (i, (sample, label)) in rows.iter().enumerate() {
+        let y = r.y0 + 0.5 * pad + (i as f64 + 0.5) * row_h;
+        let (a, b) = (r.x0 + pad, r.x0 + pad + sample_w);
+        match sample {
+            Sample::Line {
+                color,
+                dashed,
+                width,
+                dot,
+            } => {
+                let style = ShapeStyle::from(color).stroke_width((width * s).round() as u32);
+                if *dashed {
+                    let (dash, gap) = (8.0 * s, 5.0 * s);
+                    let mut x = a;
+                    while x < b {
+                        let e = (x + dash).min(b);
+                        root.draw(&PathElement::new(vec![(px(x), px(y)), (px(e), px(y))], style))
+                            .map_err(err)?;
+                        x = e + gap;
+                    }
+                } else {
+                    root.draw(&PathElement::new(vec![(px(a), px(y)), (px(b), px(y))], style))
+                        .map_err(err)?;
+                }
+                if *dot {
+                    root.draw(&Circle::new(
+                        (px((a + b) / 2.0), px(y)),
+                        (3.0 * s).round() as u32,
+                        color.filled(),
+                    ))
+                    .map_err(err)?;
+                }
+            }
+            Sample::Ring => {
+                root.draw(&Circle::new(
+                    (px((a + b) / 2.0), px(y)),
+                    (7.0 * s).round() as u32,
+                    BLACK.stroke_width((2.0 * s).round() as u32),
+                ))
+                .map_err(err)?;
+            }
+            Sample::Nothing => {}
+        }
+        root.draw(&Text::new(
+            label.clone(),
+            (px(b + pad), px(y)),
+            font(LEGEND * s).pos(Pos::new(HPos::Left, VPos::Center)),
+        ))
+        .map_err(err)?;
     }
     Ok(())
 }
@@ -525,28 +1179,10 @@ mod tests {
             title: "t".into(),
             x_label: "x".into(),
             y_label: "y".into(),
-            series: vec![Series {
-                label: "s".into(),
-                points,
-                reference: false,
-                color: None,
-            }],
+            series: vec![Series::data("s", points)],
             log_log,
+            ..Plot::default()
         }
-    }
-
-    #[test]
-    fn tick_labels() {
-        assert_eq!(tick(-0.0001, 1), "0.0");
-        assert_eq!(tick(-0.25, 2), "-0.25");
-        assert_eq!(log_tick(1e-6), "1e-6");
-        assert_eq!(log_tick(10.0), "10");
-        assert_eq!(log_tick(9.99999998e-5), "1e-4");
-        assert_eq!(log_tick(2.5e-7), "2.5e-7");
-        assert_eq!(log_tick(0.0099999999), "0.01");
-        assert_eq!(decimals(0.0, 5.5), 1);
-        assert_eq!(decimals(0.0, 90.0), 0);
-        assert_eq!(decimals(-0.5, 0.5), 1);
     }
 
     #[test]

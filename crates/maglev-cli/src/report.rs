@@ -62,13 +62,12 @@ pub fn write_run_extras(
         RunRide::Assessed(_) => String::new(),
         RunRide::NotApplicable(why) | RunRide::Error(why) => why.clone(),
     };
-    let supports = support_positions(&loaded.scenario);
     let plots = plots::run_plots(
         &res.record,
         ride.assessment(),
         &why_no_ride,
         &loaded.ride.criteria,
-        &supports,
+        &loaded.scenario,
     );
     let dir = staging.path("");
     let figures = plots::write_figures(&dir, plots);
