@@ -870,7 +870,32 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, plot: &Plot, s: f64) 
     // Geometry: title, a band for the mark labels, label areas sized to their text.
     let em = |size: f64| f64::from(text::em(size * s));
     let title_h = (em(TITLE) * 1.8).ceil();
-    let mark_rows = marks.len().min(3);
+    // Each mark label goes in the first of at most 3 rows where it overlaps no other label
+    // (positions estimated on the full width; the band is as high as the rows used).
+    let mut taken: Vec<Vec<(f64, f64)>> = Vec::new();
+    let mark_row: Vec<usize> = marks
+        .iter()
+        .map(|m| {
+            let x = xa.to_axis(m.x).unwrap_or(xa.lo);
+            let px = (x - xa.lo) / (xa.hi - xa.lo) * w * 0.85;
+            let half = text_width(&m.label, MARK * s) / 2.0 + 4.0 * s;
+            let span = (px - half, px + half);
+            let free = taken
+                .iter()
+                .position(|row| row.iter().all(|&(a, b)| span.1 < a || span.0 > b));
+            let r = match free {
+                Some(r) => r,
+                None if taken.len() < 3 => {
+                    taken.push(Vec::new());
+                    taken.len() - 1
+                }
+                None => (0..taken.len()).min_by_key(|&r| taken[r].len()).unwrap_or(0),
+            };
+            taken[r].push(span);
+            r
+        })
+        .collect();
+    let mark_rows = taken.len();
     let mark_row_h = (em(MARK) * 1.35).ceil();
     let widest_y = ya
         .ticks
@@ -920,7 +945,7 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, plot: &Plot, s: f64) 
         let (x, y) = c.backend_coord(&p);
         (f64::from(x), f64::from(y))
     };
-    let occupancy = |c: &Chart<DB>| {
+    let occupancy = |c: &Chart<DB>, with_marks: bool| {
         let mut occ = Occupancy::new(frame_of(c), 6.0 * s);
         for (_, l) in &lines {
             for piece in &l.pieces {
@@ -943,7 +968,7 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, plot: &Plot, s: f64) 
                 });
             }
         }
-        for m in &marks {
+        for m in marks.iter().filter(|_| with_marks) {
             if let Some(x) = xa.to_axis(m.x) {
                 occ.segment(to_px(c, (x, ya.lo)), to_px(c, (x, ya.hi)));
             }
@@ -962,10 +987,15 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, plot: &Plot, s: f64) 
     };
 
     let first = build(&body, &geo, &xa, &ya)?;
+    // Clear of every line; else clear of the data, over a stretch of a mark line (the mark
+    // stays readable above and below); else beside the plot.
+    let place = |with_marks: bool| {
+        layout::place_legend(&occupancy(&first, with_marks), (legend_w, legend_h), 8.0 * s, 4.0 * s)
+    };
     let inside = if rows.is_empty() {
         None
     } else {
-        layout::place_legend(&occupancy(&first), (legend_w, legend_h), 8.0 * s, 4.0 * s)
+        place(true).or_else(|| if marks.is_empty() { None } else { place(false) })
     };
     let (chart, legend) = match (rows.is_empty(), inside) {
         (true, _) => (first, None),
@@ -1011,9 +1041,8 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, plot: &Plot, s: f64) 
         .map_err(err)?;
 
     // Marks first, so the data stays on top.
-    let mut placed: Vec<Vec<(f64, f64)>> = vec![Vec::new(); mark_rows];
     let frame = frame_of(&chart);
-    for m in &marks {
+    for (m, &row) in marks.iter().zip(&mark_row) {
         let Some(x) = xa.to_axis(m.x) else { continue };
         let (r, g, b) = m.color;
         let c = RGBColor(r, g, b);
@@ -1025,19 +1054,7 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, plot: &Plot, s: f64) 
                 c.stroke_width(sw),
             ))
             .map_err(err)?;
-        // The label goes in the first row of the band where it overlaps no other label.
         let px = to_px(&chart, (x, ya.hi)).0;
-        let half = text_width(&m.label, MARK * s) / 2.0 + 3.0 * s;
-        let row = (0..mark_rows)
-            .find(|&r| placed[r].iter().all(|&(a, b)| px + half < a || px - half > b))
-            .unwrap_or_else(|| {
-                (0..mark_rows)
-                    .min_by_key(|&r| placed[r].len())
-                    .unwrap_or(0)
-            });
-        if let Some(p) = placed.get_mut(row) {
-            p.push((px - half, px + half));
-        }
         let y = frame.y0 - geo.band + row as f64 * mark_row_h + 0.15 * mark_row_h;
         root.draw(&Text::new(
             m.label.clone(),

@@ -2,17 +2,26 @@
 //! per value of the other keys), the worst grid point, and for speed studies the resonance
 //! speeds the guideway predicts.
 //!
+//! Metrics. [`METRICS`] lists, in order, what is plotted and tabulated in `sweep.html`: peak
+//! body acceleration, ISO 2631-1 weighted RMS, Sperling index, RMS acceleration, the worst
+//! PSD / limit ratio over the limit curves, minimum and maximum air gap (mm), the largest
+//! dynamic amplification factor and mid-span deflection (mm) over the spans. A metric the
+//! table has no column for, or whose value is the same in every `ok` run, is not plotted (the
+//! page names the constant ones with their value); every column stays in `sweep.csv`.
+//!
 //! Resonance speeds. A vehicle crossing spans of length L excites the guideway at the
 //! span-passing frequency v/L and its harmonics; a row of loads (magnets, or moving forces) at
-//! pitch d excites it at v/d. Mode n (natural frequency f_n) resonates when a harmonic k of
-//! these meets f_n:
+//! pitch d excites it at v/d; a single load crossing a span of length L meets k half-periods
+//! of the fundamental mode in its crossing time L/v. Mode n (natural frequency f_n) resonates
+//! when:
 //!
-//! - span passing: v = f_n L / k;
-//! - load spacing: v = f_n d / k;
+//! - span passing: v = f_n L / k (more than one span, or more than one load point);
+//! - load spacing: v = f_n d / k (more than one load point);
+//! - moving load: v = 2 f_1 L / k (a single load point: one moving force, a sprung mass);
 //!
 //! for k = 1..=[`HARMONICS`] and the [`MODES`] lowest distinct guideway frequencies. For a
-//! moving force on a simply supported span the k = 1 span-passing speed is Fryba's
-//! alpha = v / (2 f_1 L) = 0.5.
+//! moving force on a simply supported span the k = 1 moving-load speed is the critical speed,
+//! Fryba's alpha = v / (2 f_1 L) = 1, and k = 2 is alpha = 0.5.
 
 use super::grid::{Axis, Grid};
 use super::table::Status;
@@ -32,8 +41,155 @@ pub const MODES: usize = 6;
 pub const HARMONICS: usize = 4;
 /// The key of speed studies.
 const SPEED: &str = "motion.speed";
-/// At most this many `ride.*` columns are plotted.
-const MAX_RIDE_PLOTS: usize = 12;
+
+/// Where a metric's value comes from in the table.
+#[derive(Debug, Clone, Copy)]
+enum Source {
+    /// One column.
+    Column(&'static str),
+    /// The largest of `spans.<k>.<field>` over the spans.
+    Spans(&'static str),
+    /// The largest `ride.criteria.<k>.worst_ratio` over the limit curves.
+    Criteria,
+}
+
+/// A metric a sweep is judged by.
+#[derive(Debug, Clone, Copy)]
+pub struct MetricSpec {
+    /// Name: the plot's file stem and the metric's name in `sweep.json`.
+    pub name: &'static str,
+    /// What it is (plot titles, axis labels).
+    pub label: &'static str,
+    /// Column heading of the page's table.
+    pub short: &'static str,
+    /// Unit of the plotted value ("-" for none).
+    pub unit: &'static str,
+    source: Source,
+    /// Factor from the table's SI value to `unit`.
+    scale: f64,
+    /// The smallest value is the worst (the minimum gap); otherwise the largest.
+    low_is_worst: bool,
+}
+
+impl MetricSpec {
+    const fn new(
+        name: &'static str,
+        label: &'static str,
+        short: &'static str,
+        unit: &'static str,
+        source: Source,
+    ) -> Self {
+        Self {
+            name,
+            label,
+            short,
+            unit,
+            source,
+            scale: 1.0,
+            low_is_worst: false,
+        }
+    }
+
+    /// Label with its unit.
+    fn labelled(&self) -> String {
+        if self.unit == "-" {
+            self.label.to_string()
+        } else {
+            format!("{} ({})", self.label, self.unit)
+        }
+    }
+}
+
+/// The metrics a sweep plots and tabulates, in order (see the module documentation).
+pub const METRICS: [MetricSpec; 11] = [
+    MetricSpec::new(
+        "max_abs_body_accel",
+        "peak body vertical acceleration",
+        "peak |a|",
+        "m/s2",
+        Source::Column("max_abs_body_accel"),
+    ),
+    MetricSpec::new(
+        "ride_weighted_rms_wk",
+        "ISO 2631-1 weighted RMS a_w (Wk)",
+        "a_w (Wk)",
+        "m/s2",
+        Source::Column("ride.weighted_rms_wk"),
+    ),
+    MetricSpec::new(
+        "ride_weighted_rms_wd",
+        "ISO 2631-1 weighted RMS a_w (Wd)",
+        "a_w (Wd)",
+        "m/s2",
+        Source::Column("ride.weighted_rms_wd"),
+    ),
+    MetricSpec::new(
+        "ride_sperling_vertical",
+        "Sperling index Wz, vertical",
+        "Wz",
+        "-",
+        Source::Column("ride.sperling_vertical"),
+    ),
+    MetricSpec::new(
+        "ride_sperling_lateral",
+        "Sperling index Wz, lateral",
+        "Wz lat.",
+        "-",
+        Source::Column("ride.sperling_lateral"),
+    ),
+    MetricSpec::new(
+        "ride_rms_accel",
+        "RMS body vertical acceleration",
+        "RMS a",
+        "m/s2",
+        Source::Column("ride.rms_accel"),
+    ),
+    MetricSpec::new(
+        "max_criterion_ratio",
+        "worst PSD / limit ratio over the limit curves",
+        "PSD / limit",
+        "-",
+        Source::Criteria,
+    ),
+    MetricSpec {
+        scale: 1e3,
+        low_is_worst: true,
+        ..MetricSpec::new(
+            "min_gap",
+            "minimum air gap",
+            "min gap",
+            "mm",
+            Source::Column("min_gap"),
+        )
+    },
+    MetricSpec {
+        scale: 1e3,
+        ..MetricSpec::new(
+            "max_gap",
+            "maximum air gap",
+            "max gap",
+            "mm",
+            Source::Column("max_gap"),
+        )
+    },
+    MetricSpec::new(
+        "max_dynamic_amplification",
+        "largest dynamic amplification factor over spans",
+        "DAF",
+        "-",
+        Source::Spans("dynamic_amplification"),
+    ),
+    MetricSpec {
+        scale: 1e3,
+        ..MetricSpec::new(
+            "max_midspan_deflection",
+            "largest mid-span deflection over spans",
+            "max deflection",
+            "mm",
+            Source::Spans("midspan_max_deflection"),
+        )
+    },
+];
 
 /// The guideway and vehicle figures resonance speeds come from.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -45,12 +201,18 @@ pub struct Basis {
     /// Smallest spacing d between distinct load points along the vehicle (m): magnets or
     /// moving forces; none for a single load point.
     pub load_pitch: Option<f64>,
+    /// Number of spans (0: not recorded, a table of an older version).
+    #[serde(default)]
+    pub spans: usize,
+    /// Number of distinct load positions along the vehicle (0: not recorded).
+    #[serde(default)]
+    pub load_points: usize,
 }
 
 /// One predicted resonance speed.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Resonance {
-    /// `span_passing` or `load_spacing`.
+    /// `span_passing`, `load_spacing` or `moving_load`.
     pub excitation: &'static str,
     /// Mode number among the distinct frequencies (from 1).
     pub mode: usize,
@@ -60,9 +222,16 @@ pub struct Resonance {
     pub length: f64,
     /// Harmonic k.
     pub k: usize,
-    /// v = f_n length / k (m/s).
+    /// v = f_n length / k, or 2 f_1 L / k for a moving load (m/s).
     pub speed: f64,
 }
+
+/// Excitation kinds: name, label of its marks' legend entry, colour.
+const EXCITATIONS: [(&str, &str, (u8, u8, u8)); 3] = [
+    ("span_passing", "span passing v = f_n L / k", (200, 30, 30)),
+    ("load_spacing", "load spacing v = f_n d / k", (30, 60, 200)),
+    ("moving_load", "moving load v = 2 f_1 L / k", (130, 40, 160)),
+];
 
 impl Basis {
     /// The figures of a scenario; `None` if its guideway cannot be built.
@@ -82,15 +251,37 @@ impl Basis {
             Vehicle::SprungMass(_) => vec![0.0],
             Vehicle::Maglev(v, _) => (0..v.magnets.len()).map(|j| v.magnet_offset(j)).collect(),
         };
+        let positions = distinct(offsets);
         Some(Self {
             frequencies_hz,
             span_lengths: distinct(s.guideway.spans.clone()),
             // Rounded to the nanometre: 3.03 - 1.53 is 1.5, not 1.4999999999999996.
-            load_pitch: distinct(offsets)
+            load_pitch: positions
                 .windows(2)
                 .map(|w| ((w[1] - w[0]) * 1e9).round() / 1e9)
                 .min_by(f64::total_cmp),
+            spans: s.guideway.spans.len(),
+            load_points: positions.len(),
         })
+    }
+
+    /// The excitations that apply to this guideway and vehicle: span passing with more than
+    /// one span or more than one load point, load spacing with more than one load point, the
+    /// moving-load speeds with a single load point. A basis without counts (older tables)
+    /// keeps span passing and load spacing.
+    pub fn excitations(&self) -> Vec<&'static str> {
+        let known = self.spans > 0 && self.load_points > 0;
+        let mut out = Vec::new();
+        if !known || self.spans > 1 || self.load_points > 1 {
+            out.push("span_passing");
+        }
+        if self.load_pitch.is_some() {
+            out.push("load_spacing");
+        }
+        if known && self.load_points == 1 {
+            out.push("moving_load");
+        }
+        out
     }
 
     /// The figures of the first grid point that loads (`load(run)`), in grid order, so every
@@ -99,18 +290,28 @@ impl Basis {
         (0..grid.len().min(1000)).find_map(|r| load(r).and_then(|l| Self::of(&l.scenario)))
     }
 
-    /// Resonance speeds within `[lo, hi]` (m/s), ascending.
+    /// Resonance speeds of the [`excitations`](Self::excitations) that apply, within
+    /// `[lo, hi]` (m/s), ascending.
     pub fn speeds(&self, lo: f64, hi: f64) -> Vec<Resonance> {
         let mut out = Vec::new();
-        let lengths = self
-            .span_lengths
-            .iter()
-            .map(|&l| ("span_passing", l))
-            .chain(self.load_pitch.map(|d| ("load_spacing", d)));
+        let apply = self.excitations();
+        let spans = self.span_lengths.iter().copied();
+        let lengths = spans
+            .clone()
+            .map(|l| ("span_passing", l))
+            .chain(self.load_pitch.map(|d| ("load_spacing", d)))
+            .chain(spans.map(|l| ("moving_load", l)))
+            .filter(|(e, _)| apply.contains(e));
         for (excitation, length) in lengths {
-            for (n, &f) in self.frequencies_hz.iter().enumerate() {
+            // The moving load meets half-periods of the fundamental mode: f_1 only.
+            let (modes, factor) = if excitation == "moving_load" {
+                (1, 2.0)
+            } else {
+                (self.frequencies_hz.len(), 1.0)
+            };
+            for (n, &f) in self.frequencies_hz.iter().take(modes).enumerate() {
                 for k in 1..=HARMONICS {
-                    let speed = f * length / k as f64;
+                    let speed = factor * f * length / k as f64;
                     if speed >= lo && speed <= hi {
                         out.push(Resonance {
                             excitation,
@@ -165,13 +366,10 @@ fn unit_of(key: &str) -> Option<&'static str> {
         .filter(|u| *u != "-")
 }
 
-/// A value each run is judged by.
+/// A metric of this table: its definition and the columns it is read from (one, or several
+/// of which the largest counts).
 struct Metric {
-    /// Name (also the plot's file name).
-    name: String,
-    /// Axis label, with unit.
-    label: String,
-    /// Columns it is read from: one, or several of which the largest counts.
+    spec: MetricSpec,
     columns: Vec<String>,
 }
 
@@ -181,6 +379,7 @@ struct Point {
     status: Status,
     reason: String,
     axes: Vec<String>,
+    /// Value of each metric, in the metric's unit.
     values: Vec<Option<f64>>,
 }
 
@@ -209,6 +408,9 @@ pub struct Report {
     resonances: Vec<Resonance>,
 }
 
+/// Formulas of the resonance speeds, as printed and in `sweep.json`.
+const FORMULAS: &str = "span passing v = f_n L / k; load spacing v = f_n d / k; moving load v = 2 f_1 L / k";
+
 impl Report {
     /// For `sweep.json`.
     pub fn json(&self) -> serde_json::Value {
@@ -221,7 +423,8 @@ impl Report {
                 "point": w.point.iter().map(|(k, v)| json!({"key": k, "value": v})).collect::<Vec<_>>(),
             })),
             "resonance_speeds": self.speed_varied.then(|| json!({
-                "formula": "span passing v = f_n L / k; load spacing v = f_n d / k",
+                "formula": FORMULAS,
+                "excitations": self.basis.as_ref().map(Basis::excitations),
                 "in_swept_range": self.resonances,
             })),
         })
@@ -246,9 +449,9 @@ impl Report {
         }
         if self.speed_varied {
             if self.resonances.is_empty() {
-                println!("no resonance speed (v = f_n L / k, v = f_n d / k) in the swept range");
+                println!("no resonance speed ({FORMULAS}) in the swept range");
             } else {
-                println!("resonance speeds in the swept range (span passing v = f_n L / k, load spacing v = f_n d / k):");
+                println!("resonance speeds in the swept range ({FORMULAS}):");
                 for r in &self.resonances {
                     println!(
                         "  {:9.3} m/s  {:<13} mode {} ({:.3} Hz)  {} = {} m  k = {}",
@@ -256,7 +459,7 @@ impl Report {
                         r.excitation.replace('_', " "),
                         r.mode,
                         r.frequency_hz,
-                        if r.excitation == "span_passing" { "L" } else { "d" },
+                        if r.excitation == "load_spacing" { "d" } else { "L" },
                         r.length,
                         r.k
                     );
@@ -274,63 +477,47 @@ pub struct Plot {
     pub svg: String,
 }
 
+/// Whether values differ by more than rounding (relative 1e-9): a metric that does not is
+/// constant over the grid.
+fn varies(values: &[f64]) -> bool {
+    let lo = values.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    hi - lo > 1e-9 * hi.abs().max(lo.abs())
+}
+
 impl Study {
-    /// Pick the metrics from the table's columns.
+    /// Pick the metrics of [`METRICS`] the table has columns for.
     pub fn new(header: &[String], axes: &[String]) -> Self {
-        let mut metrics = Vec::new();
-        let has = |c: &str| header.iter().any(|h| h == c);
-        for (c, label) in [
-            ("max_abs_body_accel", "peak body vertical acceleration (m/s2)"),
-            ("min_gap", "minimum air gap (m)"),
-            ("max_gap", "maximum air gap (m)"),
-        ] {
-            if has(c) {
-                metrics.push(Metric {
-                    name: c.into(),
-                    label: label.into(),
-                    columns: vec![c.into()],
-                });
-            }
-        }
-        for (field, name, label) in [
-            (
-                "dynamic_amplification",
-                "max_dynamic_amplification",
-                "largest dynamic amplification factor over spans",
-            ),
-            (
-                "midspan_max_deflection",
-                "max_midspan_deflection",
-                "largest mid-span deflection over spans (m)",
-            ),
-        ] {
-            let cols: Vec<String> = header
-                .iter()
-                .filter(|h| {
-                    let p: Vec<&str> = h.split('.').collect();
-                    p.len() == 3 && p[0] == "spans" && p[1].parse::<usize>().is_ok() && p[2] == field
-                })
-                .cloned()
-                .collect();
-            if !cols.is_empty() {
-                metrics.push(Metric {
-                    name: name.into(),
-                    label: label.into(),
-                    columns: cols,
-                });
-            }
-        }
-        for c in header
+        let metrics = METRICS
             .iter()
-            .filter(|h| h.starts_with("ride."))
-            .take(MAX_RIDE_PLOTS)
-        {
-            metrics.push(Metric {
-                name: c.replace(['.', '[', ']'], "_"),
-                label: c.clone(),
-                columns: vec![c.clone()],
-            });
-        }
+            .filter_map(|spec| {
+                let columns: Vec<String> = header
+                    .iter()
+                    .filter(|h| {
+                        let p: Vec<&str> = h.split('.').collect();
+                        let numbered = |i: usize| p.get(i).is_some_and(|x| x.parse::<usize>().is_ok());
+                        match spec.source {
+                            Source::Column(c) => h.as_str() == c,
+                            Source::Spans(field) => {
+                                p.len() == 3 && p[0] == "spans" && numbered(1) && p[2] == field
+                            }
+                            Source::Criteria => {
+                                p.len() == 4
+                                    && p[0] == "ride"
+                                    && p[1] == "criteria"
+                                    && numbered(2)
+                                    && p[3] == "worst_ratio"
+                            }
+                        }
+                    })
+                    .cloned()
+                    .collect();
+                (!columns.is_empty()).then_some(Metric {
+                    spec: *spec,
+                    columns,
+                })
+            })
+            .collect();
         Self {
             axes: axes.to_vec(),
             metrics,
@@ -344,7 +531,13 @@ impl Study {
         let values = self
             .metrics
             .iter()
-            .map(|m| m.columns.iter().filter_map(|c| num(c)).max_by(f64::total_cmp))
+            .map(|m| {
+                m.columns
+                    .iter()
+                    .filter_map(|c| num(c))
+                    .max_by(f64::total_cmp)
+                    .map(|v| v * m.spec.scale)
+            })
             .collect();
         self.points.push(Point {
             run: row.run,
@@ -355,13 +548,30 @@ impl Study {
         });
     }
 
+    /// Values of metric `m` over the `ok` runs.
+    fn ok_values(&self, m: usize) -> Vec<f64> {
+        self.points
+            .iter()
+            .filter(|p| p.status == Status::Ok)
+            .filter_map(|p| p.values[m])
+            .collect()
+    }
+
+    /// Indices of the metrics that vary over the `ok` runs (plotted and tabulated), and of
+    /// those that have the same value in every `ok` run.
+    fn split_metrics(&self) -> (Vec<usize>, Vec<usize>) {
+        (0..self.metrics.len())
+            .filter(|&m| !self.ok_values(m).is_empty())
+            .partition(|&m| varies(&self.ok_values(m)))
+    }
+
     /// The worst point (largest peak body acceleration, or else largest dynamic amplification,
     /// among the runs that ended `ok`) and the resonance speeds in the swept range.
     pub fn report(&self, basis: Option<&Basis>) -> Report {
         let pick = ["max_abs_body_accel", "max_dynamic_amplification"]
             .iter()
             .find_map(|name| {
-                let m = self.metrics.iter().position(|m| m.name == *name)?;
+                let m = self.metrics.iter().position(|m| m.spec.name == *name)?;
                 let best = self
                     .points
                     .iter()
@@ -374,8 +584,8 @@ impl Study {
                 Some((m, best))
             });
         let worst = pick.map(|(m, (p, v))| Worst {
-            metric: self.metrics[m].name.clone(),
-            label: self.metrics[m].label.clone(),
+            metric: self.metrics[m].spec.name.to_string(),
+            label: self.metrics[m].spec.labelled(),
             value: v,
             run: p.run,
             point: self.axes.iter().cloned().zip(p.axes.iter().cloned()).collect(),
@@ -402,9 +612,10 @@ impl Study {
         }
     }
 
-    /// One SVG per metric that has a value in some `ok` run, against the first varied key.
+    /// One SVG per metric that varies over the `ok` runs, against the first varied key: one
+    /// line per value of the other keys, the worst point ringed, and against `motion.speed`
+    /// the resonance speeds that apply.
     pub fn plots(&self, report: &Report) -> Result<Vec<Plot>> {
-        crate::plots::register_font();
         let ok: Vec<&Point> = self.points.iter().filter(|p| p.status == Status::Ok).collect();
         let numeric = ok.iter().all(|p| p.axes[0].parse::<f64>().is_ok());
         let mut categories: Vec<String> = Vec::new();
@@ -431,13 +642,22 @@ impl Study {
                 .join(", ")
         };
         let x_key = &self.axes[0];
-        let x_label = match unit_of(x_key) {
+        let x_unit = unit_of(x_key);
+        let x_label = match x_unit {
             Some(u) => format!("{x_key} ({u})"),
             None => x_key.clone(),
         };
+        let marks = if x_key == SPEED {
+            resonance_marks(&report.resonances)
+        } else {
+            Vec::new()
+        };
+        let (varying, _) = self.split_metrics();
         let mut out = Vec::new();
-        for (m, metric) in self.metrics.iter().enumerate() {
+        for m in varying {
+            let spec = &self.metrics[m].spec;
             let mut lines: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
+            let mut worst: Option<(f64, f64, &Point)> = None;
             for (p, &x) in ok.iter().zip(&xs) {
                 let Some(y) = p.values[m] else { continue };
                 let name = series_name(p);
@@ -445,24 +665,51 @@ impl Study {
                     Some((_, pts)) => pts.push((x, y)),
                     None => lines.push((name, vec![(x, y)])),
                 }
-            }
-            if lines.is_empty() {
-                continue;
+                let worse = |w: f64| if spec.low_is_worst { y < w } else { y > w };
+                if worst.is_none_or(|(_, w, _)| worse(w)) {
+                    worst = Some((x, y, p));
+                }
             }
             for (_, pts) in &mut lines {
                 pts.sort_by(|a, b| a.0.total_cmp(&b.0));
             }
-            let title = format!("{} against {x_key}", metric.label);
-            let svg = svg_plot(
-                &title,
-                &x_label,
-                &metric.label,
-                &lines,
-                if x_key == SPEED { &report.resonances } else { &[] },
-                &categories,
-            )?;
+            let highlight = worst.map(|(x, y, p)| {
+                let at = match x_unit {
+                    Some(u) => format!("{x_key} = {} {u}", p.axes[0]),
+                    None => format!("{x_key} = {}", p.axes[0]),
+                };
+                let what = if spec.low_is_worst { "lowest" } else { "highest" };
+                crate::plots::Highlight {
+                    point: (x, y),
+                    label: format!("{what}: {} at {at}", significant(y)),
+                }
+            });
+            let named = lines.len() > 1;
+            let series = lines
+                .into_iter()
+                .enumerate()
+                .map(|(i, (name, points))| crate::plots::Series {
+                    label: if named { name } else { String::new() },
+                    points,
+                    color: Some(COLORS[i % COLORS.len()]),
+                    markers: true,
+                    ..crate::plots::Series::default()
+                })
+                .collect();
+            let plot = crate::plots::Plot {
+                title: format!("{} against {x_key}", spec.label),
+                x_label: x_label.clone(),
+                y_label: spec.labelled(),
+                series,
+                marks: marks.clone(),
+                x_categories: if numeric { Vec::new() } else { categories.clone() },
+                highlight,
+                ..crate::plots::Plot::default()
+            };
+            let svg = crate::plots::render_svg(&plot)
+                .map_err(|e| anyhow!("cannot draw the plot of {}: {e}", spec.name))?;
             out.push(Plot {
-                file: metric.name.clone(),
+                file: spec.name.to_string(),
                 svg,
             });
         }
@@ -470,13 +717,13 @@ impl Study {
     }
 
     /// The self-contained HTML page: summary, resonance speeds, plots (inline SVG) and the
-    /// table of key metrics (every column is in sweep.csv).
+    /// table of the metrics that vary (every column is in sweep.csv).
     pub fn html(&self, name: &str, source: &str, axes: &[Axis], report: &Report, plots: &[Plot]) -> String {
         let mut h = String::new();
         let e = crate::report::esc;
         let _ = write!(
             h,
-            "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>Sweep of {}</title>\n<style>\nbody {{ font-family: sans-serif; margin: 2em; color: #222; }}\ntable {{ border-collapse: collapse; font-size: 0.85em; }}\nth, td {{ border: 1px solid #ccc; padding: 0.2em 0.5em; text-align: right; }}\nth {{ background: #f0f0f0; }}\ntr.failed td, tr.invalid td, tr.error td {{ background: #fde8e8; }}\ntd.reason {{ text-align: left; }}\nfigure {{ display: inline-block; margin: 0.5em; }}\n</style>\n</head>\n<body>\n<h1>Sweep of {}</h1>\n<p>Scenario <code>{}</code>; {} runs, the grid of ",
+            "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>Sweep of {}</title>\n<style>\nbody {{ font-family: sans-serif; margin: 2em auto; max-width: 1200px; padding: 0 1em; color: #222; }}\ntable {{ border-collapse: collapse; font-size: 0.85em; }}\nth, td {{ border: 1px solid #ccc; padding: 0.2em 0.5em; text-align: right; }}\nth {{ background: #f0f0f0; vertical-align: bottom; }}\ntd {{ font-variant-numeric: tabular-nums; }}\ntr.failed td, tr.invalid td, tr.error td {{ background: #fde8e8; }}\ntd.reason {{ text-align: left; max-width: 28em; overflow-wrap: anywhere; }}\n.wide {{ max-width: 100%; overflow-x: auto; }}\nfigure {{ margin: 1em 0; }}\nfigure svg {{ width: 100%; max-width: 960px; height: auto; }}\n</style>\n</head>\n<body>\n<h1>Sweep of {}</h1>\n<p>Scenario <code>{}</code>; {} runs, the grid of ",
             e(name),
             e(name),
             e(source),
@@ -516,24 +763,45 @@ impl Study {
                 significant(w.value)
             );
         }
+        let (varying, constant) = self.split_metrics();
+        if !constant.is_empty() {
+            let list: Vec<String> = constant
+                .iter()
+                .map(|&m| {
+                    let spec = &self.metrics[m].spec;
+                    let v = self.ok_values(m)[0];
+                    let unit = if spec.unit == "-" { String::new() } else { format!(" {}", spec.unit) };
+                    format!("{} {}{}", e(spec.label), significant(v), e(&unit))
+                })
+                .collect();
+            let _ = writeln!(
+                h,
+                "<p>The same in every ok run (not plotted): {}.</p>",
+                list.join("; ")
+            );
+        }
         if report.speed_varied {
-            let _ = writeln!(h, "<h2>Resonance speeds</h2>\n<p>Span passing v = f<sub>n</sub> L / k, load spacing v = f<sub>n</sub> d / k, for the {MODES} lowest distinct guideway frequencies and k = 1..{HARMONICS}, within the swept range (dashed lines in the plots against <code>motion.speed</code>: red span passing, blue load spacing).</p>");
+            let _ = writeln!(h, "<h2>Resonance speeds</h2>\n<p>Span passing v = f<sub>n</sub> L / k (more than one span or load point), load spacing v = f<sub>n</sub> d / k (more than one load point), moving load v = 2 f<sub>1</sub> L / k (a single load point), for the {MODES} lowest distinct guideway frequencies and k = 1..{HARMONICS}, within the swept range (dashed lines in the plots against <code>motion.speed</code>: red span passing, blue load spacing, purple moving load).</p>");
             if let Some(b) = &report.basis {
+                let names: Vec<String> = b.excitations().iter().map(|x| x.replace('_', " ")).collect();
                 let _ = writeln!(
                     h,
-                    "<p>Guideway frequencies {} Hz; span lengths {} m; load pitch d {}.</p>",
+                    "<p>Guideway frequencies {} Hz; {} span(s) of {} m; {} load point(s), pitch d {}. Applies here: {}.</p>",
                     b.frequencies_hz
                         .iter()
                         .map(|f| format!("{f:.3}"))
                         .collect::<Vec<_>>()
                         .join(", "),
+                    b.spans,
                     b.span_lengths
                         .iter()
                         .map(|l| l.to_string())
                         .collect::<Vec<_>>()
                         .join(", "),
+                    b.load_points,
                     b.load_pitch
-                        .map_or("none (one load point)".into(), |d| format!("{d} m"))
+                        .map_or("none (one load point)".into(), |d| format!("{d} m")),
+                    names.join(", ")
                 );
             }
             if report.resonances.is_empty() {
@@ -561,29 +829,86 @@ impl Study {
                 let _ = writeln!(h, "<figure>\n{}\n</figure>", p.svg);
             }
         }
-        let _ = writeln!(h, "<h2>Runs</h2>\n<table>\n<tr><th>run</th>");
+        let reasons = self.points.iter().any(|p| !p.reason.is_empty());
+        let _ = writeln!(h, "<h2>Runs</h2>\n<div class=\"wide\">\n<table>\n<tr><th>run</th>");
         for a in &self.axes {
             let _ = write!(h, "<th>{}</th>", e(a));
         }
         let _ = write!(h, "<th>status</th>");
-        for m in &self.metrics {
-            let _ = write!(h, "<th>{}</th>", e(&m.name));
+        for &m in &varying {
+            let spec = &self.metrics[m].spec;
+            let unit = if spec.unit == "-" { String::new() } else { format!("<br>({})", e(spec.unit)) };
+            let _ = write!(
+                h,
+                "<th title=\"{}\">{}{unit}</th>",
+                e(&spec.labelled()),
+                e(spec.short)
+            );
         }
-        let _ = writeln!(h, "<th>reason</th></tr>");
+        if reasons {
+            let _ = write!(h, "<th>reason</th>");
+        }
+        let _ = writeln!(h, "</tr>");
         for p in &self.points {
             let _ = write!(h, "<tr class=\"{}\"><td>{}</td>", p.status.as_str(), p.run);
             for a in &p.axes {
                 let _ = write!(h, "<td>{}</td>", e(a));
             }
             let _ = write!(h, "<td>{}</td>", p.status.as_str());
-            for v in &p.values {
-                let _ = write!(h, "<td>{}</td>", v.map_or(String::new(), |v| format!("{v:.6}")));
+            for &m in &varying {
+                let _ = write!(h, "<td>{}</td>", p.values[m].map_or(String::new(), significant));
             }
-            let _ = writeln!(h, "<td class=\"reason\">{}</td></tr>", e(&p.reason));
+            if reasons {
+                let _ = write!(h, "<td class=\"reason\">{}</td>", e(&p.reason));
+            }
+            let _ = writeln!(h, "</tr>");
         }
-        let _ = writeln!(h, "</table>\n</body>\n</html>");
+        let _ = writeln!(h, "</table>\n</div>\n</body>\n</html>");
         h
     }
+}
+
+/// The vertical marks of the resonance speeds: marks of one excitation at (nearly) the same
+/// speed share one line and one label (`f1L/2`, `f3d/1`, `2f1L/2`).
+fn resonance_marks(resonances: &[Resonance]) -> Vec<crate::plots::Mark> {
+    let (lo, hi) = resonances.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), r| {
+        (a.min(r.speed), b.max(r.speed))
+    });
+    let close = 0.002 * (hi - lo).max(1e-9);
+    let mut merged: Vec<(f64, &'static str, String)> = Vec::new();
+    for r in resonances {
+        let label = match r.excitation {
+            "moving_load" => format!("2f{}L/{}", r.mode, r.k),
+            "load_spacing" => format!("f{}d/{}", r.mode, r.k),
+            _ => format!("f{}L/{}", r.mode, r.k),
+        };
+        match merged
+            .iter_mut()
+            .find(|(v, e, _)| *e == r.excitation && (r.speed - *v).abs() <= close)
+        {
+            Some((_, _, l)) => {
+                l.push_str(", ");
+                l.push_str(&label);
+            }
+            None => merged.push((r.speed, r.excitation, label)),
+        }
+    }
+    merged
+        .into_iter()
+        .map(|(x, excitation, label)| {
+            let (_, kind, color) = EXCITATIONS
+                .iter()
+                .find(|(n, _, _)| *n == excitation)
+                .copied()
+                .unwrap_or(("", "", (0, 0, 0)));
+            crate::plots::Mark {
+                x,
+                label,
+                kind: kind.to_string(),
+                color,
+            }
+        })
+        .collect()
 }
 
 /// `v` to 6 significant digits.
@@ -606,140 +931,6 @@ const COLORS: [(u8, u8, u8); 8] = [
     (240, 228, 66),
     (0, 0, 0),
 ];
-
-/// Lines beyond this many are drawn but not named in the legend.
-const MAX_LEGEND: usize = 12;
-
-fn padded(lo: f64, hi: f64) -> (f64, f64) {
-    if hi > lo {
-        let pad = 0.05 * (hi - lo);
-        (lo - pad, hi + pad)
-    } else {
-        let pad = if lo == 0.0 { 1.0 } else { 0.05 * lo.abs() };
-        (lo - pad, hi + pad)
-    }
-}
-
-fn svg_plot(
-    title: &str,
-    x_label: &str,
-    y_label: &str,
-    lines: &[(String, Vec<(f64, f64)>)],
-    marks: &[Resonance],
-    categories: &[String],
-) -> Result<String> {
-    use plotters::prelude::*;
-    let err = |e: &dyn std::fmt::Display| anyhow!("cannot draw the plot {title}: {e}");
-    let all = lines.iter().flat_map(|(_, p)| p.iter());
-    let (mut x0, mut x1, mut y0, mut y1) =
-        (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
-    for &(x, y) in all {
-        x0 = x0.min(x);
-        x1 = x1.max(x);
-        y0 = y0.min(y);
-        y1 = y1.max(y);
-    }
-    let (x0, x1) = padded(x0, x1);
-    let (y0, y1) = padded(y0, y1);
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, (760, 460)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| err(&e))?;
-        let mut chart = ChartBuilder::on(&root)
-            .caption(title, ("sans-serif", 18))
-            .margin(12)
-            .x_label_area_size(45)
-            .y_label_area_size(80)
-            .build_cartesian_2d(x0..x1, y0..y1)
-            .map_err(|e| err(&e))?;
-        let cat_label = |x: &f64| -> String {
-            let i = x.round();
-            if (x - i).abs() < 1e-6 && i >= 0.0 {
-                categories.get(i as usize).cloned().unwrap_or_default()
-            } else {
-                String::new()
-            }
-        };
-        let num_label = |x: &f64| format!("{x}");
-        let mut mesh = chart.configure_mesh();
-        mesh.x_desc(x_label).y_desc(y_label);
-        if categories.is_empty() {
-            mesh.x_label_formatter(&num_label);
-        } else {
-            mesh.x_label_formatter(&cat_label)
-                .x_labels(categories.len() * 4 + 1);
-        }
-        mesh.light_line_style(RGBColor(235, 235, 235))
-            .draw()
-            .map_err(|e| err(&e))?;
-        // Marks at (nearly) the same speed share one line and one label.
-        let mut merged: Vec<(f64, &'static str, String)> = Vec::new();
-        for r in marks {
-            let label = format!(
-                "f{}{}/{}",
-                r.mode,
-                if r.excitation == "span_passing" { "L" } else { "d" },
-                r.k
-            );
-            match merged.last_mut() {
-                Some((v, e, l)) if *e == r.excitation && (r.speed - *v).abs() <= 0.002 * (x1 - x0) => {
-                    l.push_str(", ");
-                    l.push_str(&label);
-                }
-                _ => merged.push((r.speed, r.excitation, label)),
-            }
-        }
-        for (i, (speed, excitation, label)) in merged.into_iter().enumerate() {
-            let color = if excitation == "span_passing" {
-                RGBColor(200, 30, 30)
-            } else {
-                RGBColor(30, 60, 200)
-            };
-            chart
-                .draw_series(DashedLineSeries::new(
-                    [(speed, y0), (speed, y1)],
-                    6,
-                    4,
-                    color.stroke_width(1),
-                ))
-                .map_err(|e| err(&e))?;
-            chart
-                .draw_series(std::iter::once(Text::new(
-                    label,
-                    // Staggered so that labels of neighbouring marks do not overlap.
-                    (speed, y1 - (i % 3) as f64 * 0.04 * (y1 - y0)),
-                    ("sans-serif", 11).into_font().color(&color),
-                )))
-                .map_err(|e| err(&e))?;
-        }
-        let named = lines.len() > 1 || !lines[0].0.is_empty();
-        for (i, (name, pts)) in lines.iter().enumerate() {
-            let (r, g, b) = COLORS[i % COLORS.len()];
-            let color = RGBColor(r, g, b);
-            let s = chart
-                .draw_series(LineSeries::new(pts.iter().copied(), color.stroke_width(2)))
-                .map_err(|e| err(&e))?;
-            if named && i < MAX_LEGEND {
-                s.label(name.clone())
-                    .legend(move |(x, y)| PathElement::new([(x, y), (x + 18, y)], color.stroke_width(2)));
-            }
-            chart
-                .draw_series(pts.iter().map(|&p| Circle::new(p, 3, color.filled())))
-                .map_err(|e| err(&e))?;
-        }
-        if named {
-            chart
-                .configure_series_labels()
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK)
-                .position(SeriesLabelPosition::UpperRight)
-                .draw()
-                .map_err(|e| err(&e))?;
-        }
-        root.present().map_err(|e| err(&e))?;
-    }
-    Ok(svg)
-}
 
 #[cfg(test)]
 mod tests {
