@@ -127,7 +127,11 @@ fn odu_run_writes_ride_figures_and_report_deterministically() {
         );
         let png = png::Decoder::new(std::io::Cursor::new(out[&format!("{fig}.png")].clone()));
         let info = png.read_info().unwrap().info().clone();
-        assert_eq!((info.width, info.height), (1920, 1080), "{fig}.png: twice the SVG size");
+        assert_eq!(
+            (info.width, info.height),
+            (1920, 1080),
+            "{fig}.png: twice the SVG size"
+        );
     }
 
     let html = String::from_utf8(out["report.html"].clone()).unwrap();

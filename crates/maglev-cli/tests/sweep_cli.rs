@@ -410,8 +410,9 @@ fn daf_against_speed_reproduces_frybas_curve() {
     );
     assert!(ks.abs_diff(kr) <= 1, "simulated peak at alpha {}", alphas[ks]);
     assert!((sim[ks] - reference[kr]).abs() <= 0.02 * reference[kr]);
-    // The summary names that speed as the worst, and marks the span-passing resonance
-    // v = f1 L (alpha = 0.5) inside the swept range.
+    // The summary names that speed as the worst, and marks the moving-load speeds of a
+    // single force, v = 2 f1 L / k (k = 2: alpha = 0.5), inside the swept range; one force on
+    // one span has no span-passing or load-spacing series.
     let meta = read_json(&d.join("f/sweep.json"));
     let worst = &meta["study"]["worst"];
     assert_eq!(worst["metric"], "max_dynamic_amplification");
@@ -423,15 +424,24 @@ fn daf_against_speed_reproduces_frybas_curve() {
     let marks = meta["study"]["resonance_speeds"]["in_swept_range"]
         .as_array()
         .unwrap();
-    let span1 = marks
+    assert!(marks
         .iter()
-        .find(|m| m["excitation"] == "span_passing" && m["mode"] == 1 && m["k"] == 1)
-        .expect("v = f1 L in range");
-    let v1 = span1["speed"].as_f64().unwrap();
+        .all(|m| m["excitation"] == "moving_load" && m["mode"] == 1));
+    let half = marks
+        .iter()
+        .find(|m| m["k"] == 2)
+        .expect("v = 2 f1 L / 2 in range");
+    let v1 = half["speed"].as_f64().unwrap();
     assert!((v1 - f1 * l).abs() < 1e-3 * f1 * l, "{v1} vs {}", f1 * l);
-    // The plot of DAF against speed exists, with the resonance marks; the page is self-contained.
+    // The plot of DAF against speed exists, with the resonance marks and the peak ringed; the
+    // page is self-contained.
     let svg = std::fs::read_to_string(d.join("f/plots/max_dynamic_amplification.svg")).unwrap();
-    assert!(svg.starts_with("<svg") && svg.contains("f1L/1"));
+    assert!(svg.starts_with("<svg") && svg.contains("2f1L/2") && !svg.contains(">f1L/"));
+    assert!(svg.contains(&format!(
+        "highest: {:.5} at motion.speed = {} m/s",
+        sim[ks],
+        speeds[ks].parse::<f64>().unwrap()
+    )));
     let html = std::fs::read_to_string(d.join("f/sweep.html")).unwrap();
     assert!(html.contains("<svg") && html.contains("Worst speed"));
     // Self-contained: no external script, style sheet, image or link.

@@ -57,7 +57,7 @@ fn nice_step(lo: f64, hi: f64, max: usize) -> f64 {
     loop {
         for m in [1.0, 2.0, 5.0] {
             let step = m * p;
-            if ((hi / step).floor() - (lo / step).ceil()) as usize + 1 <= max {
+            if (((hi / step).floor() - (lo / step).ceil()) as usize) < max {
                 return step;
             }
         }
@@ -87,7 +87,7 @@ pub fn tick_label(v: f64, step: f64) -> String {
 /// Ticks of a linear axis over `lo..hi`: at most `max` labelled ones, at 1, 2 or 5 times
 /// a power of ten, a minor line half-way between.
 pub fn linear_ticks(lo: f64, hi: f64, max: usize) -> Ticks {
-    if !(hi > lo) || !lo.is_finite() || !hi.is_finite() {
+    if hi <= lo || !lo.is_finite() || !hi.is_finite() {
         return Ticks {
             major: vec![lo],
             minor: vec![],
@@ -104,11 +104,7 @@ pub fn linear_ticks(lo: f64, hi: f64, max: usize) -> Ticks {
         .filter(|v| *v > lo && *v < hi)
         .collect();
     let labels = major.iter().map(|&v| tick_label(v, step)).collect();
-    Ticks {
-        major,
-        minor,
-        labels,
-    }
+    Ticks { major, minor, labels }
 }
 
 /// Label of a value on a log axis, 3 significant digits: 1e-6, 2.5e-5, 0.01, 1, 100 ...
@@ -168,11 +164,7 @@ pub fn log_ticks(lo: f64, hi: f64) -> Ticks {
         .iter()
         .map(|&v| log_label_as(10f64.powf(v), exponent))
         .collect();
-    Ticks {
-        major,
-        minor,
-        labels,
-    }
+    Ticks { major, minor, labels }
 }
 
 /// The part of segment a-b inside `[x0, x1] x [y0, y1]` (Liang-Barsky), if any.
@@ -184,12 +176,7 @@ pub fn clip_segment(
 ) -> Option<((f64, f64), (f64, f64))> {
     let (dx, dy) = (b.0 - a.0, b.1 - a.1);
     let (mut t0, mut t1) = (0.0f64, 1.0f64);
-    for (p, q) in [
-        (-dx, a.0 - x0),
-        (dx, x1 - a.0),
-        (-dy, a.1 - y0),
-        (dy, y1 - a.1),
-    ] {
+    for (p, q) in [(-dx, a.0 - x0), (dx, x1 - a.0), (-dy, a.1 - y0), (dy, y1 - a.1)] {
         if p == 0.0 {
             if q < 0.0 {
                 return None;
@@ -203,12 +190,7 @@ pub fn clip_segment(
             }
         }
     }
-    (t0 <= t1).then(|| {
-        (
-            (a.0 + t0 * dx, a.1 + t0 * dy),
-            (a.0 + t1 * dx, a.1 + t1 * dy),
-        )
-    })
+    (t0 <= t1).then_some(((a.0 + t0 * dx, a.1 + t0 * dy), (a.0 + t1 * dx, a.1 + t1 * dy)))
 }
 
 /// A polyline cut to the frame `[x0, x1] x [y0, y1]`: the pieces inside, in order; where
@@ -271,8 +253,12 @@ impl Occupancy {
     }
 
     fn cell_of(&self, x: f64, y: f64) -> (usize, usize) {
-        let c = ((x - self.area.x0) / self.cell).floor().clamp(0.0, (self.cols - 1) as f64);
-        let r = ((y - self.area.y0) / self.cell).floor().clamp(0.0, (self.rows - 1) as f64);
+        let c = ((x - self.area.x0) / self.cell)
+            .floor()
+            .clamp(0.0, (self.cols - 1) as f64);
+        let r = ((y - self.area.y0) / self.cell)
+            .floor()
+            .clamp(0.0, (self.rows - 1) as f64);
         (c as usize, r as usize)
     }
 
@@ -416,7 +402,11 @@ mod tests {
                 (t, 0.3 * (3.0 * t).sin())
             })
             .collect();
-        let lines = vec![signal, vec![(0.0, 0.9), (10.0, 0.9)], vec![(0.0, -0.9), (10.0, -0.9)]];
+        let lines = vec![
+            signal,
+            vec![(0.0, 0.9), (10.0, 0.9)],
+            vec![(0.0, -0.9), (10.0, -0.9)],
+        ];
         let occ = occupancy(&lines);
         let r = place_legend(&occ, (220.0, 70.0), 8.0, 4.0).expect("room between signal and limit");
         assert!(clear_of(&r, &lines), "{r:?}");
@@ -430,7 +420,7 @@ mod tests {
     #[test]
     fn a_free_upper_right_corner_is_taken_and_a_full_plot_has_no_place() {
         let low = vec![(0.0, -0.8), (10.0, -0.7)];
-        let r = place_legend(&occupancy(&[low.clone()]), (200.0, 60.0), 8.0, 4.0).unwrap();
+        let r = place_legend(&occupancy(std::slice::from_ref(&low)), (200.0, 60.0), 8.0, 4.0).unwrap();
         assert_eq!((r.x1, r.y0), (area().x1 - 8.0, area().y0 + 8.0));
         // A zigzag over the whole area leaves no room for the legend.
         let zig: Vec<(f64, f64)> = (0..=200)
@@ -468,7 +458,11 @@ mod tests {
             (-3.2, 9.1),
         ] {
             let t = linear_ticks(lo, hi, 8);
-            assert!(t.major.len() >= 3 && t.major.len() <= 8, "{lo}..{hi}: {:?}", t.major);
+            assert!(
+                t.major.len() >= 3 && t.major.len() <= 8,
+                "{lo}..{hi}: {:?}",
+                t.major
+            );
             assert!(t.major.iter().all(|v| *v >= lo && *v <= hi));
             let mut l = t.labels.clone();
             l.dedup();
@@ -480,7 +474,10 @@ mod tests {
                 assert!((back - v).abs() <= 0.1 * step, "{s} for {v}");
             }
         }
-        assert_eq!(linear_ticks(-0.53, 0.53, 8).labels, ["-0.4", "-0.2", "0.0", "0.2", "0.4"]);
+        assert_eq!(
+            linear_ticks(-0.53, 0.53, 8).labels,
+            ["-0.4", "-0.2", "0.0", "0.2", "0.4"]
+        );
         assert_eq!(linear_ticks(7.895, 7.935, 8).labels[0], "7.90");
     }
 

@@ -119,11 +119,7 @@ pub struct FontBackend<B> {
 impl<B> FontBackend<B> {
     /// Wraps `inner`; `raster` draws the text here (for bitmap backends).
     pub fn new(inner: B, raster: bool, texts: Option<Rc<RefCell<Vec<String>>>>) -> Self {
-        Self {
-            inner,
-            raster,
-            texts,
-        }
+        Self { inner, raster, texts }
     }
 }
 
@@ -350,7 +346,10 @@ mod tests {
             .unwrap();
         let width = text_width(text, 34.0);
         // The last ink is the closing parenthesis, just inside the advance.
-        assert!((last as f64) < width && (last as f64) > width - 6.0, "{last} vs {width}");
+        assert!(
+            (last as f64) < width && (last as f64) > width - 6.0,
+            "{last} vs {width}"
+        );
     }
 
     #[test]

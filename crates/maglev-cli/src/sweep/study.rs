@@ -512,10 +512,7 @@ impl Study {
                     })
                     .cloned()
                     .collect();
-                (!columns.is_empty()).then_some(Metric {
-                    spec: *spec,
-                    columns,
-                })
+                (!columns.is_empty()).then_some(Metric { spec: *spec, columns })
             })
             .collect();
         Self {
@@ -770,7 +767,11 @@ impl Study {
                 .map(|&m| {
                     let spec = &self.metrics[m].spec;
                     let v = self.ok_values(m)[0];
-                    let unit = if spec.unit == "-" { String::new() } else { format!(" {}", spec.unit) };
+                    let unit = if spec.unit == "-" {
+                        String::new()
+                    } else {
+                        format!(" {}", spec.unit)
+                    };
                     format!("{} {}{}", e(spec.label), significant(v), e(&unit))
                 })
                 .collect();
@@ -830,14 +831,21 @@ impl Study {
             }
         }
         let reasons = self.points.iter().any(|p| !p.reason.is_empty());
-        let _ = writeln!(h, "<h2>Runs</h2>\n<div class=\"wide\">\n<table>\n<tr><th>run</th>");
+        let _ = writeln!(
+            h,
+            "<h2>Runs</h2>\n<div class=\"wide\">\n<table>\n<tr><th>run</th>"
+        );
         for a in &self.axes {
             let _ = write!(h, "<th>{}</th>", e(a));
         }
         let _ = write!(h, "<th>status</th>");
         for &m in &varying {
             let spec = &self.metrics[m].spec;
-            let unit = if spec.unit == "-" { String::new() } else { format!("<br>({})", e(spec.unit)) };
+            let unit = if spec.unit == "-" {
+                String::new()
+            } else {
+                format!("<br>({})", e(spec.unit))
+            };
             let _ = write!(
                 h,
                 "<th title=\"{}\">{}{unit}</th>",
@@ -871,9 +879,11 @@ impl Study {
 /// The vertical marks of the resonance speeds: marks of one excitation at (nearly) the same
 /// speed share one line and one label (`f1L/2`, `f3d/1`, `2f1L/2`).
 fn resonance_marks(resonances: &[Resonance]) -> Vec<crate::plots::Mark> {
-    let (lo, hi) = resonances.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), r| {
-        (a.min(r.speed), b.max(r.speed))
-    });
+    let (lo, hi) = resonances
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), r| {
+            (a.min(r.speed), b.max(r.speed))
+        });
     let close = 0.002 * (hi - lo).max(1e-9);
     let mut merged: Vec<(f64, &'static str, String)> = Vec::new();
     for r in resonances {
@@ -942,6 +952,8 @@ mod tests {
             frequencies_hz: vec![3.4, 13.6],
             span_lengths: vec![27.0],
             load_pitch: Some(1.5),
+            spans: 3,
+            load_points: 6,
         };
         let all = b.speeds(0.0, 1e9);
         assert_eq!(all.len(), 2 * 2 * HARMONICS);
@@ -959,6 +971,166 @@ mod tests {
         assert!(some.iter().all(|r| (20.0..=50.0).contains(&r.speed)));
         // f_1 L / 2 = 45.9 m/s.
         assert!(some.iter().any(|r| r.excitation == "span_passing" && r.k == 2));
+    }
+
+    fn basis(spans: usize, load_points: usize) -> Basis {
+        Basis {
+            frequencies_hz: vec![3.405, 13.622, 30.657],
+            span_lengths: vec![27.0],
+            load_pitch: (load_points > 1).then_some(1.5),
+            spans,
+            load_points,
+        }
+    }
+
+    fn kinds(b: &Basis) -> Vec<&'static str> {
+        let mut k: Vec<&'static str> = b.speeds(0.0, 1e9).iter().map(|r| r.excitation).collect();
+        k.sort_unstable();
+        k.dedup();
+        k
+    }
+
+    #[test]
+    fn resonance_marks_are_those_that_apply_to_the_case() {
+        // One force on one span: no periodic span passing, no load row; the moving-load
+        // speeds v = 2 f1 L / k (k = 1: critical speed, alpha = 1; k = 2: alpha = 0.5).
+        let single = basis(1, 1);
+        assert_eq!(kinds(&single), ["moving_load"]);
+        let v = single.speeds(0.0, 1e9);
+        assert_eq!(v.len(), HARMONICS);
+        for r in &v {
+            assert_eq!(r.mode, 1);
+            assert!((r.speed - 2.0 * 3.405 * 27.0 / r.k as f64).abs() < 1e-9, "{r:?}");
+        }
+        // A row of loads on several spans: span passing and load spacing, no moving load.
+        assert_eq!(kinds(&basis(3, 6)), ["load_spacing", "span_passing"]);
+        // One load point over several spans: span passing and the moving-load speeds.
+        assert_eq!(kinds(&basis(3, 1)), ["moving_load", "span_passing"]);
+        // Several loads on one span: span passing and load spacing.
+        assert_eq!(kinds(&basis(1, 6)), ["load_spacing", "span_passing"]);
+        // A basis without the counts (older sweep.json) keeps what was marked before.
+        assert_eq!(kinds(&basis(0, 0)), ["span_passing"]);
+    }
+
+    #[test]
+    fn the_shipped_scenarios_get_their_own_resonances() {
+        let mf = crate::scenario::parse(
+            include_str!("../../../../scenarios/moving_force.toml"),
+            "moving_force.toml",
+            "moving_force",
+            &[],
+        )
+        .unwrap();
+        let b = Basis::of(&mf.scenario).unwrap();
+        assert_eq!((b.spans, b.load_points, b.load_pitch), (1, 1, None));
+        assert_eq!(b.excitations(), ["moving_load"]);
+        let odu = crate::scenario::load(None, &[]).unwrap();
+        let b = Basis::of(&odu.scenario).unwrap();
+        // Two bogies of three magnet stations each, left and right at the same x.
+        assert_eq!((b.spans, b.load_points, b.load_pitch), (3, 6, Some(1.5)));
+        assert_eq!(b.excitations(), ["span_passing", "load_spacing"]);
+    }
+
+    fn row(run: usize, cells: &[(&str, String)]) -> TableRow {
+        TableRow {
+            run,
+            cells: cells.iter().map(|(k, v)| (k.to_string(), v.clone())).collect(),
+        }
+    }
+
+    /// Text content of every `<text>` element of an SVG.
+    fn svg_texts(svg: &str) -> Vec<String> {
+        svg.split("<text")
+            .skip(1)
+            .filter_map(|t| Some(t.split_once('>')?.1.split_once("</text>")?.0.trim().to_string()))
+            .collect()
+    }
+
+    #[test]
+    fn metrics_that_matter_are_plotted_and_constants_are_not() {
+        let header: Vec<String> = [
+            "run",
+            "motion.speed",
+            "status",
+            "reason",
+            "max_abs_body_accel",
+            "min_gap",
+            "max_gap",
+            "ride.duration_s",
+            "ride.iso_band_lo_hz",
+            "ride.status",
+            "ride.weighted_rms_wk",
+            "ride.criteria.1.worst_ratio",
+            "ride.criteria.2.worst_ratio",
+            "spans.1.dynamic_amplification",
+            "spans.2.dynamic_amplification",
+        ]
+        .map(String::from)
+        .to_vec();
+        let axes = vec!["motion.speed".to_string()];
+        let mut st = Study::new(&header, &axes);
+        for (i, v) in [20.0, 25.0, 30.0].iter().enumerate() {
+            let f = i as f64;
+            let cells = [
+                ("motion.speed", v.to_string()),
+                ("status", "ok".to_string()),
+                ("max_abs_body_accel", (0.1 + 0.05 * f).to_string()),
+                ("min_gap", "0.0074".to_string()),
+                // Gaps that differ in the fifth significant digit (0.0079, 0.00791, ...).
+                ("max_gap", (0.0079 + 1e-5 * f).to_string()),
+                ("ride.duration_s", "5.5".to_string()),
+                ("ride.iso_band_lo_hz", "0.5".to_string()),
+                ("ride.status", "assessed".to_string()),
+                ("ride.weighted_rms_wk", (0.02 + 0.01 * f).to_string()),
+                ("ride.criteria.1.worst_ratio", (0.5 + f).to_string()),
+                ("ride.criteria.2.worst_ratio", (2.0 + f).to_string()),
+                ("spans.1.dynamic_amplification", (1.01 + 0.01 * f).to_string()),
+                ("spans.2.dynamic_amplification", (1.02 + 0.02 * f).to_string()),
+            ];
+            st.add(&row(i, &cells), Status::Ok);
+        }
+        let report = st.report(None);
+        let plots = st.plots(&report).unwrap();
+        let files: Vec<&str> = plots.iter().map(|p| p.file.as_str()).collect();
+        assert_eq!(
+            files,
+            [
+                "max_abs_body_accel",
+                "ride_weighted_rms_wk",
+                "max_criterion_ratio",
+                "max_gap",
+                "max_dynamic_amplification"
+            ]
+        );
+        // The worst ratio and the DAF are the largest over their columns; gaps are in mm.
+        let col = |name: &str| st.metrics.iter().position(|m| m.spec.name == name).unwrap();
+        assert_eq!(st.points[2].values[col("max_criterion_ratio")], Some(4.0));
+        assert!((st.points[2].values[col("max_dynamic_amplification")].unwrap() - 1.06).abs() < 1e-12);
+        assert!((st.points[1].values[col("max_gap")].unwrap() - 7.91).abs() < 1e-9);
+        // The gap's y tick labels differ from one another.
+        let labels: Vec<String> = svg_texts(&plots[3].svg)
+            .into_iter()
+            .filter(|t| t.parse::<f64>().is_ok_and(|v| (7.85..7.95).contains(&v)))
+            .collect();
+        let mut distinct = labels.clone();
+        distinct.sort();
+        distinct.dedup();
+        assert!(labels.len() >= 3 && distinct.len() == labels.len(), "{labels:?}");
+        // The page tabulates what varies, names what does not, and nothing else.
+        let html = st.html("t", "t.toml", &[], &report, &plots);
+        let table = &html[html.find("<h2>Runs</h2>").unwrap()..];
+        assert!(table.contains("max gap<br>(mm)") && table.contains("PSD / limit"));
+        assert!(!table.contains("min gap") && !table.contains("reason"));
+        for constant in [
+            "ride.duration_s",
+            "ride_duration_s",
+            "iso_band",
+            "ride_status",
+            "ride.status",
+        ] {
+            assert!(!html.contains(constant), "{constant} in the page");
+        }
+        assert!(html.contains("The same in every ok run (not plotted): minimum air gap 7.40000 mm."));
     }
 
     #[test]
