@@ -1,5 +1,7 @@
 //! `report.html` in a real browser: headless Debian Chromium opens the page of an ODU run from
 //! disk, every figure must load, and a screenshot must show a page with figures, not a blank.
+//! `sweep.html` of a small speed x damping sweep must fit a 1280 px window: no horizontal
+//! scrolling, every plot shown whole.
 //!
 //! Chromium is required (`.ci/run` installs it: `apt-get install chromium`); without it the
 //! test fails, unless `MAGLEV_SKIP_BROWSER=1` is set explicitly. `MAGLEV_CHROMIUM` may name
@@ -18,6 +20,22 @@ const BROWSER_TIMEOUT: Duration = Duration::from_secs(90);
 
 /// Counts the images that loaded and writes the count into the page, for `--dump-dom`.
 const PROBE: &str = "<script>window.addEventListener('load',function(){var i=Array.prototype.slice.call(document.images);var ok=i.filter(function(x){return x.complete&&x.naturalWidth>0;}).length;document.body.setAttribute('data-figures-loaded',ok+'/'+i.length);});</script>";
+
+/// Writes whether the page fits the window and how many inline plots are shown whole.
+const FIT_PROBE: &str = "<script>window.addEventListener('load',function(){var d=document.documentElement;var s=Array.prototype.slice.call(document.querySelectorAll('figure svg'));var shown=s.filter(function(x){var r=x.getBoundingClientRect();return r.width>0&&r.height>0&&r.left>=0&&r.right<=window.innerWidth+1;}).length;document.body.setAttribute('data-fit',(d.scrollWidth<=window.innerWidth?'fits':'overflows '+d.scrollWidth+' > '+window.innerWidth)+' '+shown+'/'+s.length);});</script>";
+
+/// The browser, or `None` when the test is explicitly skipped (`MAGLEV_SKIP_BROWSER=1`).
+fn browser_or_skip() -> Option<PathBuf> {
+    let found = chromium();
+    if found.is_none() {
+        if std::env::var("MAGLEV_SKIP_BROWSER").as_deref() == Ok("1") {
+            eprintln!("MAGLEV_SKIP_BROWSER=1: browser test skipped");
+            return None;
+        }
+        panic!("chromium not found: install it (apt-get install chromium), set MAGLEV_CHROMIUM, or set MAGLEV_SKIP_BROWSER=1 to skip this test explicitly");
+    }
+    found
+}
 
 fn chromium() -> Option<PathBuf> {
     if let Some(p) = std::env::var_os("MAGLEV_CHROMIUM") {
@@ -84,13 +102,47 @@ fn browse(browser: &Path, page: &Path, extra: &[String], profile: &Path) -> Stri
 }
 
 #[test]
+fn sweep_page_fits_the_window_in_headless_chromium() {
+    let Some(browser) = browser_or_skip() else {
+        return;
+    };
+    let d = tmp("browser", "sweep");
+    let o = maglev(
+        &[
+            "sweep",
+            "--quiet",
+            "--vary",
+            "motion.speed=18:30:4",
+            "--vary",
+            "vehicle.springs[0].damping_ratio=0.025,0.05",
+            "--out",
+            "s",
+        ],
+        &d,
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let html = std::fs::read_to_string(d.join("s/sweep.html")).unwrap();
+    let plots = html.matches("<svg").count();
+    assert!(plots >= 5, "{plots} plots");
+    let probed = d.join("s/probe.html");
+    std::fs::write(&probed, html.replace("</body>", &format!("{FIT_PROBE}\n</body>"))).unwrap();
+    let dom = browse(
+        &browser,
+        &probed,
+        &["--dump-dom".into(), "--window-size=1280,900".into()],
+        &d.join("profile-sweep"),
+    );
+    let want = format!("data-fit=\"fits {plots}/{plots}\"");
+    assert!(dom.contains(&want), "expected {want}; found {:?}", {
+        let i = dom.find("data-fit").unwrap_or(0);
+        &dom[i..(i + 60).min(dom.len())]
+    });
+}
+
+#[test]
 fn report_renders_in_headless_chromium() {
-    let Some(browser) = chromium() else {
-        if std::env::var("MAGLEV_SKIP_BROWSER").as_deref() == Ok("1") {
-            eprintln!("MAGLEV_SKIP_BROWSER=1: browser test skipped");
-            return;
-        }
-        panic!("chromium not found: install it (apt-get install chromium), set MAGLEV_CHROMIUM, or set MAGLEV_SKIP_BROWSER=1 to skip this test explicitly");
+    let Some(browser) = browser_or_skip() else {
+        return;
     };
     let d = tmp("browser", "report");
     let o = maglev(&["run", "--quiet", "--out", "r"], &d);
