@@ -534,7 +534,6 @@ pub fn render_png_with(
         let mut enc = png::Encoder::new(&mut out, w, h);
         enc.set_color(png::ColorType::Rgb);
         enc.set_depth(png::BitDepth::Eight);
-        enc.set_compression(png::Compression::High);
         let mut writer = enc
             .write_header()
             .map_err(|e| format!("PNG encoding failed: {e}"))?;
@@ -1023,7 +1022,10 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, plot: &Plot, s: f64) 
             split = body.split_horizontally(keep);
             let c = build(&split.0, &geo, &xa, &ya)?;
             let f = frame_of(&c);
-            let x0 = f64::from(keep) + 0.5 * pad;
+            // Inside the canvas even when the legend is wider than the room beside the plot.
+            let x0 = (f64::from(keep) + 0.5 * pad)
+                .min(w - legend_w - 0.5 * pad)
+                .max(0.0);
             (
                 c,
                 Some(Rect {
