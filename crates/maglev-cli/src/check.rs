@@ -2,7 +2,8 @@
 //! masses, static loads, levitation linearisation, natural frequencies, the time step against
 //! them, the closed-loop verdict, every default filled in, and the warnings.
 
-use crate::commands::{self, Outcome};
+use crate::commands;
+use crate::outcome::Outcome;
 use crate::output::num;
 use crate::scenario::ScenarioErrors;
 use crate::ScenarioArgs;

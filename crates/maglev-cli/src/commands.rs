@@ -1,9 +1,10 @@
 //! The subcommands: thin wrappers that load a scenario, call the library and write results.
 
+use crate::outcome::{Format, Outcome};
 use crate::output::{num, write_csv, write_json, write_table, Staging};
 use crate::parquet_file::write_parquet;
 use crate::progress::RunProgress;
-use crate::ride_cmd::RunRide;
+use crate::ride::RunRide;
 use crate::scenario::{self, Loaded};
 use crate::ScenarioArgs;
 use anyhow::{anyhow, Result};
@@ -15,28 +16,6 @@ use maglev_core::simulation::{RunOutput, Simulation};
 use maglev_core::vehicle::modes::VehicleModes;
 use serde_json::{json, Value};
 use std::path::PathBuf;
-
-/// How a command ended when it did not fail on input.
-pub enum Outcome {
-    /// Success.
-    Ok,
-    /// The simulation ran but failed physically.
-    PhysicalFailure,
-    /// `maglev ride --fail-on-criterion`: a ride criterion failed.
-    CriterionFailed,
-}
-
-/// Which time-series files `maglev run` writes.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
-pub enum Format {
-    /// `timeseries.csv` only.
-    #[default]
-    Csv,
-    /// `timeseries.parquet` only.
-    Parquet,
-    /// Both.
-    Both,
-}
 
 pub(crate) fn load(args: &ScenarioArgs) -> Result<Loaded> {
     scenario::load(args.scenario.as_deref(), &args.set)
@@ -179,7 +158,7 @@ pub fn run(
             ],
         )?;
     }
-    let ride = RunRide::of(&loaded, &res.record);
+    let ride = RunRide::of(&loaded.ride, &res.record);
     if let RunRide::Error(why) = &ride {
         eprintln!("warning: ride quality not assessed: {why}");
     }
@@ -200,7 +179,7 @@ pub fn run(
 
 /// The `summary.json` object of a run (also the source of every scalar a sweep tabulates).
 pub fn summary_json(l: &Loaded, res: &RunOutput, ops: &[OperatingPoint]) -> Value {
-    summary_with_ride(l, res, ops, &RunRide::of(l, &res.record))
+    summary_with_ride(l, res, ops, &RunRide::of(&l.ride, &res.record))
 }
 
 /// [`summary_json`] with the ride assessment already made.
@@ -250,7 +229,7 @@ fn summary_with_ride(l: &Loaded, res: &RunOutput, ops: &[OperatingPoint], ride: 
             .map(|(j, op)| json!({"magnet": j + 1, "static_force": num(op.static_force), "bias_current": num(op.bias_current)}))
             .collect();
     }
-    v["ride"] = ride.json(l);
+    v["ride"] = ride.json(&l.ride);
     v
 }
 

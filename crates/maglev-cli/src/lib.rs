@@ -1,15 +1,26 @@
 //! File formats and commands of the `maglev` CLI: scenario TOML, output files, subcommands.
 //! The physics is in `maglev-core`; this crate only reads, writes and prints.
+//!
+//! Modules, from the leaves up (each uses only those above it):
+//!
+//! | module | holds |
+//! |---|---|
+//! | [`outcome`], [`input`], [`output`], [`parquet_file`], [`progress`] | how commands end; bounded reading; result folders and CSV/JSON; Parquet; progress bars |
+//! | [`ride`] | ride settings and limit curves, acceleration records, `maglev ride` |
+//! | [`scenario`] | scenario TOML to the library's input, and the key reference |
+//! | [`plots`], [`report`] | figures and `report.html` |
+//! | [`commands`], [`check`], [`sweep`] | `maglev run`, `modes`, `check`, `sweep` |
 
 pub mod check;
 pub mod commands;
 pub mod input;
+pub mod outcome;
 pub mod output;
 pub mod parquet_file;
 pub mod plots;
 pub mod progress;
 pub mod report;
-pub mod ride_cmd;
+pub mod ride;
 pub mod scenario;
 pub mod sweep;
 

@@ -5,7 +5,8 @@
 //! and a ride criterion failed; 130 / 143 stopped by SIGINT / SIGTERM (the unfinished output
 //! folder removed, see `output::Staging`).
 
-use maglev_cli::{check, commands, ride_cmd, scenario, sweep, ScenarioArgs};
+use maglev_cli::outcome::{Format, Outcome};
+use maglev_cli::{check, commands, ride, scenario, sweep, ScenarioArgs};
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -43,12 +44,12 @@ enum Command {
         quiet: bool,
         /// Time-series file format: timeseries.csv, timeseries.parquet or both.
         #[arg(long, value_enum, default_value = "csv")]
-        format: commands::Format,
+        format: Format,
     },
     /// Ride quality of an acceleration record (m/s2) in a CSV file: peak against 0.05 g, RMS,
     /// Welch PSD, ISO 2631-1 weighted RMS, Sperling index, PSD limit curves.
     #[command(after_help = EXIT_CODES)]
-    Ride(ride_cmd::RideArgs),
+    Ride(ride::RideArgs),
     /// Natural frequencies of the guideway (and of the vehicle, for a maglev).
     #[command(after_help = EXIT_CODES)]
     Modes {
@@ -110,7 +111,7 @@ fn main() -> ExitCode {
             quiet,
             format,
         } => commands::run(&scenario, out, force, allow_unstable, quiet, format),
-        Command::Ride(args) => ride_cmd::ride(&args),
+        Command::Ride(args) => ride::ride(&args),
         Command::Modes {
             scenario,
             json,
@@ -127,13 +128,13 @@ fn main() -> ExitCode {
         } => check::check(&scenario, json, allow_unstable),
         Command::Keys => {
             print!("{}", scenario::keys_markdown());
-            Ok(commands::Outcome::Ok)
+            Ok(Outcome::Ok)
         }
     };
     match result {
-        Ok(commands::Outcome::Ok) => ExitCode::SUCCESS,
-        Ok(commands::Outcome::PhysicalFailure) => ExitCode::from(1),
-        Ok(commands::Outcome::CriterionFailed) => ExitCode::from(ride_cmd::EXIT_CRITERION_FAILED),
+        Ok(Outcome::Ok) => ExitCode::SUCCESS,
+        Ok(Outcome::PhysicalFailure) => ExitCode::from(1),
+        Ok(Outcome::CriterionFailed) => ExitCode::from(ride::EXIT_CRITERION_FAILED),
         Err(e) => {
             let msg = format!("{e:#}");
             eprintln!("error: {}", msg.trim_end());

@@ -13,10 +13,11 @@
 pub mod layout;
 pub mod text;
 
-use crate::ride_cmd::Criterion;
+use crate::ride::Criterion;
 use layout::{Occupancy, Rect, Ticks};
 use maglev_core::ride::RideAssessment;
-use maglev_core::simulation::{Record, Scenario};
+use maglev_core::scenario::Scenario;
+use maglev_core::simulation::Record;
 use maglev_core::vehicle::Vehicle;
 use plotters::coord::ranged1d::{DefaultFormatting, KeyPointHint, Ranged};
 use plotters::coord::types::RangedCoordf64;
@@ -1227,13 +1228,14 @@ mod tests {
     fn odu_record() -> (crate::scenario::Loaded, Record) {
         let loaded = crate::scenario::load(None, &[]).unwrap();
         let n = 2500;
+        use maglev_core::model::{Channel, Quantity};
         let mut channels = vec![
-            "time".to_string(),
-            "position".to_string(),
-            "body_accel".to_string(),
+            Channel::new(Quantity::Time, 0),
+            Channel::new(Quantity::Position, 0),
+            Channel::new(Quantity::BodyAccel, 0),
         ];
-        channels.extend((1..=12).map(|j| format!("gap_{j}")));
-        channels.extend((1..=3).map(|k| format!("deflection_mid_{k}")));
+        channels.extend((0..12).map(|j| Channel::new(Quantity::Gap, j)));
+        channels.extend((0..3).map(|k| Channel::new(Quantity::MidspanDeflection, k)));
         let mut data = Vec::with_capacity(n * channels.len());
         for i in 0..n {
             let t = i as f64 / 500.0;

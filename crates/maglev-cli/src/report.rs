@@ -4,10 +4,10 @@
 //! tables of `maglev modes` and the software version. No date or random id is written, so the
 //! same run gives the same bytes.
 
-use crate::commands::Format;
+use crate::outcome::Format;
 use crate::output::Staging;
 use crate::plots::{self, FigureOutcome};
-use crate::ride_cmd::{window_name, Criterion, RunRide, NO_UTACV, SPERLING_CONVENTION};
+use crate::ride::{window_name, Criterion, RunRide, NO_UTACV, SPERLING_CONVENTION};
 use crate::scenario::Loaded;
 use anyhow::{Context, Result};
 use maglev_core::guideway::Support;

@@ -16,7 +16,8 @@ use grid::{Axis, Grid, Shard};
 use study::Basis;
 use table::{column_order, Status};
 
-use crate::commands::{self, summary_json, Outcome};
+use crate::commands::{self, summary_json};
+use crate::outcome::Outcome;
 use crate::output::{sha256_file, write_csv, write_json, Staging};
 use crate::scenario::{self, ScenarioErrors};
 use crate::ScenarioArgs;

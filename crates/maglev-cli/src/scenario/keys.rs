@@ -1,0 +1,129 @@
+/// One documented scenario key.
+pub struct KeyDoc {
+    /// Dotted path; `[]` marks an array of tables.
+    pub key: &'static str,
+    /// Unit.
+    pub unit: &'static str,
+    /// Default, or "required".
+    pub default: &'static str,
+    /// Meaning.
+    pub meaning: &'static str,
+}
+
+macro_rules! keys {
+    ($( $k:literal, $u:literal, $d:literal, $m:literal; )*) => { &[ $( KeyDoc { key: $k, unit: $u, default: $d, meaning: $m } ),* ] };
+}
+
+/// Every scenario key.
+pub const KEYS: &[KeyDoc] = keys! {
+    "name", "-", "file name", "Scenario name; names the default output folder.";
+    "guideway.spans", "m", "required", "Span lengths in travel order. An entry may be `{ count = N, length = L }` for N equal spans.";
+    "guideway.support", "-", "\"simply_supported\"", "`\"continuous\"` (one beam pinned at every support) or `\"simply_supported\"` (independent spans).";
+    "guideway.youngs_modulus", "Pa", "required", "Young's modulus E.";
+    "guideway.density", "kg/m3", "required", "Density rho.";
+    "guideway.area", "m2", "required", "Cross-section area A.";
+    "guideway.second_moment", "m4", "required", "Second moment of area I about the bending axis.";
+    "guideway.damping_ratio", "-", "0.02", "Modal damping ratio applied to every mode (assumption: the paper gives none); 0 allowed.";
+    "guideway.elements_per_span", "-", "12", "Euler-Bernoulli beam elements per span.";
+    "guideway.max_mode_frequency", "Hz", "300", "Modes above this frequency are not retained in the time integration.";
+    "vehicle.kind", "-", "required", "`\"moving_force\"`, `\"sprung_mass\"` or `\"maglev\"`.";
+    "vehicle.forces[].offset", "m", "required", "moving_force: offset of the force from the reference point, positive ahead.";
+    "vehicle.forces[].force", "N", "required", "moving_force: force on the guideway, positive downward.";
+    "vehicle.mass", "kg", "required", "sprung_mass: mass.";
+    "vehicle.stiffness", "N/m", "required", "sprung_mass: spring stiffness.";
+    "vehicle.damping", "N s/m", "0", "sprung_mass: damper coefficient.";
+    "vehicle.body.mass", "kg", "required", "maglev: car body mass.";
+    "vehicle.body.pitch_inertia", "kg m2", "required", "maglev: body moment of inertia about the lateral axis.";
+    "vehicle.body.roll_inertia", "kg m2", "required", "maglev: body moment of inertia about the longitudinal axis.";
+    "vehicle.bogies[].mass", "kg", "required", "maglev: bogie mass.";
+    "vehicle.bogies[].pitch_inertia", "kg m2", "required", "maglev: bogie pitch inertia.";
+    "vehicle.bogies[].roll_inertia", "kg m2", "required", "maglev: bogie roll inertia.";
+    "vehicle.bogies[].position", "m", "required", "maglev: bogie centre from the body's centre of gravity, positive ahead.";
+    "vehicle.magnets[].bogie", "-", "required", "maglev: index (from 0) of the bogie the magnet hangs from. Magnet k of the file (from 0) is `gap_<k+1>` in the outputs.";
+    "vehicle.magnets[].x", "m", "required", "maglev: magnet centre from its bogie's centre, positive ahead.";
+    "vehicle.magnets[].y", "m", "0", "maglev: lateral offset from the vehicle's centre line, positive left.";
+    "vehicle.magnets[].mass", "kg", "required", "maglev: magnet mass (or from vehicle.magnet_defaults).";
+    "vehicle.magnets[].stiffness", "N/m", "required", "maglev: magnet-to-bogie (hockey stick) stiffness (or from vehicle.magnet_defaults).";
+    "vehicle.magnets[].damping", "N s/m", "0", "maglev: magnet-to-bogie damping.";
+    "vehicle.magnets[].length", "m", "1.0", "maglev: pole length, used when levitation.spread_over_length is true.";
+    "vehicle.magnet_rows[].bogie", "-", "required", "maglev, compact form (instead of vehicle.magnets, not with it): index of the bogie the row's magnets hang from. Rows expand in order, each in list order.";
+    "vehicle.magnet_rows[].x", "m", "required", "maglev, compact form: magnet centres from the bogie's centre, positive ahead: a list (one per magnet) or one number for the whole row.";
+    "vehicle.magnet_rows[].y", "m", "0", "maglev, compact form: lateral offsets from the centre line, positive left: a list or one number. All lists of a row have the same length.";
+    "vehicle.magnet_rows[].mass", "kg", "required", "maglev, compact form: magnet mass, a list or one number (or from vehicle.magnet_defaults).";
+    "vehicle.magnet_rows[].stiffness", "N/m", "required", "maglev, compact form: magnet-to-bogie stiffness, a list or one number (or from vehicle.magnet_defaults).";
+    "vehicle.magnet_rows[].damping", "N s/m", "0", "maglev, compact form: magnet-to-bogie damping, a list or one number.";
+    "vehicle.magnet_rows[].length", "m", "1.0", "maglev, compact form: pole length, a list or one number.";
+    "vehicle.magnet_defaults.mass", "kg", "-", "maglev: mass of every magnet that gives none itself.";
+    "vehicle.magnet_defaults.stiffness", "N/m", "-", "maglev: magnet-to-bogie stiffness of every magnet that gives none itself.";
+    "vehicle.magnet_defaults.damping", "N s/m", "-", "maglev: magnet-to-bogie damping of every magnet that gives none itself.";
+    "vehicle.magnet_defaults.length", "m", "-", "maglev: pole length of every magnet that gives none itself.";
+    "vehicle.springs[].bogie", "-", "required", "maglev: index of the bogie under the secondary spring.";
+    "vehicle.springs[].x", "m", "required", "maglev: spring position from the body's centre of gravity, positive ahead (the bogie end is at the same point).";
+    "vehicle.springs[].y", "m", "0", "maglev: lateral position from the centre line, positive left.";
+    "vehicle.springs[].stiffness", "N/m", "required", "maglev: vertical stiffness (or from vehicle.spring_defaults).";
+    "vehicle.springs[].damping", "N s/m", "-", "maglev: damping coefficient (give this or damping_ratio).";
+    "vehicle.springs[].damping_ratio", "-", "0", "maglev: damping ratio, c = 2 zeta sqrt(k m) with m the body mass times the spring's stiffness share.";
+    "vehicle.spring_defaults.stiffness", "N/m", "-", "maglev: stiffness of every secondary spring that gives none itself.";
+    "vehicle.spring_defaults.damping", "N s/m", "-", "maglev: damping coefficient of every spring that gives neither damping nor damping_ratio (give this or damping_ratio).";
+    "vehicle.spring_defaults.damping_ratio", "-", "-", "maglev: damping ratio of every spring that gives neither damping nor damping_ratio.";
+    "levitation.force_law", "-", "\"nonlinear\"", "`\"nonlinear\"` F = C (I/gap)^2 with PD current about a bias; `\"linearized\"` its tangent at the nominal gap; `\"paper\"` the paper's Eqs. 4-7, error signs kept.";
+    "levitation.nominal_gap", "m", "0.00762", "Desired air gap g0 (0.3 in).";
+    "levitation.magnet_constant", "N m2/A2", "0.002168", "C = mu0 N^2 A / 4.";
+    "levitation.proportional_gain", "A/m", "4330.7", "kp (110 A/in).";
+    "levitation.derivative_gain", "A s/m", "59.055", "kd (1.5 A s/in).";
+    "levitation.spread_over_length", "-", "false", "Spread each magnet's force and sensed gap over its length instead of its centre.";
+    "levitation.max_gap", "m", "0.02", "A gap above this means levitation is lost: the run fails.";
+    "levitation.max_current", "A", "100", "A current above this fails the run.";
+    "motion.start", "m", "0", "Position of the vehicle's reference point at t = 0 (0 = start of the first span; negative = on the approach).";
+    "motion.speed", "m/s", "required", "Cruise speed.";
+    "motion.hold_time", "s", "0", "Time at rest before the ramp.";
+    "motion.ramp_time", "s", "0", "Duration of the linear ramp from rest to cruise speed.";
+    "run.duration", "s", "required", "Simulated time.";
+    "run.time_step", "s", "0.0005", "Integration time step (Newmark average acceleration).";
+    "run.output_interval", "s", "0.002", "Interval between output rows; a whole multiple of run.time_step.";
+    "ride.window", "-", "\"hann\"", "Welch window of the body-acceleration PSD: `\"hann\"`, `\"hamming\"` or `\"rectangular\"`.";
+    "ride.segment", "s", "8 s or less", "Welch segment duration; default 8 s (0.125 Hz bins), shortened so that at least 2 segments fit the record.";
+    "ride.overlap", "-", "0.5", "Overlap of consecutive Welch segments, a fraction in [0, 1).";
+    "ride.criteria[].file", "-", "-", "PSD limit-curve CSV (`frequency_hz,limit_g2_per_hz`, optional `# name:` line), relative to the scenario's folder.";
+    "ride.criteria[].name", "-", "file's name", "Name of the limit curve (a name containing UTACV marks the UTACV criterion).";
+    "ride.criteria[].vertices", "Hz, g2/Hz", "-", "Inline limit curve instead of a file: `[[f, G], ...]`, f strictly increasing, all positive; log-log interpolation.";
+};
+
+/// Where positions are measured from, printed above the key table.
+const COORDINATES: &str = "\
+Positions. `x` runs along the guideway in the direction of travel, from its start (the first \
+support, x = 0) to its end (the sum of `guideway.spans`); `y` is lateral, positive to the left of \
+the vehicle's centre line. Before the start and past the end the ground is rigid and flat: a \
+magnet or force there deflects nothing and sees no deflection. The vehicle's *reference point* \
+is the point `motion.start` places and the `position` column follows: a maglev's car-body \
+centre of gravity, a sprung mass's contact point, the origin of moving forces' offsets. \
+`vehicle.bogies[].position` and `vehicle.springs[].x` are measured from the body's centre of \
+gravity, `vehicle.magnets[].x` (and `vehicle.magnet_rows[].x`) from the centre of the magnet's \
+bogie, every `y` from the centre line. Vehicle displacements are positive upward, guideway \
+deflections positive downward.
+
+Compact vehicle. Instead of one `[[vehicle.magnets]]` table per magnet, `[[vehicle.magnet_rows]]` \
+gives magnets of one bogie with a list per field (one value per magnet, all lists of a row \
+equally long) or one number shared by the row; they are numbered row by row, in list order \
+(`gap_1` is the first magnet of the first row). `[vehicle.magnet_defaults]` and \
+`[vehicle.spring_defaults]` give a value to every magnet or spring that leaves it out; its own \
+value wins. `--set` and `--vary` address keys as the file writes them \
+(`vehicle.magnet_rows[0].mass`, `vehicle.magnet_defaults.mass`); `[*]` stands for every entry of \
+an array (`vehicle.springs[*].damping_ratio`). `scenarios/odu_compact.toml` is the built-in \
+vehicle in this form.
+
+";
+
+/// The scenario reference in Markdown: where positions are measured from, then the key table
+/// (the README's copy is tested against this).
+pub fn keys_markdown() -> String {
+    let mut s = String::from(COORDINATES);
+    s.push_str("| key | unit | default | meaning |\n|---|---|---|---|\n");
+    for k in KEYS {
+        s.push_str(&format!(
+            "| `{}` | {} | {} | {} |\n",
+            k.key, k.unit, k.default, k.meaning
+        ));
+    }
+    s
+}

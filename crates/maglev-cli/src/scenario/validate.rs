@@ -1,0 +1,677 @@
+//! Stage 2: values, defaults and cross-field rules, from the raw mirror to the library's
+//! [`Scenario`]. Physical checks are the library's (one set of rules and messages); this stage
+//! fills defaults (from [`super::keys`]), expands the compact vehicle form and names every
+//! problem by the key the file gives.
+
+use super::raw::*;
+use crate::ride::settings::{load_criterion_file, parse_window, Criterion, RideOptions, RideSettings};
+use maglev_core::guideway::{GuidewaySpec, Section, Support};
+use maglev_core::levitation::{ForceLaw, Levitation};
+use maglev_core::motion::SpeedProfile;
+use maglev_core::problem::Checker;
+use maglev_core::ride::{LimitCurve, RideError};
+use maglev_core::scenario::{RunSettings, Scenario};
+use maglev_core::vehicle::{
+    Bogie, CarBody, MaglevVehicle, Magnet, PointForce, SecondarySpring, SpringDamping, SprungMass, Vehicle,
+};
+use std::collections::HashMap;
+
+/// The fields of a magnet, in the order of [`MagnetInput::keys`].
+const MAGNET_FIELDS: [&str; 7] = ["bogie", "x", "y", "mass", "stiffness", "damping", "length"];
+
+fn field_index(field: &str) -> usize {
+    MAGNET_FIELDS
+        .iter()
+        .position(|f| *f == field)
+        .expect("a magnet field")
+}
+
+/// One magnet of the vehicle as the file gives it, and the file's key of each of its fields.
+struct MagnetInput {
+    magnet: RawMagnet,
+    /// Keys in [`MAGNET_FIELDS`] order.
+    keys: [String; 7],
+}
+
+#[derive(Default)]
+pub(super) struct Validator {
+    pub problems: Vec<(String, String)>,
+    pub defaults: Vec<String>,
+    /// The file's key of every span after `{ count, length }` entries are expanded.
+    span_keys: Vec<String>,
+    /// The file's key of a value of the expanded vehicle that the file gives elsewhere
+    /// (`vehicle.magnets[7].x` -> `vehicle.magnet_rows[1].x[1]`, `vehicle.springs[2].stiffness`
+    /// -> `vehicle.spring_defaults.stiffness`).
+    file_keys: HashMap<String, String>,
+}
+
+impl Validator {
+    fn bad(&mut self, key: impl Into<String>, reason: impl Into<String>) {
+        // A field shared by a row of magnets is reported once.
+        let p = (key.into(), reason.into());
+        if !self.problems.contains(&p) {
+            self.problems.push(p);
+        }
+    }
+    /// A required value that a defaults table (`vehicle.magnet_defaults`, ...) may also give.
+    fn required_or_shared(&mut self, key: &str, v: Option<f64>, table: &str) -> f64 {
+        v.unwrap_or_else(|| {
+            self.bad(key, format!("is required (here or in {table})"));
+            f64::NAN
+        })
+    }
+
+    /// The magnets in output order (`gap_1` first): the `[[vehicle.magnets]]` entries, or the
+    /// `[[vehicle.magnet_rows]]` expanded row by row and in list order within a row; fields
+    /// left out taken from `[vehicle.magnet_defaults]`. Each with the file's key of its fields.
+    fn magnet_inputs(
+        &mut self,
+        magnets: Option<Vec<RawMagnet>>,
+        rows: Option<Vec<RawMagnetRow>>,
+        shared: Option<RawMagnetDefaults>,
+    ) -> Vec<MagnetInput> {
+        let shared = shared.unwrap_or_default();
+        let fill = |input: &mut MagnetInput| {
+            let m = &mut input.magnet;
+            for (field, slot, value) in [
+                ("mass", &mut m.mass, shared.mass),
+                ("stiffness", &mut m.stiffness, shared.stiffness),
+                ("damping", &mut m.damping, shared.damping),
+                ("length", &mut m.length, shared.length),
+            ] {
+                if slot.is_none() && value.is_some() {
+                    *slot = value;
+                    input.keys[field_index(field)] = format!("vehicle.magnet_defaults.{field}");
+                }
+            }
+        };
+        let mut out = Vec::new();
+        if magnets.is_some() && rows.is_some() {
+            self.bad(
+                "vehicle.magnet_rows",
+                "give the magnets either as [[vehicle.magnets]] or as [[vehicle.magnet_rows]], not both",
+            );
+        }
+        if let Some(ms) = magnets {
+            for (i, magnet) in ms.into_iter().enumerate() {
+                let mut input = MagnetInput {
+                    magnet,
+                    keys: MAGNET_FIELDS.map(|f| format!("vehicle.magnets[{i}].{f}")),
+                };
+                fill(&mut input);
+                out.push(input);
+            }
+            return out;
+        }
+        let Some(rows) = rows else { return out };
+        self.file_keys
+            .insert("vehicle.magnets".into(), "vehicle.magnet_rows".into());
+        for (r, row) in rows.into_iter().enumerate() {
+            let key = |f: &str| format!("vehicle.magnet_rows[{r}].{f}");
+            let fields = [
+                ("x", &row.x),
+                ("y", &row.y),
+                ("mass", &row.mass),
+                ("stiffness", &row.stiffness),
+                ("damping", &row.damping),
+                ("length", &row.length),
+            ];
+            let lists: Vec<(&str, usize)> = fields
+                .iter()
+                .filter_map(|(f, v)| match v {
+                    Some(Numbers::Many(xs)) => Some((*f, xs.len())),
+                    _ => None,
+                })
+                .collect();
+            if let Some((f, _)) = lists.iter().find(|(_, n)| *n == 0) {
+                self.bad(key(f), "must list at least one value (one per magnet of the row)");
+                continue;
+            }
+            let n = lists.first().map_or(1, |l| l.1);
+            if let Some((f, m)) = lists.iter().find(|(_, m)| *m != n) {
+                self.bad(
+                    format!("vehicle.magnet_rows[{r}]"),
+                    format!(
+                        "lists of different lengths: {} has {n} values, {f} has {m}; each list gives one value per magnet of the row",
+                        lists[0].0
+                    ),
+                );
+                continue;
+            }
+            for i in 0..n {
+                let mut keys = MAGNET_FIELDS.map(&key);
+                let mut pick = |field: &str| -> Option<f64> {
+                    match fields
+                        .iter()
+                        .find(|(f, _)| *f == field)
+                        .and_then(|(_, v)| v.as_ref())?
+                    {
+                        Numbers::One(x) => Some(*x),
+                        Numbers::Many(xs) => {
+                            keys[field_index(field)] = format!("{}[{i}]", key(field));
+                            Some(xs[i])
+                        }
+                    }
+                };
+                let magnet = RawMagnet {
+                    bogie: row.bogie,
+                    x: pick("x"),
+                    y: pick("y"),
+                    mass: pick("mass"),
+                    stiffness: pick("stiffness"),
+                    damping: pick("damping"),
+                    length: pick("length"),
+                };
+                let mut input = MagnetInput { magnet, keys };
+                fill(&mut input);
+                out.push(input);
+            }
+        }
+        out
+    }
+    fn required(&mut self, key: &str, v: Option<f64>) -> f64 {
+        match v {
+            Some(x) => x,
+            None => {
+                self.bad(key, "is required");
+                f64::NAN
+            }
+        }
+    }
+    fn or_default(&mut self, key: &str, v: Option<f64>, default: f64) -> f64 {
+        v.unwrap_or_else(|| {
+            // A row of magnets shares one entry.
+            let entry = format!("{key} = {default}");
+            if !self.defaults.contains(&entry) {
+                self.defaults.push(entry);
+            }
+            default
+        })
+    }
+    /// Add the library's findings, except for keys already reported (a missing value is
+    /// reported once, as "is required", not again as "got NaN").
+    fn absorb(&mut self, c: Checker) {
+        for p in c.problems {
+            // The library numbers expanded spans; name them as the file does.
+            let key = p
+                .key
+                .strip_prefix("guideway.spans[")
+                .and_then(|r| r.strip_suffix(']'))
+                .and_then(|i| i.parse::<usize>().ok())
+                .and_then(|i| self.span_keys.get(i).cloned())
+                .or_else(|| self.file_keys.get(&p.key).cloned())
+                .unwrap_or(p.key);
+            if !self.problems.iter().any(|(k, _)| *k == key) {
+                self.problems.push((key, p.reason));
+            }
+        }
+    }
+
+    pub fn scenario(&mut self, raw: RawScenario, stem: &str) -> Option<Scenario> {
+        let name = raw.name.unwrap_or_else(|| stem.to_string());
+        if name.is_empty() || name.contains(['/', '\\']) || name == "." || name == ".." {
+            self.bad("name", "must be a plain folder name (no slashes)");
+        }
+        let g = raw.guideway.unwrap_or_default();
+        let spans = self.spans(g.spans);
+        let support = match g.support.as_deref() {
+            None => {
+                self.defaults
+                    .push("guideway.support = \"simply_supported\"".into());
+                Support::SimplySupported
+            }
+            Some("continuous") => Support::Continuous,
+            Some("simply_supported") => Support::SimplySupported,
+            Some(other) => {
+                self.bad(
+                    "guideway.support",
+                    format!("`{other}` is not a support; choose \"continuous\" or \"simply_supported\""),
+                );
+                Support::SimplySupported
+            }
+        };
+        let section = Section {
+            youngs_modulus: self.required("guideway.youngs_modulus", g.youngs_modulus),
+            density: self.required("guideway.density", g.density),
+            area: self.required("guideway.area", g.area),
+            second_moment: self.required("guideway.second_moment", g.second_moment),
+        };
+        let damping_ratio = self.or_default("guideway.damping_ratio", g.damping_ratio, 0.02);
+        let epp = match g.elements_per_span {
+            None => {
+                self.defaults.push("guideway.elements_per_span = 12".into());
+                12
+            }
+            Some(n) if (1..=10_000).contains(&n) => n as usize,
+            Some(n) => {
+                self.bad(
+                    "guideway.elements_per_span",
+                    format!("must be a whole number from 1 to 10000 (got {n})"),
+                );
+                1
+            }
+        };
+        let max_f = self.or_default("guideway.max_mode_frequency", g.max_mode_frequency, 300.0);
+        let guideway = GuidewaySpec {
+            spans,
+            support,
+            section,
+            damping_ratio,
+            elements_per_span: epp,
+            max_mode_frequency: max_f,
+        };
+        let vehicle = self.vehicle(raw.vehicle, raw.levitation);
+        let m = raw.motion.unwrap_or_default();
+        let motion = SpeedProfile {
+            start: self.or_default("motion.start", m.start, 0.0),
+            speed: self.required("motion.speed", m.speed),
+            hold_time: self.or_default("motion.hold_time", m.hold_time, 0.0),
+            ramp_time: self.or_default("motion.ramp_time", m.ramp_time, 0.0),
+        };
+        let r = raw.run.unwrap_or_default();
+        let duration = self.required("run.duration", r.duration);
+        let time_step = self.or_default("run.time_step", r.time_step, 0.0005);
+        let output_interval = match r.output_interval {
+            Some(v) => v,
+            None => {
+                // Default 2 ms, but never finer than the time step.
+                let v = (0.002 / time_step).round().max(1.0) * time_step;
+                self.defaults.push(format!("run.output_interval = {v}"));
+                v
+            }
+        };
+        let run = RunSettings {
+            duration,
+            time_step,
+            output_interval,
+        };
+        // Physical checks are the library's: one set of rules and messages.
+        let mut c = Checker::default();
+        guideway.validate(&mut c);
+        if let Some(v) = &vehicle {
+            v.validate(&mut c);
+        }
+        motion.validate(&mut c);
+        run.validate(&mut c);
+        self.absorb(c);
+        let vehicle = vehicle?;
+        self.problems.is_empty().then_some(Scenario {
+            name,
+            guideway,
+            vehicle,
+            motion,
+            run,
+        })
+    }
+
+    pub fn ride(&mut self, raw: Option<RawRide>, base: &std::path::Path) -> RideSettings {
+        let r = raw.unwrap_or_default();
+        let mut options = RideOptions::default();
+        if let Some(w) = r.window {
+            match parse_window(&w) {
+                Some(w) => options.window = w,
+                None => self.bad(
+                    "ride.window",
+                    format!("`{w}` is not a window; choose \"hann\", \"hamming\" or \"rectangular\""),
+                ),
+            }
+        }
+        if let Some(s) = r.segment {
+            if s.is_finite() && s > 0.0 {
+                options.segment_s = Some(s);
+            } else {
+                self.bad(
+                    "ride.segment",
+                    format!("must be a positive finite number of seconds (got {s})"),
+                );
+            }
+        }
+        if let Some(o) = r.overlap {
+            if o.is_finite() && (0.0..1.0).contains(&o) {
+                options.overlap = o;
+            } else {
+                self.bad("ride.overlap", format!("must be a fraction in [0, 1) (got {o})"));
+            }
+        }
+        let mut criteria = Vec::new();
+        for (i, c) in r.criteria.unwrap_or_default().into_iter().enumerate() {
+            let key = format!("ride.criteria[{i}]");
+            match (c.file, c.vertices) {
+                (Some(_), Some(_)) => self.bad(&key, "give file or vertices, not both"),
+                (None, None) => self.bad(&key, "needs file = \"curve.csv\" or vertices = [[f, G], ...]"),
+                (Some(f), None) => match load_criterion_file(&base.join(&f)) {
+                    Ok(mut crit) => {
+                        if let Some(n) = c.name {
+                            crit.curve = LimitCurve::new(n, crit.curve.vertices().to_vec())
+                                .expect("vertices already checked");
+                        }
+                        criteria.push(crit);
+                    }
+                    Err(e) => self.bad(format!("{key}.file"), format!("{e:#}")),
+                },
+                (None, Some(vs)) => {
+                    let Some(name) = c.name else {
+                        self.bad(format!("{key}.name"), "is required for an inline curve");
+                        continue;
+                    };
+                    let mut pairs = Vec::new();
+                    for (k, v) in vs.iter().enumerate() {
+                        match v.as_slice() {
+                            [f, g] => pairs.push((*f, *g)),
+                            _ => self.bad(
+                                format!("{key}.vertices[{k}]"),
+                                "must be a pair [frequency_hz, limit_g2_per_hz]",
+                            ),
+                        }
+                    }
+                    if pairs.len() != vs.len() {
+                        continue;
+                    }
+                    match LimitCurve::new(name, pairs) {
+                        Ok(curve) => criteria.push(Criterion {
+                            curve,
+                            source: format!("scenario {key}"),
+                        }),
+                        Err(e) => {
+                            let at = match &e {
+                                RideError::NonPositiveFrequency { index, .. }
+                                | RideError::NonPositiveLimit { index, .. }
+                                | RideError::UnsortedVertex { index, .. } => {
+                                    format!("{key}.vertices[{index}]")
+                                }
+                                _ => format!("{key}.vertices"),
+                            };
+                            self.bad(at, e.to_string());
+                        }
+                    }
+                }
+            }
+        }
+        RideSettings { options, criteria }
+    }
+
+    fn spans(&mut self, raw: Option<Vec<RawSpan>>) -> Vec<f64> {
+        let Some(raw) = raw else {
+            self.bad("guideway.spans", "is required (list of span lengths in m)");
+            return vec![];
+        };
+        let mut out = Vec::new();
+        for (i, s) in raw.into_iter().enumerate() {
+            let key = format!("guideway.spans[{i}]");
+            match s {
+                RawSpan::Length(l) => {
+                    out.push(l);
+                    self.span_keys.push(key);
+                }
+                RawSpan::Repeat { count, length } => {
+                    if !(1..=100_000).contains(&count) {
+                        self.bad(
+                            format!("{key}.count"),
+                            format!("must be a whole number from 1 to 100000 (got {count})"),
+                        );
+                        continue;
+                    }
+                    out.extend(std::iter::repeat_n(length, count as usize));
+                    self.span_keys
+                        .extend(std::iter::repeat_n(format!("{key}.length"), count as usize));
+                }
+            }
+        }
+        out
+    }
+
+    fn vehicle(&mut self, raw: Option<RawVehicle>, lev: Option<RawLevitation>) -> Option<Vehicle> {
+        let Some(v) = raw else {
+            self.bad(
+                "vehicle",
+                "is required ([vehicle] with kind = \"moving_force\", \"sprung_mass\" or \"maglev\")",
+            );
+            return None;
+        };
+        let kind = v.kind.clone().unwrap_or_default();
+        let stray = |v: &RawVehicle, allowed: &[&str]| -> Vec<&'static str> {
+            let present = [
+                ("forces", v.forces.is_some()),
+                ("mass", v.mass.is_some()),
+                ("stiffness", v.stiffness.is_some()),
+                ("damping", v.damping.is_some()),
+                ("body", v.body.is_some()),
+                ("bogies", v.bogies.is_some()),
+                ("magnets", v.magnets.is_some()),
+                ("magnet_rows", v.magnet_rows.is_some()),
+                ("magnet_defaults", v.magnet_defaults.is_some()),
+                ("springs", v.springs.is_some()),
+                ("spring_defaults", v.spring_defaults.is_some()),
+            ];
+            present
+                .iter()
+                .filter(|(k, p)| *p && !allowed.contains(k))
+                .map(|(k, _)| *k)
+                .collect()
+        };
+        let allowed: &[&str] = match kind.as_str() {
+            "moving_force" => &["forces"],
+            "sprung_mass" => &["mass", "stiffness", "damping"],
+            "maglev" => &[
+                "body",
+                "bogies",
+                "magnets",
+                "magnet_rows",
+                "magnet_defaults",
+                "springs",
+                "spring_defaults",
+            ],
+            "" => {
+                self.bad(
+                    "vehicle.kind",
+                    "is required: \"moving_force\", \"sprung_mass\" or \"maglev\"",
+                );
+                return None;
+            }
+            other => {
+                self.bad("vehicle.kind", format!("`{other}` is not a vehicle kind; choose \"moving_force\", \"sprung_mass\" or \"maglev\""));
+                return None;
+            }
+        };
+        for k in stray(&v, allowed) {
+            self.bad(
+                format!("vehicle.{k}"),
+                format!("does not apply to vehicle.kind = \"{kind}\""),
+            );
+        }
+        if kind != "maglev" && lev.is_some() {
+            self.bad(
+                "levitation",
+                format!("does not apply to vehicle.kind = \"{kind}\" (only to \"maglev\")"),
+            );
+        }
+        match kind.as_str() {
+            "moving_force" => {
+                let forces = v.forces.unwrap_or_default();
+                let out = forces
+                    .into_iter()
+                    .enumerate()
+                    .map(|(i, f)| {
+                        let o = self.required(&format!("vehicle.forces[{i}].offset"), f.offset);
+                        let p = self.required(&format!("vehicle.forces[{i}].force"), f.force);
+                        PointForce { offset: o, force: p }
+                    })
+                    .collect();
+                Some(Vehicle::MovingForce(out))
+            }
+            "sprung_mass" => {
+                let mass = self.required("vehicle.mass", v.mass);
+                let stiffness = self.required("vehicle.stiffness", v.stiffness);
+                let damping = self.or_default("vehicle.damping", v.damping, 0.0);
+                Some(Vehicle::SprungMass(SprungMass {
+                    mass,
+                    stiffness,
+                    damping,
+                }))
+            }
+            _ => self.maglev(v, lev.unwrap_or_default()),
+        }
+    }
+
+    fn maglev(&mut self, mut v: RawVehicle, l: RawLevitation) -> Option<Vehicle> {
+        let b = v.body.unwrap_or_default();
+        let body = CarBody {
+            mass: self.required("vehicle.body.mass", b.mass),
+            pitch_inertia: self.required("vehicle.body.pitch_inertia", b.pitch_inertia),
+            roll_inertia: self.required("vehicle.body.roll_inertia", b.roll_inertia),
+        };
+        let bogies: Vec<Bogie> = v
+            .bogies
+            .unwrap_or_default()
+            .into_iter()
+            .enumerate()
+            .map(|(i, b)| Bogie {
+                mass: self.required(&format!("vehicle.bogies[{i}].mass"), b.mass),
+                pitch_inertia: self.required(&format!("vehicle.bogies[{i}].pitch_inertia"), b.pitch_inertia),
+                roll_inertia: self.required(&format!("vehicle.bogies[{i}].roll_inertia"), b.roll_inertia),
+                position: self.required(&format!("vehicle.bogies[{i}].position"), b.position),
+            })
+            .collect();
+        // The range is checked with the vehicle (library); here only what is not an index.
+        let index = |s: &mut Self, key: String, b: Option<i64>| -> usize {
+            match b {
+                None => {
+                    s.bad(key, "is required (bogie index from 0)");
+                    0
+                }
+                Some(b) => usize::try_from(b).unwrap_or_else(|_| {
+                    s.bad(key, format!("must be a bogie index, numbered from 0 (got {b})"));
+                    0
+                }),
+            }
+        };
+        let magnets: Vec<Magnet> = self
+            .magnet_inputs(v.magnets.take(), v.magnet_rows.take(), v.magnet_defaults.take())
+            .into_iter()
+            .enumerate()
+            .map(|(j, MagnetInput { magnet: m, keys })| {
+                for (field, key) in MAGNET_FIELDS.iter().zip(&keys) {
+                    let expanded = format!("vehicle.magnets[{j}].{field}");
+                    if *key != expanded {
+                        self.file_keys.insert(expanded, key.clone());
+                    }
+                }
+                let k = |f: &str| keys[field_index(f)].clone();
+                Magnet {
+                    bogie: index(self, k("bogie"), m.bogie),
+                    x: self.required(&k("x"), m.x),
+                    y: self.or_default(&k("y"), m.y, 0.0),
+                    mass: self.required_or_shared(&k("mass"), m.mass, "vehicle.magnet_defaults"),
+                    stiffness: self.required_or_shared(
+                        &k("stiffness"),
+                        m.stiffness,
+                        "vehicle.magnet_defaults",
+                    ),
+                    damping: self.or_default(&k("damping"), m.damping, 0.0),
+                    length: self.or_default(&k("length"), m.length, 1.0),
+                }
+            })
+            .collect();
+        let shared = v.spring_defaults.clone().unwrap_or_default();
+        if shared.damping.is_some() && shared.damping_ratio.is_some() {
+            self.bad(
+                "vehicle.spring_defaults.damping",
+                "give damping or damping_ratio, not both",
+            );
+        }
+        let springs: Vec<SecondarySpring> = v
+            .springs
+            .unwrap_or_default()
+            .into_iter()
+            .enumerate()
+            .map(|(i, s)| {
+                let k = |f: &str| format!("vehicle.springs[{i}].{f}");
+                let from_defaults = |f: &str| format!("vehicle.spring_defaults.{f}");
+                let own_damping = s.damping.is_some() || s.damping_ratio.is_some();
+                let (c, z) = if own_damping {
+                    (s.damping, s.damping_ratio)
+                } else {
+                    for (f, given) in [
+                        ("damping", shared.damping),
+                        ("damping_ratio", shared.damping_ratio),
+                    ] {
+                        if given.is_some() {
+                            self.file_keys.insert(k(f), from_defaults(f));
+                        }
+                    }
+                    (shared.damping, shared.damping_ratio)
+                };
+                let damping = match (c, z) {
+                    (Some(_), Some(_)) if own_damping => {
+                        self.bad(k("damping"), "give damping or damping_ratio, not both");
+                        SpringDamping::Coefficient(0.0)
+                    }
+                    // Both in spring_defaults: reported once above.
+                    (Some(_), Some(_)) => SpringDamping::Coefficient(0.0),
+                    (Some(c), None) => SpringDamping::Coefficient(c),
+                    (None, Some(z)) => SpringDamping::Ratio(z),
+                    (None, None) => {
+                        self.defaults.push(format!("{} = 0", k("damping_ratio")));
+                        SpringDamping::Ratio(0.0)
+                    }
+                };
+                let stiffness = match s.stiffness {
+                    Some(x) => x,
+                    None if shared.stiffness.is_some() => {
+                        self.file_keys.insert(k("stiffness"), from_defaults("stiffness"));
+                        shared.stiffness.expect("given")
+                    }
+                    None => self.required_or_shared(&k("stiffness"), None, "vehicle.spring_defaults"),
+                };
+                SecondarySpring {
+                    bogie: index(self, k("bogie"), s.bogie),
+                    x: self.required(&k("x"), s.x),
+                    y: self.or_default(&k("y"), s.y, 0.0),
+                    stiffness,
+                    damping,
+                }
+            })
+            .collect();
+        let force_law = match l.force_law.as_deref() {
+            None => {
+                self.defaults.push("levitation.force_law = \"nonlinear\"".into());
+                ForceLaw::Nonlinear
+            }
+            Some("nonlinear") => ForceLaw::Nonlinear,
+            Some("linearized") => ForceLaw::Linearized,
+            Some("paper") => ForceLaw::Paper,
+            Some(o) => {
+                self.bad(
+                    "levitation.force_law",
+                    format!("`{o}` is not a force law; choose \"nonlinear\", \"linearized\" or \"paper\""),
+                );
+                ForceLaw::Nonlinear
+            }
+        };
+        let g0 = self.or_default("levitation.nominal_gap", l.nominal_gap, 0.00762);
+        let lev = Levitation {
+            force_law,
+            nominal_gap: g0,
+            magnet_constant: self.or_default("levitation.magnet_constant", l.magnet_constant, 0.002168),
+            proportional_gain: self.or_default(
+                "levitation.proportional_gain",
+                l.proportional_gain,
+                110.0 / 0.0254,
+            ),
+            derivative_gain: self.or_default("levitation.derivative_gain", l.derivative_gain, 1.5 / 0.0254),
+            spread_over_length: l.spread_over_length.unwrap_or_else(|| {
+                self.defaults.push("levitation.spread_over_length = false".into());
+                false
+            }),
+            max_gap: self.or_default("levitation.max_gap", l.max_gap, 0.02),
+            max_current: self.or_default("levitation.max_current", l.max_current, 100.0),
+        };
+        let veh = MaglevVehicle {
+            body,
+            bogies,
+            magnets,
+            springs,
+        };
+        Some(Vehicle::Maglev(Box::new(veh), lev))
+    }
+}
