@@ -27,7 +27,7 @@ fn run_writes_timeseries_and_summary() {
     let s = read_json(&d.join("mf/summary.json"));
     assert_eq!(s["status"], "ok");
     let daf = s["spans"][0]["dynamic_amplification"].as_f64().unwrap();
-    // Fryba, alpha = 0.5 undamped: 1.7054 (shared/notes/benchmarks.md, B1).
+    // Fryba, alpha = 0.5 undamped: 1.7054 (docs/benchmarks.md, B1).
     assert!((daf - 1.7054).abs() < 0.005, "DAF {daf}");
     // No staging folder left behind.
     assert_no_staging_folder(&d);
@@ -160,4 +160,30 @@ fn existing_foreign_folder_is_not_overwritten_without_force() {
     assert!(!d.join("keep/notes.txt").exists() && d.join("keep/summary.json").exists());
     // A previous result is replaced whole without --force.
     assert_eq!(maglev(&args, &d).status.code(), Some(0));
+}
+
+/// The fuzzer starts from the shipped scenarios: its seed corpus is a copy of `scenarios/`, kept
+/// the same file for file (a drifted seed fuzzes a scenario nobody ships).
+#[test]
+fn fuzz_seeds_are_the_shipped_scenarios() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let names = |dir: &str| {
+        let mut v: Vec<String> = std::fs::read_dir(root.join(dir))
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .filter(|n| n.ends_with(".toml"))
+            .collect();
+        v.sort();
+        v
+    };
+    assert_eq!(
+        names("fuzz/seeds"),
+        names("scenarios"),
+        "copy scenarios/*.toml to fuzz/seeds/"
+    );
+    for n in names("scenarios") {
+        let a = std::fs::read(root.join("scenarios").join(&n)).unwrap();
+        let b = std::fs::read(root.join("fuzz/seeds").join(&n)).unwrap();
+        assert!(a == b, "fuzz/seeds/{n} differs from scenarios/{n}: copy it again");
+    }
 }

@@ -1,5 +1,5 @@
 //! The real `maglev ride` binary on synthetic records: values against closed forms and the
-//! project notes (`ride-quality.md`), options, limit curves, messages and exit codes.
+//! `docs/ride-quality.md`, options, limit curves, messages and exit codes.
 
 use std::f64::consts::PI;
 use std::fmt::Write as _;

@@ -321,7 +321,7 @@ fn three_shards_merge_into_the_unsharded_table() {
 /// Undamped midspan deflection of a simply supported beam under a constant force P moving at
 /// speed parameter alpha, normalised by P L^3 / (48 EI), maximised over t in [0, t_end]
 /// (t_end in units of the crossing time L / v): Fryba's modal series during the crossing
-/// (shared/notes/benchmarks.md, B1), exact free vibration of each mode after it.
+/// (docs/benchmarks.md, B1), exact free vibration of each mode after it.
 fn fryba_daf(alpha: f64, t_end: f64) -> f64 {
     let v0_over_wst = 96.0 / std::f64::consts::PI.powi(4);
     // Time in units of L / v: omega t = pi s, omega_j t = pi j^2 s / alpha.

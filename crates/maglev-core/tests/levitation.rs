@@ -2,7 +2,7 @@
 //! equilibrium, rest states, vehicle modes and time-step convergence.
 //!
 //! Sources: force laws and linearisation from `src/levitation/mod.rs` (module docs) and
-//! `/work/shared/notes/odu-model.md`; vehicle data from `scenarios/odu.toml` (seed paper
+//! `docs/odu-model.md`; vehicle data from `scenarios/odu.toml` (seed paper
 //! Secs. 2-4 plus the assumptions marked there); Newmark's average-acceleration rule is
 //! second-order accurate (Newmark 1959; Hughes, *The Finite Element Method*, 2000, §9.1).
 //! All references are computed here from closed forms.

@@ -1,5 +1,5 @@
-//! Tests of `maglev_core::ride`. References are to the project notes
-//! `/work/shared/notes/ride-quality.md` (§ numbers) and to the sources they cite.
+//! Tests of `maglev_core::ride`. References are to `docs/ride-quality.md`
+//! (§ numbers) and to the sources they cite.
 
 use std::f64::consts::{PI, SQRT_2};
 

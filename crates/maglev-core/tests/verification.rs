@@ -1,7 +1,7 @@
 //! Verification of the guideway engine against closed forms and literature tables.
 //!
 //! Sources (all closed forms and tables are collected, with their derivations, in
-//! `/work/shared/notes/benchmarks.md`, cited below as "notes"):
+//! `docs/benchmarks.md`, cited below as "notes"):
 //! - L. Fryba, *Vibration of Solids and Structures under Moving Loads*, 3rd ed., Thomas Telford
 //!   1999, Ch. 1 (constant force on a simply supported beam; notes B1).
 //! - R.D. Blevins, *Formulas for Natural Frequency and Mode Shape*, 1979, multispan-beam
@@ -9,7 +9,7 @@
 //! - J.M. Biggs, *Introduction to Structural Dynamics*, 1964, and Y.B. Yang, J.D. Yau,
 //!   "Vehicle-bridge interaction element for dynamic analysis", J. Struct. Eng. 123(11) (1997):
 //!   the moving sprung mass (the case parameters below are this file's own).
-//! - The ODU paper (`shared/seed/000_78fa5d6adc72bd3e.txt`), Tables 1 and 2 (notes `odu-model.md`).
+//! - The ODU paper ("Development and validation of a dynamic model of the maglev transportation system at Old Dominion University"), Tables 1 and 2 (`docs/odu-model.md`).
 //!
 //! Every reference value is computed here from a closed form or an independent integration;
 //! no number produced by the program is pasted in. Deflections are positive downward.
@@ -283,7 +283,7 @@ fn static_deflections_match_exact_fractions() {
 // 3. ODU paper: Table 1 does not reproduce Table 2
 // ---------------------------------------------------------------------------------------
 
-/// Pins the known inconsistency of the ODU paper (notes `odu-model.md`, "Where the paper is
+/// Pins the known inconsistency of the ODU paper (`docs/odu-model.md`, "Where the paper is
 /// inconsistent"): Table 1's E, I, rho, A on a 27 m simply supported Euler-Bernoulli span give
 /// 3.41 / 13.62 / 30.65 Hz, not Table 2's Euler-Bernoulli 2.82 / 11.71 / 25.43 Hz. The model
 /// must reproduce the closed form (0.5 %) and differ from Table 2 by more than 15 %; if this

@@ -29,7 +29,7 @@ pub use settings::{load_criterion_file, parse_window, window_name, Criterion, Ri
 
 use crate::outcome::Outcome;
 use anyhow::{anyhow, Context, Result};
-use maglev_core::ride::{compact_number, Axis, Window};
+use maglev_core::ride::{compact_number, Axis, Window, DEFAULT_OVERLAP, DEFAULT_WINDOW};
 use serde_json::{json, Value};
 use std::path::PathBuf;
 
@@ -78,7 +78,7 @@ pub struct RideArgs {
     #[arg(long, value_name = "FILE")]
     pub criterion: Vec<PathBuf>,
     /// Welch data window.
-    #[arg(long, value_enum, default_value = "hann")]
+    #[arg(long, value_enum, default_value = window_name(DEFAULT_WINDOW))]
     pub window: WindowArg,
     /// Welch segment duration (s) [default: 8 s, shortened to leave at least 2 segments].
     #[arg(long, value_name = "SECONDS", allow_negative_numbers = true)]
@@ -87,7 +87,7 @@ pub struct RideArgs {
     #[arg(
         long,
         value_name = "FRACTION",
-        default_value_t = 0.5,
+        default_value_t = DEFAULT_OVERLAP,
         allow_negative_numbers = true
     )]
     pub overlap: f64,

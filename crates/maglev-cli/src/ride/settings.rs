@@ -4,7 +4,9 @@
 use super::assessment::fixed;
 use crate::input::{read_text, MAX_TEXT_FILE_BYTES};
 use anyhow::{anyhow, Result};
-use maglev_core::ride::{compact_number, LimitCurve, RideError, WelchOptions, Window};
+use maglev_core::ride::{
+    compact_number, LimitCurve, RideError, WelchOptions, Window, DEFAULT_OVERLAP, DEFAULT_WINDOW,
+};
 use std::path::Path;
 
 /// Header of a limit-curve file.
@@ -24,9 +26,9 @@ pub struct RideOptions {
 impl Default for RideOptions {
     fn default() -> Self {
         Self {
-            window: Window::Hann,
+            window: DEFAULT_WINDOW,
             segment_s: None,
-            overlap: 0.5,
+            overlap: DEFAULT_OVERLAP,
         }
     }
 }
@@ -93,7 +95,7 @@ impl Criterion {
 }
 
 /// Window name as used in options and JSON.
-pub fn window_name(w: Window) -> &'static str {
+pub const fn window_name(w: Window) -> &'static str {
     match w {
         Window::Hann => "hann",
         Window::Hamming => "hamming",

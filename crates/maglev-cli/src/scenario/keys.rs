@@ -1,93 +1,175 @@
+//! Every scenario key with its unit, default and meaning: the one list that the parser reads
+//! its defaults from ([`default_of`]), that `maglev keys` and the README's key table print, and
+//! that unknown keys are checked against.
+
+use crate::ride::settings::window_name;
+use maglev_core::ride::{DEFAULT_OVERLAP, DEFAULT_WINDOW};
+use KeyDefault::{Absent, Bool, Integer, Number, Required, Rule, Word};
+
+/// The default of a key.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum KeyDefault {
+    /// The key must be given.
+    Required,
+    /// Optional, with no value of its own (what its absence means is in the meaning).
+    Absent,
+    /// A number, filled in when the key is left out.
+    Number(f64),
+    /// A whole number.
+    Integer(i64),
+    /// A boolean.
+    Bool(bool),
+    /// A word (a TOML string).
+    Word(&'static str),
+    /// Derived from other keys or the context, as the text says.
+    Rule(&'static str),
+}
+
+impl KeyDefault {
+    /// The default as `maglev keys` shows it (a value as TOML writes it).
+    pub fn shown(&self) -> String {
+        match *self {
+            KeyDefault::Required => "required".into(),
+            KeyDefault::Absent => "-".into(),
+            KeyDefault::Number(v) => format!("{v}"),
+            KeyDefault::Integer(v) => format!("{v}"),
+            KeyDefault::Bool(v) => format!("{v}"),
+            KeyDefault::Word(w) => format!("\"{w}\""),
+            KeyDefault::Rule(t) => t.into(),
+        }
+    }
+}
+
 /// One documented scenario key.
 pub struct KeyDoc {
     /// Dotted path; `[]` marks an array of tables.
     pub key: &'static str,
     /// Unit.
     pub unit: &'static str,
-    /// Default, or "required".
-    pub default: &'static str,
+    /// Default.
+    pub default: KeyDefault,
     /// Meaning.
     pub meaning: &'static str,
 }
 
 macro_rules! keys {
-    ($( $k:literal, $u:literal, $d:literal, $m:literal; )*) => { &[ $( KeyDoc { key: $k, unit: $u, default: $d, meaning: $m } ),* ] };
+    ($( $k:literal, $u:literal, $d:expr, $m:literal; )*) => { &[ $( KeyDoc { key: $k, unit: $u, default: $d, meaning: $m } ),* ] };
 }
 
 /// Every scenario key.
 pub const KEYS: &[KeyDoc] = keys! {
-    "name", "-", "file name", "Scenario name; names the default output folder.";
-    "guideway.spans", "m", "required", "Span lengths in travel order. An entry may be `{ count = N, length = L }` for N equal spans.";
-    "guideway.support", "-", "\"simply_supported\"", "`\"continuous\"` (one beam pinned at every support) or `\"simply_supported\"` (independent spans).";
-    "guideway.youngs_modulus", "Pa", "required", "Young's modulus E.";
-    "guideway.density", "kg/m3", "required", "Density rho.";
-    "guideway.area", "m2", "required", "Cross-section area A.";
-    "guideway.second_moment", "m4", "required", "Second moment of area I about the bending axis.";
-    "guideway.damping_ratio", "-", "0.02", "Modal damping ratio applied to every mode (assumption: the paper gives none); 0 allowed.";
-    "guideway.elements_per_span", "-", "12", "Euler-Bernoulli beam elements per span.";
-    "guideway.max_mode_frequency", "Hz", "300", "Modes above this frequency are not retained in the time integration.";
-    "vehicle.kind", "-", "required", "`\"moving_force\"`, `\"sprung_mass\"` or `\"maglev\"`.";
-    "vehicle.forces[].offset", "m", "required", "moving_force: offset of the force from the reference point, positive ahead.";
-    "vehicle.forces[].force", "N", "required", "moving_force: force on the guideway, positive downward.";
-    "vehicle.mass", "kg", "required", "sprung_mass: mass.";
-    "vehicle.stiffness", "N/m", "required", "sprung_mass: spring stiffness.";
-    "vehicle.damping", "N s/m", "0", "sprung_mass: damper coefficient.";
-    "vehicle.body.mass", "kg", "required", "maglev: car body mass.";
-    "vehicle.body.pitch_inertia", "kg m2", "required", "maglev: body moment of inertia about the lateral axis.";
-    "vehicle.body.roll_inertia", "kg m2", "required", "maglev: body moment of inertia about the longitudinal axis.";
-    "vehicle.bogies[].mass", "kg", "required", "maglev: bogie mass.";
-    "vehicle.bogies[].pitch_inertia", "kg m2", "required", "maglev: bogie pitch inertia.";
-    "vehicle.bogies[].roll_inertia", "kg m2", "required", "maglev: bogie roll inertia.";
-    "vehicle.bogies[].position", "m", "required", "maglev: bogie centre from the body's centre of gravity, positive ahead.";
-    "vehicle.magnets[].bogie", "-", "required", "maglev: index (from 0) of the bogie the magnet hangs from. Magnet k of the file (from 0) is `gap_<k+1>` in the outputs.";
-    "vehicle.magnets[].x", "m", "required", "maglev: magnet centre from its bogie's centre, positive ahead.";
-    "vehicle.magnets[].y", "m", "0", "maglev: lateral offset from the vehicle's centre line, positive left.";
-    "vehicle.magnets[].mass", "kg", "required", "maglev: magnet mass (or from vehicle.magnet_defaults).";
-    "vehicle.magnets[].stiffness", "N/m", "required", "maglev: magnet-to-bogie (hockey stick) stiffness (or from vehicle.magnet_defaults).";
-    "vehicle.magnets[].damping", "N s/m", "0", "maglev: magnet-to-bogie damping.";
-    "vehicle.magnets[].length", "m", "1.0", "maglev: pole length, used when levitation.spread_over_length is true.";
-    "vehicle.magnet_rows[].bogie", "-", "required", "maglev, compact form (instead of vehicle.magnets, not with it): index of the bogie the row's magnets hang from. Rows expand in order, each in list order.";
-    "vehicle.magnet_rows[].x", "m", "required", "maglev, compact form: magnet centres from the bogie's centre, positive ahead: a list (one per magnet) or one number for the whole row.";
-    "vehicle.magnet_rows[].y", "m", "0", "maglev, compact form: lateral offsets from the centre line, positive left: a list or one number. All lists of a row have the same length.";
-    "vehicle.magnet_rows[].mass", "kg", "required", "maglev, compact form: magnet mass, a list or one number (or from vehicle.magnet_defaults).";
-    "vehicle.magnet_rows[].stiffness", "N/m", "required", "maglev, compact form: magnet-to-bogie stiffness, a list or one number (or from vehicle.magnet_defaults).";
-    "vehicle.magnet_rows[].damping", "N s/m", "0", "maglev, compact form: magnet-to-bogie damping, a list or one number.";
-    "vehicle.magnet_rows[].length", "m", "1.0", "maglev, compact form: pole length, a list or one number.";
-    "vehicle.magnet_defaults.mass", "kg", "-", "maglev: mass of every magnet that gives none itself.";
-    "vehicle.magnet_defaults.stiffness", "N/m", "-", "maglev: magnet-to-bogie stiffness of every magnet that gives none itself.";
-    "vehicle.magnet_defaults.damping", "N s/m", "-", "maglev: magnet-to-bogie damping of every magnet that gives none itself.";
-    "vehicle.magnet_defaults.length", "m", "-", "maglev: pole length of every magnet that gives none itself.";
-    "vehicle.springs[].bogie", "-", "required", "maglev: index of the bogie under the secondary spring.";
-    "vehicle.springs[].x", "m", "required", "maglev: spring position from the body's centre of gravity, positive ahead (the bogie end is at the same point).";
-    "vehicle.springs[].y", "m", "0", "maglev: lateral position from the centre line, positive left.";
-    "vehicle.springs[].stiffness", "N/m", "required", "maglev: vertical stiffness (or from vehicle.spring_defaults).";
-    "vehicle.springs[].damping", "N s/m", "-", "maglev: damping coefficient (give this or damping_ratio).";
-    "vehicle.springs[].damping_ratio", "-", "0", "maglev: damping ratio, c = 2 zeta sqrt(k m) with m the body mass times the spring's stiffness share.";
-    "vehicle.spring_defaults.stiffness", "N/m", "-", "maglev: stiffness of every secondary spring that gives none itself.";
-    "vehicle.spring_defaults.damping", "N s/m", "-", "maglev: damping coefficient of every spring that gives neither damping nor damping_ratio (give this or damping_ratio).";
-    "vehicle.spring_defaults.damping_ratio", "-", "-", "maglev: damping ratio of every spring that gives neither damping nor damping_ratio.";
-    "levitation.force_law", "-", "\"nonlinear\"", "`\"nonlinear\"` F = C (I/gap)^2 with PD current about a bias; `\"linearized\"` its tangent at the nominal gap; `\"paper\"` the paper's Eqs. 4-7, error signs kept.";
-    "levitation.nominal_gap", "m", "0.00762", "Desired air gap g0 (0.3 in).";
-    "levitation.magnet_constant", "N m2/A2", "0.002168", "C = mu0 N^2 A / 4.";
-    "levitation.proportional_gain", "A/m", "4330.7", "kp (110 A/in).";
-    "levitation.derivative_gain", "A s/m", "59.055", "kd (1.5 A s/in).";
-    "levitation.spread_over_length", "-", "false", "Spread each magnet's force and sensed gap over its length instead of its centre.";
-    "levitation.max_gap", "m", "0.02", "A gap above this means levitation is lost: the run fails.";
-    "levitation.max_current", "A", "100", "A current above this fails the run.";
-    "motion.start", "m", "0", "Position of the vehicle's reference point at t = 0 (0 = start of the first span; negative = on the approach).";
-    "motion.speed", "m/s", "required", "Cruise speed.";
-    "motion.hold_time", "s", "0", "Time at rest before the ramp.";
-    "motion.ramp_time", "s", "0", "Duration of the linear ramp from rest to cruise speed.";
-    "run.duration", "s", "required", "Simulated time.";
-    "run.time_step", "s", "0.0005", "Integration time step (Newmark average acceleration).";
-    "run.output_interval", "s", "0.002", "Interval between output rows; a whole multiple of run.time_step.";
-    "ride.window", "-", "\"hann\"", "Welch window of the body-acceleration PSD: `\"hann\"`, `\"hamming\"` or `\"rectangular\"`.";
-    "ride.segment", "s", "8 s or less", "Welch segment duration; default 8 s (0.125 Hz bins), shortened so that at least 2 segments fit the record.";
-    "ride.overlap", "-", "0.5", "Overlap of consecutive Welch segments, a fraction in [0, 1).";
-    "ride.criteria[].file", "-", "-", "PSD limit-curve CSV (`frequency_hz,limit_g2_per_hz`, optional `# name:` line), relative to the scenario's folder.";
-    "ride.criteria[].name", "-", "file's name", "Name of the limit curve (a name containing UTACV marks the UTACV criterion).";
-    "ride.criteria[].vertices", "Hz, g2/Hz", "-", "Inline limit curve instead of a file: `[[f, G], ...]`, f strictly increasing, all positive; log-log interpolation.";
+    "name", "-", Rule("file name"), "Scenario name; names the default output folder.";
+    "guideway.spans", "m", Required, "Span lengths in travel order. An entry may be `{ count = N, length = L }` for N equal spans.";
+    "guideway.support", "-", Word("simply_supported"), "`\"continuous\"` (one beam pinned at every support) or `\"simply_supported\"` (independent spans).";
+    "guideway.youngs_modulus", "Pa", Required, "Young's modulus E.";
+    "guideway.density", "kg/m3", Required, "Density rho.";
+    "guideway.area", "m2", Required, "Cross-section area A.";
+    "guideway.second_moment", "m4", Required, "Second moment of area I about the bending axis.";
+    "guideway.damping_ratio", "-", Number(0.02), "Modal damping ratio applied to every mode (assumption: the paper gives none); 0 allowed.";
+    "guideway.elements_per_span", "-", Integer(12), "Euler-Bernoulli beam elements per span.";
+    "guideway.max_mode_frequency", "Hz", Number(300.0), "Modes above this frequency are not retained in the time integration.";
+    "vehicle.kind", "-", Required, "`\"moving_force\"`, `\"sprung_mass\"` or `\"maglev\"`.";
+    "vehicle.forces[].offset", "m", Required, "moving_force: offset of the force from the reference point, positive ahead.";
+    "vehicle.forces[].force", "N", Required, "moving_force: force on the guideway, positive downward.";
+    "vehicle.mass", "kg", Required, "sprung_mass: mass.";
+    "vehicle.stiffness", "N/m", Required, "sprung_mass: spring stiffness.";
+    "vehicle.damping", "N s/m", Number(0.0), "sprung_mass: damper coefficient.";
+    "vehicle.body.mass", "kg", Required, "maglev: car body mass.";
+    "vehicle.body.pitch_inertia", "kg m2", Required, "maglev: body moment of inertia about the lateral axis.";
+    "vehicle.body.roll_inertia", "kg m2", Required, "maglev: body moment of inertia about the longitudinal axis.";
+    "vehicle.bogies[].mass", "kg", Required, "maglev: bogie mass.";
+    "vehicle.bogies[].pitch_inertia", "kg m2", Required, "maglev: bogie pitch inertia.";
+    "vehicle.bogies[].roll_inertia", "kg m2", Required, "maglev: bogie roll inertia.";
+    "vehicle.bogies[].position", "m", Required, "maglev: bogie centre from the body's centre of gravity, positive ahead.";
+    "vehicle.magnets[].bogie", "-", Required, "maglev: index (from 0) of the bogie the magnet hangs from. Magnet k of the file (from 0) is `gap_<k+1>` in the outputs.";
+    "vehicle.magnets[].x", "m", Required, "maglev: magnet centre from its bogie's centre, positive ahead.";
+    "vehicle.magnets[].y", "m", Number(0.0), "maglev: lateral offset from the vehicle's centre line, positive left.";
+    "vehicle.magnets[].mass", "kg", Required, "maglev: magnet mass (or from vehicle.magnet_defaults).";
+    "vehicle.magnets[].stiffness", "N/m", Required, "maglev: magnet-to-bogie (hockey stick) stiffness (or from vehicle.magnet_defaults).";
+    "vehicle.magnets[].damping", "N s/m", Number(0.0), "maglev: magnet-to-bogie damping.";
+    "vehicle.magnets[].length", "m", Number(1.0), "maglev: pole length, used when levitation.spread_over_length is true.";
+    "vehicle.magnet_rows[].bogie", "-", Required, "maglev, compact form (instead of vehicle.magnets, not with it): index of the bogie the row's magnets hang from. Rows expand in order, each in list order.";
+    "vehicle.magnet_rows[].x", "m", Required, "maglev, compact form: magnet centres from the bogie's centre, positive ahead: a list (one per magnet) or one number for the whole row.";
+    "vehicle.magnet_rows[].y", "m", Number(0.0), "maglev, compact form: lateral offsets from the centre line, positive left: a list or one number. All lists of a row have the same length.";
+    "vehicle.magnet_rows[].mass", "kg", Required, "maglev, compact form: magnet mass, a list or one number (or from vehicle.magnet_defaults).";
+    "vehicle.magnet_rows[].stiffness", "N/m", Required, "maglev, compact form: magnet-to-bogie stiffness, a list or one number (or from vehicle.magnet_defaults).";
+    "vehicle.magnet_rows[].damping", "N s/m", Number(0.0), "maglev, compact form: magnet-to-bogie damping, a list or one number.";
+    "vehicle.magnet_rows[].length", "m", Number(1.0), "maglev, compact form: pole length, a list or one number.";
+    "vehicle.magnet_defaults.mass", "kg", Absent, "maglev: mass of every magnet that gives none itself.";
+    "vehicle.magnet_defaults.stiffness", "N/m", Absent, "maglev: magnet-to-bogie stiffness of every magnet that gives none itself.";
+    "vehicle.magnet_defaults.damping", "N s/m", Absent, "maglev: magnet-to-bogie damping of every magnet that gives none itself.";
+    "vehicle.magnet_defaults.length", "m", Absent, "maglev: pole length of every magnet that gives none itself.";
+    "vehicle.springs[].bogie", "-", Required, "maglev: index of the bogie under the secondary spring.";
+    "vehicle.springs[].x", "m", Required, "maglev: spring position from the body's centre of gravity, positive ahead (the bogie end is at the same point).";
+    "vehicle.springs[].y", "m", Number(0.0), "maglev: lateral position from the centre line, positive left.";
+    "vehicle.springs[].stiffness", "N/m", Required, "maglev: vertical stiffness (or from vehicle.spring_defaults).";
+    "vehicle.springs[].damping", "N s/m", Absent, "maglev: damping coefficient (give this or damping_ratio).";
+    "vehicle.springs[].damping_ratio", "-", Number(0.0), "maglev: damping ratio, c = 2 zeta sqrt(k m) with m the body mass times the spring's stiffness share.";
+    "vehicle.spring_defaults.stiffness", "N/m", Absent, "maglev: stiffness of every secondary spring that gives none itself.";
+    "vehicle.spring_defaults.damping", "N s/m", Absent, "maglev: damping coefficient of every spring that gives neither damping nor damping_ratio (give this or damping_ratio).";
+    "vehicle.spring_defaults.damping_ratio", "-", Absent, "maglev: damping ratio of every spring that gives neither damping nor damping_ratio.";
+    "levitation.force_law", "-", Word("nonlinear"), "`\"nonlinear\"` F = C (I/gap)^2 with PD current about a bias; `\"linearized\"` its tangent at the nominal gap; `\"paper\"` the paper's Eqs. 4-7, error signs kept.";
+    "levitation.nominal_gap", "m", Number(0.00762), "Desired air gap g0 (0.3 in).";
+    "levitation.magnet_constant", "N m2/A2", Number(0.002168), "C = mu0 N^2 A / 4.";
+    "levitation.proportional_gain", "A/m", Number(110.0 / 0.0254), "kp (110 A/in).";
+    "levitation.derivative_gain", "A s/m", Number(1.5 / 0.0254), "kd (1.5 A s/in).";
+    "levitation.spread_over_length", "-", Bool(false), "Spread each magnet's force and sensed gap over its length instead of its centre.";
+    "levitation.max_gap", "m", Number(0.02), "A gap above this means levitation is lost: the run fails.";
+    "levitation.max_current", "A", Number(100.0), "A current above this fails the run.";
+    "motion.start", "m", Number(0.0), "Position of the vehicle's reference point at t = 0 (0 = start of the first span; negative = on the approach).";
+    "motion.speed", "m/s", Required, "Cruise speed.";
+    "motion.hold_time", "s", Number(0.0), "Time at rest before the ramp.";
+    "motion.ramp_time", "s", Number(0.0), "Duration of the linear ramp from rest to cruise speed.";
+    "run.duration", "s", Required, "Simulated time.";
+    "run.time_step", "s", Number(0.0005), "Integration time step (Newmark average acceleration).";
+    "run.output_interval", "s", Number(0.002), "Interval between output rows; a whole multiple of run.time_step.";
+    "ride.window", "-", Word(window_name(DEFAULT_WINDOW)), "Welch window of the body-acceleration PSD: `\"hann\"`, `\"hamming\"` or `\"rectangular\"`.";
+    "ride.segment", "s", Rule("8 s or less"), "Welch segment duration; default 8 s (0.125 Hz bins), shortened so that at least 2 segments fit the record.";
+    "ride.overlap", "-", Number(DEFAULT_OVERLAP), "Overlap of consecutive Welch segments, a fraction in [0, 1).";
+    "ride.criteria[].file", "-", Absent, "PSD limit-curve CSV (`frequency_hz,limit_g2_per_hz`, optional `# name:` line), relative to the scenario's folder.";
+    "ride.criteria[].name", "-", Rule("file's name"), "Name of the limit curve (a name containing UTACV marks the UTACV criterion).";
+    "ride.criteria[].vertices", "Hz, g2/Hz", Absent, "Inline limit curve instead of a file: `[[f, G], ...]`, f strictly increasing, all positive; log-log interpolation.";
 };
+
+/// The documented key of `key` as the parser names it: indices `[3]` become `[]`, and the index
+/// of one value of a list (`vehicle.magnet_rows[0].x[2]`) is dropped.
+pub(crate) fn documented(key: &str) -> String {
+    let mut out = String::with_capacity(key.len());
+    let mut chars = key.chars().peekable();
+    while let Some(c) = chars.next() {
+        out.push(c);
+        if c == '[' {
+            while chars.peek().is_some_and(|d| d.is_ascii_digit() || *d == '*') {
+                chars.next();
+            }
+        }
+    }
+    out.strip_suffix("[]").map(str::to_string).unwrap_or(out)
+}
+
+/// The default of `key` (indices allowed: `vehicle.magnets[3].y`).
+///
+/// # Panics
+/// If `key` is not documented in [`KEYS`]: every key the parser reads is (tested).
+pub fn default_of(key: &str) -> KeyDefault {
+    let k = documented(key);
+    KEYS.iter()
+        .find(|d| d.key == k)
+        .map(|d| d.default)
+        .unwrap_or_else(|| panic!("scenario key {key} is not documented in KEYS"))
+}
+
+/// The numeric default of `key` (see [`default_of`]).
+///
+/// # Panics
+/// If `key` has no numeric default.
+pub fn number_default(key: &str) -> f64 {
+    match default_of(key) {
+        Number(v) => v,
+        Integer(v) => v as f64,
+        d => panic!("scenario key {key} has no numeric default ({d:?})"),
+    }
+}
 
 /// Where positions are measured from, printed above the key table.
 const COORDINATES: &str = "\
@@ -122,7 +204,10 @@ pub fn keys_markdown() -> String {
     for k in KEYS {
         s.push_str(&format!(
             "| `{}` | {} | {} | {} |\n",
-            k.key, k.unit, k.default, k.meaning
+            k.key,
+            k.unit,
+            k.default.shown(),
+            k.meaning
         ));
     }
     s

@@ -16,7 +16,7 @@ mod structure;
 mod tests;
 mod validate;
 
-pub use keys::{keys_markdown, KeyDoc, KEYS};
+pub use keys::{default_of, keys_markdown, KeyDefault, KeyDoc, KEYS};
 
 use crate::ride::settings::RideSettings;
 use anyhow::{anyhow, Result};

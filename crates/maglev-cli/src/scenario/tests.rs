@@ -452,3 +452,148 @@ fn built_in_odu_scenario_is_valid() {
     assert_eq!(l.scenario.name, "odu");
     assert_eq!(l.scenario.guideway.spans, vec![27.0; 3]);
 }
+
+/// A maglev vehicle with only its required keys: one bogie, two magnets, one spring.
+const MAGLEV_MIN: &str = r#"
+[guideway]
+spans = [27.0]
+youngs_modulus = 3.498e10
+density = 2409.0
+area = 0.5203
+second_moment = 0.0895
+[vehicle]
+kind = "maglev"
+body = { mass = 5000.0, pitch_inertia = 2e4, roll_inertia = 3e3 }
+bogies = [{ mass = 500.0, pitch_inertia = 300.0, roll_inertia = 100.0, position = 0.0 }]
+magnets = [
+  { bogie = 0, x = -1.0, mass = 50.0, stiffness = 1e7 },
+  { bogie = 0, x = 1.0, mass = 50.0, stiffness = 1e7 },
+]
+springs = [{ bogie = 0, x = 0.0, stiffness = 5e5 }]
+[motion]
+speed = 20.0
+[run]
+duration = 1.0
+"#;
+
+/// A sprung mass with only its required keys.
+const SPRUNG_MIN: &str = r#"
+[guideway]
+spans = [27.0]
+youngs_modulus = 3.498e10
+density = 2409.0
+area = 0.5203
+second_moment = 0.0895
+[vehicle]
+kind = "sprung_mass"
+mass = 1000.0
+stiffness = 1e6
+[motion]
+speed = 20.0
+[run]
+duration = 1.0
+"#;
+
+/// Defaults are defined once, in `KEYS`: a scenario that leaves a key out gets the value `KEYS`
+/// shows (checked on the model input itself, field by field), every default filled in is
+/// reported as the value shown, and every key with a value default is filled in from there by
+/// one of the minimal scenarios.
+#[test]
+fn defaults_come_from_the_key_table() {
+    let rows = MAGLEV_MIN.replace(
+        "magnets = [\n  { bogie = 0, x = -1.0, mass = 50.0, stiffness = 1e7 },\n  { bogie = 0, x = 1.0, mass = 50.0, stiffness = 1e7 },\n]",
+        "magnet_rows = [{ bogie = 0, x = [-1.0, 1.0], mass = 50.0, stiffness = 1e7 }]",
+    );
+    assert_ne!(rows, MAGLEV_MIN);
+    let parsed: Vec<Loaded> = [MF, SPRUNG_MIN, MAGLEV_MIN, &rows]
+        .iter()
+        .map(|t| parse(t, "t.toml", "t", &[]).unwrap())
+        .collect();
+    let d = super::keys::number_default;
+    let mf = &parsed[0].scenario;
+    assert_eq!(mf.guideway.damping_ratio, d("guideway.damping_ratio"));
+    assert_eq!(
+        mf.guideway.elements_per_span as f64,
+        d("guideway.elements_per_span")
+    );
+    assert_eq!(mf.guideway.max_mode_frequency, d("guideway.max_mode_frequency"));
+    assert_eq!(mf.guideway.support, Support::SimplySupported);
+    assert_eq!(
+        default_of("guideway.support"),
+        KeyDefault::Word("simply_supported")
+    );
+    assert_eq!(mf.motion.start, d("motion.start"));
+    assert_eq!(mf.motion.hold_time, d("motion.hold_time"));
+    assert_eq!(mf.motion.ramp_time, d("motion.ramp_time"));
+    assert_eq!(mf.run.time_step, d("run.time_step"));
+    assert_eq!(mf.run.output_interval, d("run.output_interval"));
+    let Vehicle::SprungMass(s) = &parsed[1].scenario.vehicle else {
+        panic!()
+    };
+    assert_eq!(s.damping, d("vehicle.damping"));
+    let Vehicle::Maglev(v, lev) = &parsed[2].scenario.vehicle else {
+        panic!()
+    };
+    let Vehicle::Maglev(compact, _) = &parsed[3].scenario.vehicle else {
+        panic!()
+    };
+    assert_eq!(
+        compact.magnets, v.magnets,
+        "the compact form takes the same defaults"
+    );
+    for m in &v.magnets {
+        assert_eq!(
+            (m.y, m.damping, m.length),
+            (
+                d("vehicle.magnets[].y"),
+                d("vehicle.magnets[].damping"),
+                d("vehicle.magnets[].length")
+            )
+        );
+    }
+    assert_eq!(v.springs[0].y, d("vehicle.springs[].y"));
+    assert_eq!(
+        v.springs[0].damping,
+        SpringDamping::Ratio(d("vehicle.springs[].damping_ratio"))
+    );
+    assert_eq!(lev.nominal_gap, d("levitation.nominal_gap"));
+    assert_eq!(lev.magnet_constant, d("levitation.magnet_constant"));
+    assert_eq!(lev.proportional_gain, d("levitation.proportional_gain"));
+    assert_eq!(lev.derivative_gain, d("levitation.derivative_gain"));
+    assert_eq!(lev.max_gap, d("levitation.max_gap"));
+    assert_eq!(lev.max_current, d("levitation.max_current"));
+    assert_eq!(lev.force_law, maglev_core::levitation::ForceLaw::Nonlinear);
+    assert_eq!(default_of("levitation.force_law"), KeyDefault::Word("nonlinear"));
+    assert_eq!(
+        KeyDefault::Bool(lev.spread_over_length),
+        default_of("levitation.spread_over_length")
+    );
+    // The ride options' defaults are the library's Welch defaults, which KEYS shows.
+    let ride = &parsed[0].ride.options;
+    assert_eq!(KeyDefault::Number(ride.overlap), default_of("ride.overlap"));
+    assert_eq!(
+        KeyDefault::Word(crate::ride::window_name(ride.window)),
+        default_of("ride.window")
+    );
+    // Every default reported as used is the value shown, and every value default is used.
+    let mut filled = std::collections::BTreeSet::new();
+    for entry in parsed.iter().flat_map(|l| &l.defaults_used) {
+        let (key, value) = entry.split_once(" = ").unwrap();
+        assert_eq!(value, default_of(key).shown(), "{key}");
+        filled.insert(super::keys::documented(key));
+    }
+    for k in KEYS {
+        let has_value = !matches!(
+            k.default,
+            KeyDefault::Required | KeyDefault::Absent | KeyDefault::Rule(_)
+        );
+        let from_ride_options = k.key.starts_with("ride.");
+        if has_value && !from_ride_options {
+            assert!(
+                filled.contains(k.key),
+                "{} has a default no minimal scenario took",
+                k.key
+            );
+        }
+    }
+}

@@ -3,6 +3,7 @@
 //! fills defaults (from [`super::keys`]), expands the compact vehicle form and names every
 //! problem by the key the file gives.
 
+use super::keys::{default_of, number_default, KeyDefault};
 use super::raw::*;
 use crate::ride::settings::{load_criterion_file, parse_window, Criterion, RideOptions, RideSettings};
 use maglev_core::guideway::{GuidewaySpec, Section, Support};
@@ -178,15 +179,28 @@ impl Validator {
             }
         }
     }
-    fn or_default(&mut self, key: &str, v: Option<f64>, default: f64) -> f64 {
+    /// `v`, or the key's default from [`super::keys::KEYS`] (recorded as used).
+    fn or_default(&mut self, key: &str, v: Option<f64>) -> f64 {
         v.unwrap_or_else(|| {
-            // A row of magnets shares one entry.
-            let entry = format!("{key} = {default}");
-            if !self.defaults.contains(&entry) {
-                self.defaults.push(entry);
-            }
+            let default = number_default(key);
+            self.used_default(key, &format!("{default}"));
             default
         })
+    }
+    /// Record that `key` took its default, shown as `value` (a row of magnets shares one entry).
+    fn used_default(&mut self, key: &str, value: &str) {
+        let entry = format!("{key} = {value}");
+        if !self.defaults.contains(&entry) {
+            self.defaults.push(entry);
+        }
+    }
+    /// The word default of `key` (recorded as used).
+    fn word_default(&mut self, key: &str) -> &'static str {
+        let KeyDefault::Word(w) = default_of(key) else {
+            panic!("scenario key {key} has no word default");
+        };
+        self.used_default(key, &format!("\"{w}\""));
+        w
     }
     /// Add the library's findings, except for keys already reported (a missing value is
     /// reported once, as "is required", not again as "got NaN").
@@ -215,14 +229,13 @@ impl Validator {
         let g = raw.guideway.unwrap_or_default();
         let spans = self.spans(g.spans);
         let support = match g.support.as_deref() {
-            None => {
-                self.defaults
-                    .push("guideway.support = \"simply_supported\"".into());
-                Support::SimplySupported
-            }
-            Some("continuous") => Support::Continuous,
-            Some("simply_supported") => Support::SimplySupported,
-            Some(other) => {
+            Some(w) => w,
+            None => self.word_default("guideway.support"),
+        };
+        let support = match support {
+            "continuous" => Support::Continuous,
+            "simply_supported" => Support::SimplySupported,
+            other => {
                 self.bad(
                     "guideway.support",
                     format!("`{other}` is not a support; choose \"continuous\" or \"simply_supported\""),
@@ -236,11 +249,12 @@ impl Validator {
             area: self.required("guideway.area", g.area),
             second_moment: self.required("guideway.second_moment", g.second_moment),
         };
-        let damping_ratio = self.or_default("guideway.damping_ratio", g.damping_ratio, 0.02);
+        let damping_ratio = self.or_default("guideway.damping_ratio", g.damping_ratio);
         let epp = match g.elements_per_span {
             None => {
-                self.defaults.push("guideway.elements_per_span = 12".into());
-                12
+                let n = number_default("guideway.elements_per_span");
+                self.used_default("guideway.elements_per_span", &format!("{n}"));
+                n as usize
             }
             Some(n) if (1..=10_000).contains(&n) => n as usize,
             Some(n) => {
@@ -251,7 +265,7 @@ impl Validator {
                 1
             }
         };
-        let max_f = self.or_default("guideway.max_mode_frequency", g.max_mode_frequency, 300.0);
+        let max_f = self.or_default("guideway.max_mode_frequency", g.max_mode_frequency);
         let guideway = GuidewaySpec {
             spans,
             support,
@@ -263,20 +277,21 @@ impl Validator {
         let vehicle = self.vehicle(raw.vehicle, raw.levitation);
         let m = raw.motion.unwrap_or_default();
         let motion = SpeedProfile {
-            start: self.or_default("motion.start", m.start, 0.0),
+            start: self.or_default("motion.start", m.start),
             speed: self.required("motion.speed", m.speed),
-            hold_time: self.or_default("motion.hold_time", m.hold_time, 0.0),
-            ramp_time: self.or_default("motion.ramp_time", m.ramp_time, 0.0),
+            hold_time: self.or_default("motion.hold_time", m.hold_time),
+            ramp_time: self.or_default("motion.ramp_time", m.ramp_time),
         };
         let r = raw.run.unwrap_or_default();
         let duration = self.required("run.duration", r.duration);
-        let time_step = self.or_default("run.time_step", r.time_step, 0.0005);
+        let time_step = self.or_default("run.time_step", r.time_step);
         let output_interval = match r.output_interval {
             Some(v) => v,
             None => {
-                // Default 2 ms, but never finer than the time step.
-                let v = (0.002 / time_step).round().max(1.0) * time_step;
-                self.defaults.push(format!("run.output_interval = {v}"));
+                // The default, rounded to a whole multiple of the time step (at least one).
+                let d = number_default("run.output_interval");
+                let v = (d / time_step).round().max(1.0) * time_step;
+                self.used_default("run.output_interval", &format!("{v}"));
                 v
             }
         };
@@ -502,7 +517,7 @@ impl Validator {
             "sprung_mass" => {
                 let mass = self.required("vehicle.mass", v.mass);
                 let stiffness = self.required("vehicle.stiffness", v.stiffness);
-                let damping = self.or_default("vehicle.damping", v.damping, 0.0);
+                let damping = self.or_default("vehicle.damping", v.damping);
                 Some(Vehicle::SprungMass(SprungMass {
                     mass,
                     stiffness,
@@ -560,15 +575,15 @@ impl Validator {
                 Magnet {
                     bogie: index(self, k("bogie"), m.bogie),
                     x: self.required(&k("x"), m.x),
-                    y: self.or_default(&k("y"), m.y, 0.0),
+                    y: self.or_default(&k("y"), m.y),
                     mass: self.required_or_shared(&k("mass"), m.mass, "vehicle.magnet_defaults"),
                     stiffness: self.required_or_shared(
                         &k("stiffness"),
                         m.stiffness,
                         "vehicle.magnet_defaults",
                     ),
-                    damping: self.or_default(&k("damping"), m.damping, 0.0),
-                    length: self.or_default(&k("length"), m.length, 1.0),
+                    damping: self.or_default(&k("damping"), m.damping),
+                    length: self.or_default(&k("length"), m.length),
                 }
             })
             .collect();
@@ -610,10 +625,7 @@ impl Validator {
                     (Some(_), Some(_)) => SpringDamping::Coefficient(0.0),
                     (Some(c), None) => SpringDamping::Coefficient(c),
                     (None, Some(z)) => SpringDamping::Ratio(z),
-                    (None, None) => {
-                        self.defaults.push(format!("{} = 0", k("damping_ratio")));
-                        SpringDamping::Ratio(0.0)
-                    }
+                    (None, None) => SpringDamping::Ratio(self.or_default(&k("damping_ratio"), None)),
                 };
                 let stiffness = match s.stiffness {
                     Some(x) => x,
@@ -626,21 +638,21 @@ impl Validator {
                 SecondarySpring {
                     bogie: index(self, k("bogie"), s.bogie),
                     x: self.required(&k("x"), s.x),
-                    y: self.or_default(&k("y"), s.y, 0.0),
+                    y: self.or_default(&k("y"), s.y),
                     stiffness,
                     damping,
                 }
             })
             .collect();
-        let force_law = match l.force_law.as_deref() {
-            None => {
-                self.defaults.push("levitation.force_law = \"nonlinear\"".into());
-                ForceLaw::Nonlinear
-            }
-            Some("nonlinear") => ForceLaw::Nonlinear,
-            Some("linearized") => ForceLaw::Linearized,
-            Some("paper") => ForceLaw::Paper,
-            Some(o) => {
+        let law = match l.force_law.as_deref() {
+            Some(law) => law,
+            None => self.word_default("levitation.force_law"),
+        };
+        let force_law = match law {
+            "nonlinear" => ForceLaw::Nonlinear,
+            "linearized" => ForceLaw::Linearized,
+            "paper" => ForceLaw::Paper,
+            o => {
                 self.bad(
                     "levitation.force_law",
                     format!("`{o}` is not a force law; choose \"nonlinear\", \"linearized\" or \"paper\""),
@@ -648,23 +660,22 @@ impl Validator {
                 ForceLaw::Nonlinear
             }
         };
-        let g0 = self.or_default("levitation.nominal_gap", l.nominal_gap, 0.00762);
+        let g0 = self.or_default("levitation.nominal_gap", l.nominal_gap);
         let lev = Levitation {
             force_law,
             nominal_gap: g0,
-            magnet_constant: self.or_default("levitation.magnet_constant", l.magnet_constant, 0.002168),
-            proportional_gain: self.or_default(
-                "levitation.proportional_gain",
-                l.proportional_gain,
-                110.0 / 0.0254,
-            ),
-            derivative_gain: self.or_default("levitation.derivative_gain", l.derivative_gain, 1.5 / 0.0254),
+            magnet_constant: self.or_default("levitation.magnet_constant", l.magnet_constant),
+            proportional_gain: self.or_default("levitation.proportional_gain", l.proportional_gain),
+            derivative_gain: self.or_default("levitation.derivative_gain", l.derivative_gain),
             spread_over_length: l.spread_over_length.unwrap_or_else(|| {
-                self.defaults.push("levitation.spread_over_length = false".into());
-                false
+                let KeyDefault::Bool(b) = default_of("levitation.spread_over_length") else {
+                    panic!("levitation.spread_over_length has a boolean default");
+                };
+                self.used_default("levitation.spread_over_length", &format!("{b}"));
+                b
             }),
-            max_gap: self.or_default("levitation.max_gap", l.max_gap, 0.02),
-            max_current: self.or_default("levitation.max_current", l.max_current, 100.0),
+            max_gap: self.or_default("levitation.max_gap", l.max_gap),
+            max_current: self.or_default("levitation.max_current", l.max_current),
         };
         let veh = MaglevVehicle {
             body,

@@ -1,5 +1,5 @@
 //! PSD limit curves supplied as data (e.g. a digitised UTACV curve) and the bin-by-bin
-//! comparison of an acceleration PSD with them (project notes `ride-quality.md` §2.3).
+//! comparison of an acceleration PSD with them (`docs/ride-quality.md` §2.3).
 //! No curve is built in: the UTACV break points are not available from a citable source.
 
 use super::error::RideError;

@@ -11,8 +11,7 @@
 //!   and K = 0.4 for EN 12299 Wb.
 //!
 //! Constants: ISO 2631-1:1997 Annex A as transcribed in Project Chrono `ChFilters.cpp`,
-//! janiex/SimulinkMatlab `ISO2631.m` and comfpy `filters.py` (see the project notes
-//! `ride-quality.md` §3.2, §5).
+//! janiex/SimulinkMatlab `ISO2631.m` and comfpy `filters.py` (see the `docs/ride-quality.md` §3.2, §5).
 
 use std::f64::consts::{FRAC_1_SQRT_2, PI};
 

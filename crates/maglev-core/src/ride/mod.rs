@@ -2,8 +2,7 @@
 //!
 //! Everything works in SI units on dynamic acceleration (perturbation about the static
 //! equilibrium, gravity removed) in m/s^2 unless a name says otherwise; PSDs are one-sided.
-//! [`assess()`] runs the whole evaluation of one axis. Conventions and sources: project notes
-//! `ride-quality.md`.
+//! [`assess()`] runs the whole evaluation of one axis. Conventions and sources: `docs/ride-quality.md`.
 
 mod assess;
 mod criteria;
@@ -18,7 +17,10 @@ pub use error::{compact_number, RideError};
 pub use iso2631::{
     comfort_reaction, filter, filter_with, weighted_rms_from_psd, Weighting, ISO_F_HI_HZ, ISO_F_LO_HZ,
 };
-pub use psd::{default_segment_length, welch, Detrend, Psd, WelchOptions, Window, DEFAULT_SEGMENT_S};
+pub use psd::{
+    default_segment_length, welch, Detrend, Psd, WelchOptions, Window, DEFAULT_OVERLAP, DEFAULT_SEGMENT_S,
+    DEFAULT_WINDOW,
+};
 pub use sperling::{
     sperling_comfort, sperling_correction, sperling_from_psd, sperling_sine, sperling_weighting,
     SPERLING_BAND_HZ,

@@ -85,12 +85,17 @@ pub struct WelchOptions {
     pub detrend: Detrend,
 }
 
+/// The default Welch window: Hann.
+pub const DEFAULT_WINDOW: Window = Window::Hann;
+/// The default overlap of consecutive Welch segments (fraction): one half.
+pub const DEFAULT_OVERLAP: f64 = 0.5;
+
 impl Default for WelchOptions {
     fn default() -> Self {
         Self {
-            window: Window::Hann,
+            window: DEFAULT_WINDOW,
             segment_length: None,
-            overlap: 0.5,
+            overlap: DEFAULT_OVERLAP,
             detrend: Detrend::Mean,
         }
     }

@@ -1,5 +1,5 @@
 //! Sperling ride index Wz (Wertungsziffer): PSD form, single-sine amplitude form and the
-//! passenger-comfort scale. Formulas and constants: project notes `ride-quality.md` §4
+//! passenger-comfort scale. Formulas and constants: `docs/ride-quality.md` §4
 //! (comfpy `weighting.py`/`filters.py`, janiex `sperling.m`, Garg & Dukkipati F(f)).
 
 use super::error::RideError;

@@ -1,7 +1,7 @@
 //! Shared helpers of the guideway verification suites (`tests/verification.rs`,
 //! `tests/convergence.rs`): section data, scenario builders, closed forms and error norms.
 //!
-//! Closed forms and tables are from `/work/shared/notes/benchmarks.md` (cited as "notes").
+//! Closed forms and tables are from `docs/benchmarks.md` (cited as "notes").
 //! Nothing here calls the library to compute a reference value.
 #![allow(dead_code)]
 
@@ -14,7 +14,7 @@ use maglev_core::scenario::{RunSettings, Scenario};
 use maglev_core::simulation::{RunOutput, Simulation};
 use maglev_core::vehicle::Vehicle;
 
-/// ODU span length (m), seed paper Sec. 2 / notes `odu-model.md`.
+/// ODU span length (m), seed paper Sec. 2 / `docs/odu-model.md`.
 pub const ODU_L: f64 = 27.0;
 
 /// ODU guideway section, the paper's Table 1: E = 3.498e10 Pa, rho = 2409 kg/m^3,
