@@ -100,7 +100,7 @@ fn report_json(l: &crate::scenario::Loaded, model: &Model, d: &Derived, warnings
         v["vehicle"]["modes"] = vm
             .modes
             .iter()
-            .map(|m| json!({"frequency_hz": num(m.frequency_hz), "label": m.label}))
+            .map(|m| json!({"frequency_hz": num(m.frequency_hz), "damped_frequency_hz": num(m.damped_frequency_hz), "damping_ratio": num(m.damping_ratio), "label": m.label}))
             .collect();
         v["vehicle"]["stable"] = json!(vm.stable);
         v["vehicle"]["max_real_part"] = num(vm.max_real_part);
@@ -183,20 +183,29 @@ fn print_report(l: &crate::scenario::Loaded, model: &Model, d: &Derived, warning
         println!("vehicle: natural frequency {f:.4} Hz (rigid guideway)");
     }
     let run = &sc.run;
-    println!(
-        "time step: {} s; highest retained frequency {:.4} Hz: dt * f_max = {:.4}, {:.1} steps per period (Newmark average acceleration: unconditionally stable; period error (omega dt)^2/12 = {:.3} %; the vehicle's highest mode wants >= {MIN_STEPS_PER_PERIOD:.0} steps)",
-        run.time_step,
-        d.highest_hz,
-        run.time_step * d.highest_hz,
-        d.steps_per_period(),
-        100.0 * d.period_error()
-    );
+    // The accuracy that matters is the vehicle's: its modes are excited by every gap change.
+    // The highest retained guideway modes answer the moving loads almost statically, so a large
+    // period error there needs no smaller step (docs/method.md, time-step study).
     let fv = d.vehicle_max_hz();
+    let fg = d.guideway_hz.last().copied().unwrap_or(0.0);
+    println!(
+        "time step: {} s (Newmark average acceleration: unconditionally stable, period error (omega dt)^2/12)",
+        run.time_step
+    );
     if fv > 0.0 {
+        let ok = d.steps_per_period_at(fv) >= MIN_STEPS_PER_PERIOD;
         println!(
-            "  against the vehicle's highest mode ({fv:.4} Hz): {:.1} steps per period, period error {:.2} % (the guideway's highest modes answer the moving loads almost statically; see the time-step study in docs/method.md)",
+            "  vehicle's highest mode {fv:.4} Hz: {:.1} steps per period, period error {:.2} % ({}: it wants >= {MIN_STEPS_PER_PERIOD:.0} steps)",
             d.steps_per_period_at(fv),
-            100.0 * d.period_error_at(fv)
+            100.0 * d.period_error_at(fv),
+            if ok { "resolved" } else { "NOT resolved, see the warnings" }
+        );
+    }
+    if fg > 0.0 {
+        println!(
+            "  guideway's highest retained mode {fg:.4} Hz: {:.1} steps per period, period error {:.2} % (not required: these modes answer the moving loads almost statically)",
+            d.steps_per_period_at(fg),
+            100.0 * d.period_error_at(fg)
         );
     }
     println!(

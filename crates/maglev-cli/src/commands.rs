@@ -12,7 +12,7 @@ use maglev_core::guideway::Support;
 use maglev_core::levitation::OperatingPoint;
 use maglev_core::model::{Model, ModelError};
 use maglev_core::paper;
-use maglev_core::simulation::{RunOutput, Simulation};
+use maglev_core::simulation::{Peak, RunOutput, Simulation};
 use maglev_core::vehicle::modes::VehicleModes;
 use serde_json::{json, Value};
 use std::path::PathBuf;
@@ -196,6 +196,7 @@ fn summary_with_ride(l: &Loaded, res: &RunOutput, ops: &[OperatingPoint], ride: 
                 "midspan_min_deflection": num(sp.midspan_min_deflection),
                 "static_midspan_deflection": num(sp.static_midspan_deflection),
                 "dynamic_amplification": num(sp.dynamic_amplification),
+                "crossed": sp.crossed,
             })
         })
         .collect();
@@ -220,6 +221,15 @@ fn summary_with_ride(l: &Loaded, res: &RunOutput, ops: &[OperatingPoint], ride: 
         v["accel_limit"] = num(paper::ACCEL_LIMIT);
         v["accel_ok"] = json!(a <= paper::ACCEL_LIMIT);
     }
+    for (key, peak) in [
+        ("max_abs_body_accel_at", &s.max_abs_body_accel_at),
+        ("min_gap_at", &s.min_gap_at),
+        ("max_gap_at", &s.max_gap_at),
+    ] {
+        if let Some(p) = peak {
+            v[key] = peak_json(p);
+        }
+    }
     if let Some((lo, hi)) = s.gap_range {
         v["min_gap"] = num(lo);
         v["max_gap"] = num(hi);
@@ -231,6 +241,25 @@ fn summary_with_ride(l: &Loaded, res: &RunOutput, ops: &[OperatingPoint], ride: 
     }
     v["ride"] = ride.json(&l.ride);
     v
+}
+
+/// Where and when an extreme value happened, as JSON.
+fn peak_json(p: &Peak) -> Value {
+    let mut v =
+        json!({"value": num(p.value), "time": num(p.time), "position": num(p.position), "place": p.place});
+    if let Some(m) = p.magnet {
+        v["magnet"] = json!(m);
+    }
+    v
+}
+
+/// `t = 4.880 s, x = 84.000 m, leaving the guideway`.
+fn peak_words(p: &Peak) -> String {
+    let magnet = p.magnet.map_or(String::new(), |m| format!("magnet {m}, "));
+    format!(
+        "{magnet}t = {:.3} s, x = {:.3} m, {}",
+        p.time, p.position, p.place
+    )
 }
 
 fn print_summary(l: &Loaded, res: &RunOutput, wall: f64, dir: &std::path::Path) {
@@ -245,6 +274,11 @@ fn print_summary(l: &Loaded, res: &RunOutput, wall: f64, dir: &std::path::Path) 
     );
     if let Some((lo, hi)) = s.gap_range {
         println!("air gap: {:.3} .. {:.3} mm", lo * 1e3, hi * 1e3);
+        for (what, p) in [("smallest", &s.min_gap_at), ("largest", &s.max_gap_at)] {
+            if let Some(p) = p {
+                println!("  {what} at {}", peak_words(p));
+            }
+        }
     }
     if let Some(a) = s.max_abs_body_accel {
         println!(
@@ -257,17 +291,27 @@ fn print_summary(l: &Loaded, res: &RunOutput, wall: f64, dir: &std::path::Path) 
                 "EXCEEDS"
             }
         );
+        if let Some(p) = &s.max_abs_body_accel_at {
+            println!("  at {}", peak_words(p));
+        }
     }
     println!("span  mid-span deflection max / min (mm)   static (mm)   DAF");
     for (k, sp) in s.spans.iter().enumerate() {
+        let daf = if sp.dynamic_amplification.is_finite() {
+            format!("{:.3}", sp.dynamic_amplification)
+        } else {
+            "-".to_string()
+        };
         println!(
-            "{:>4}  {:>9.3} / {:>9.3}              {:>9.3}   {:.3}",
+            "{:>4}  {:>9.3} / {:>9.3}              {:>9.3}   {daf}",
             k + 1,
             sp.midspan_max_deflection * 1e3,
             sp.midspan_min_deflection * 1e3,
             sp.static_midspan_deflection * 1e3,
-            sp.dynamic_amplification
         );
+    }
+    if s.spans.iter().any(|sp| !sp.crossed) {
+        println!("  (DAF -: the vehicle did not cross the span whole during the run)");
     }
     if let Some(f) = &res.failure {
         println!(
@@ -337,20 +381,31 @@ pub fn modes(args: &ScenarioArgs, as_json: bool, shapes: Option<PathBuf>) -> Res
     println!("  (the paper's Table 1 properties give the closed-form values above, not Table 2's \"Euler-Bernoulli\" column: the paper is inconsistent; nothing here is tuned to Table 2)");
     if let Some(vm) = &vm {
         println!("vehicle modes (linearised about levitated equilibrium, magnets on their closed-loop levitation stiffness and damping, rigid guideway):");
+        println!("  undamped (Hz)   damped (Hz)   damping ratio   mode");
         for m in &vm.modes {
-            println!("  {:>9.3} Hz  {}", m.frequency_hz, m.label);
-        }
-        println!("body modes          ours     MADYMO   NASTRAN (paper)");
-        for (q, name) in ["heave", "pitch", "roll"].iter().enumerate() {
-            let ours = vm
-                .modes
-                .iter()
-                .find(|m| m.label == *name)
-                .map_or("  n/a".to_string(), |m| format!("{:6.2}", m.frequency_hz));
             println!(
-                "  {name:<8}        {ours}     {:5.2}     {:5.2}",
+                "  {:>13.3}   {:>11.3}   {:>13.4}   {}",
+                m.frequency_hz, m.damped_frequency_hz, m.damping_ratio, m.label
+            );
+        }
+        println!("  (undamped: K phi = w^2 M phi with the levitation stiffness; damped: the closed-loop eigenvalue of the same mode shape, with the magnets' control damping and the suspension dampers)");
+        println!("body modes, undamped (Hz)   ours     MADYMO   NASTRAN (paper)   ours damped");
+        for (q, name) in ["heave", "pitch", "roll"].iter().enumerate() {
+            let ours = vm.modes.iter().find(|m| m.label == *name).map_or(
+                ("  n/a".to_string(), "  n/a".to_string()),
+                |m| {
+                    (
+                        format!("{:6.2}", m.frequency_hz),
+                        format!("{:6.2}", m.damped_frequency_hz),
+                    )
+                },
+            );
+            println!(
+                "  {name:<8}                  {}     {:5.2}     {:5.2}              {}",
+                ours.0,
                 paper::MADYMO_BODY_HZ[q],
-                paper::NASTRAN_BODY_HZ[q]
+                paper::NASTRAN_BODY_HZ[q],
+                ours.1
             );
         }
         print_levitation(ops);
@@ -390,7 +445,7 @@ pub fn modes_json(loaded: &Loaded, model: &Model) -> Value {
     });
     if let Some(vm) = &vm {
         v["vehicle"] = json!({
-            "modes": vm.modes.iter().map(|m| json!({"frequency_hz": m.frequency_hz, "label": m.label})).collect::<Vec<_>>(),
+            "modes": vm.modes.iter().map(|m| json!({"frequency_hz": m.frequency_hz, "damped_frequency_hz": num(m.damped_frequency_hz), "damping_ratio": num(m.damping_ratio), "label": m.label})).collect::<Vec<_>>(),
             "stable": vm.stable,
             "verdict": stability_words(vm),
             "max_real_part": vm.max_real_part,

@@ -13,6 +13,9 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 const SWEEP_EXIT_CODES: &str = "Exit codes: 0 the table is complete (runs that failed physically or were invalid are rows with their status and reason); 2 bad input or usage; 130 / 143 stopped by SIGINT / SIGTERM (the unfinished output removed).";
+const RUN_EXIT_CODES: &str = "Exit codes: 0 success; 1 the simulation ran but failed physically (gap closed, levitation lost, current limit, divergence); 2 bad input or usage; 130 / 143 stopped by SIGINT / SIGTERM (the unfinished output removed).";
+const RIDE_EXIT_CODES: &str = "Exit codes: 0 success; 2 bad input or usage; 3 with --fail-on-criterion, the 0.05 g peak or a PSD criterion failed.";
+const INSPECT_EXIT_CODES: &str = "Exit codes: 0 success (the scenario is valid, even with warnings); 2 bad input or usage (an invalid scenario, or an unstable levitation loop without --allow-unstable for check).";
 const EXIT_CODES: &str = "Exit codes: 0 success; 1 the simulation ran but failed physically (gap closed, levitation lost, current limit, divergence); 2 bad input or usage; 3 `maglev ride --fail-on-criterion` and the 0.05 g peak or a PSD criterion failed; 130 / 143 stopped by SIGINT / SIGTERM (the unfinished output removed).";
 
 #[derive(Parser)]
@@ -26,7 +29,7 @@ struct Cli {
 enum Command {
     /// Simulate the scenario; write the time series, summary.json, psd.csv, figures (SVG, PNG)
     /// and report.html into --out.
-    #[command(after_help = EXIT_CODES)]
+    #[command(after_help = RUN_EXIT_CODES)]
     Run {
         #[command(flatten)]
         scenario: ScenarioArgs,
@@ -48,10 +51,10 @@ enum Command {
     },
     /// Ride quality of an acceleration record (m/s2) in a CSV file: peak against 0.05 g, RMS,
     /// Welch PSD, ISO 2631-1 weighted RMS, Sperling index, PSD limit curves.
-    #[command(after_help = EXIT_CODES)]
+    #[command(after_help = RIDE_EXIT_CODES)]
     Ride(ride::RideArgs),
     /// Natural frequencies of the guideway (and of the vehicle, for a maglev).
-    #[command(after_help = EXIT_CODES)]
+    #[command(after_help = INSPECT_EXIT_CODES)]
     Modes {
         #[command(flatten)]
         scenario: ScenarioArgs,
@@ -78,7 +81,7 @@ enum Command {
     /// Validate a scenario without running it; print the derived figures (masses, static loads,
     /// levitation stiffness and damping, natural frequencies, time step against them, stability),
     /// the defaults filled in and the warnings. Exit 0 if valid (even with warnings), 2 if not.
-    #[command(after_help = EXIT_CODES)]
+    #[command(after_help = INSPECT_EXIT_CODES)]
     Check {
         #[command(flatten)]
         scenario: ScenarioArgs,

@@ -724,7 +724,7 @@ fn run_warnings_go_to_stderr_and_summary_json() {
             "--set",
             QUIET[1],
             "--set",
-            "run.duration=3.0",
+            "run.duration=\"auto\"",
             "--out",
             "q",
         ],
@@ -830,7 +830,7 @@ fn same_scenario_gives_byte_identical_outputs() {
 #[test]
 fn help_documents_the_exit_codes() {
     let d = tmp("robust", "help");
-    for args in [vec!["--help"], vec!["run", "--help"], vec!["check", "--help"]] {
+    for args in [vec!["--help"], vec!["run", "--help"]] {
         let o = maglev(&args, &d);
         assert_exit(&o, 0);
         assert!(
@@ -839,6 +839,14 @@ fn help_documents_the_exit_codes() {
             stdout(&o)
         );
         assert!(stdout(&o).contains("2 bad input or usage"));
+    }
+    // See: issue 16, item 13: check and modes never return 1 or 3, and their help says so.
+    for args in [vec!["check", "--help"], vec!["modes", "--help"]] {
+        let o = maglev(&args, &d);
+        assert_exit(&o, 0);
+        let out = stdout(&o);
+        assert!(out.contains("Exit codes: 0 success") && out.contains("2 bad input or usage"), "{args:?}: {out}");
+        assert!(!out.contains("1 the simulation") && !out.contains("3 "), "{args:?}: {out}");
     }
     let o = maglev(&["run", "--no-such-flag"], &d);
     assert_exit(&o, 2);

@@ -3,6 +3,7 @@
 
 use crate::model::{Derived, Model};
 use crate::ride::{ISO_F_HI_HZ, ISO_F_LO_HZ};
+use crate::scenario::Scenario;
 use crate::vehicle::Vehicle;
 
 /// Fewest time steps per period of the vehicle's highest natural frequency. Newmark average
@@ -107,6 +108,74 @@ pub fn warnings_for(model: &Model, d: &Derived, psd: &PsdRequest) -> Vec<Warning
             ),
         );
     }
+    // A moving vehicle should leave the guideway before the run ends: otherwise the last spans
+    // are not crossed (no DAF) and the exit, often the largest body acceleration, is missed.
+    if sc.motion.speed > 0.0 {
+        let leaves = sc.exit_time().filter(|t| t.is_finite());
+        if leaves.is_none_or(|t| t > run.duration * (1.0 + 1e-9)) {
+            let when = leaves.map_or("never, at this speed profile".to_string(), |t| {
+                format!("at t = {t:.3} s")
+            });
+            let first_missed = model
+                .guideway
+                .spans
+                .iter()
+                .position(|sp| {
+                    sc.motion.position(run.duration) + model.interaction().offset_range().0
+                        < sp.start + sp.length
+                })
+                .map_or(0, |k| k + 1);
+            warn(
+                "run.duration",
+                format!(
+                    "{} s ends before the vehicle has left the guideway (it leaves {when}): spans from {first_missed} on are not crossed whole, so their dynamic amplification is not reported, and the exit from the guideway (often the largest body acceleration) is not in the record; use run.duration = \"auto\"{}",
+                    run.duration,
+                    sc.auto_duration().map_or(String::new(), |d| format!(" ({d:.3} s)"))
+                ),
+            );
+        }
+    }
+    // A load point that never comes over the guideway during the run (a magnet placed 1000 m
+    // from its bogie) runs on the rigid ground: say so, with its path.
+    let end = model.guideway.total_length();
+    let (x0, x1) = (sc.motion.position(0.0), sc.motion.position(run.duration));
+    let never = |o: f64| x1 + o < 0.0 || x0 + o > end;
+    match &sc.vehicle {
+        Vehicle::Maglev(..) => {
+            for (j, p) in model.interaction().magnets().iter().enumerate() {
+                let c = p.centre();
+                if never(c) {
+                    warn(
+                        &format!("vehicle.magnets[{j}].x"),
+                        format!(
+                            "magnet {} ({c} m from the reference point) is never over the guideway during the run (its path {:.3} to {:.3} m, the guideway 0 to {end} m): it levitates over rigid ground the whole time; positions are in m",
+                            j + 1,
+                            x0 + c,
+                            x1 + c
+                        ),
+                    );
+                }
+            }
+        }
+        Vehicle::MovingForce(forces) => {
+            for (i, f) in forces.iter().enumerate() {
+                if never(f.offset) {
+                    warn(
+                        &format!("vehicle.forces[{i}].offset"),
+                        format!(
+                            "the force is never on the guideway during the run (its path {:.3} to {:.3} m, the guideway 0 to {end} m)",
+                            x0 + f.offset,
+                            x1 + f.offset
+                        ),
+                    );
+                }
+            }
+        }
+        Vehicle::SprungMass(_) => {}
+    }
+    for (key, message) in plausibility(sc) {
+        warn(&key, message);
+    }
     let cutoff = sc.guideway.max_mode_frequency;
     // (A guideway keeping no mode is refused when the model is built.)
     if cutoff < fv {
@@ -132,23 +201,25 @@ pub fn warnings_for(model: &Model, d: &Derived, psd: &PsdRequest) -> Vec<Warning
         );
     }
     if let Vehicle::Maglev(_, lev) = &sc.vehicle {
-        if let Some((j, op)) = d
-            .magnets
-            .iter()
-            .enumerate()
-            .max_by(|a, b| a.1.bias_current.total_cmp(&b.1.bias_current))
-        {
-            if op.bias_current >= lev.max_current {
-                warn(
-                    "levitation.max_current",
-                    format!(
-                        "magnet {} needs a bias current of {:.4} A to carry its static load, at or above the limit of {} A: the run fails at t = 0",
-                        j + 1,
-                        op.bias_current,
-                        lev.max_current
-                    ),
-                );
-            }
+        // Named as the run's failure check names it: the first magnet (in numbering order) over
+        // the limit, with how many are.
+        let over: Vec<usize> = (0..d.magnets.len())
+            .filter(|&j| d.magnets[j].bias_current >= lev.max_current)
+            .collect();
+        if let Some(&j) = over.first() {
+            let others = match over.len() {
+                1 => String::new(),
+                n => format!(" (and {} more of the {n} magnets over the limit)", n - 1),
+            };
+            warn(
+                "levitation.max_current",
+                format!(
+                    "magnet {} needs a bias current of {:.4} A to carry its static load{others}, at or above the limit of {} A: the run fails at t = 0",
+                    j + 1,
+                    d.magnets[j].bias_current,
+                    lev.max_current
+                ),
+            );
         }
         if let Some(vm) = &d.vehicle_modes {
             if vm.is_unstable() {
@@ -163,4 +234,81 @@ pub fn warnings_for(model: &Model, d: &Derived, psd: &PsdRequest) -> Vec<Warning
         }
     }
     w
+}
+
+/// Values that are valid but implausible for their unit, each with its key and a message naming
+/// the likely slip (`levitation.nominal_gap = 7.62`: mm given for m).
+pub fn plausibility(sc: &Scenario) -> Vec<(String, String)> {
+    let mut out = Vec::new();
+    let g = &sc.guideway;
+    let mut check = |key: String, v: f64| {
+        if let Some(m) = implausible(&key, v) {
+            out.push((key, m));
+        }
+    };
+    for (i, &l) in g.spans.iter().enumerate() {
+        check(format!("guideway.spans[{i}]"), l);
+    }
+    check("guideway.youngs_modulus".into(), g.section.youngs_modulus);
+    check("guideway.density".into(), g.section.density);
+    match &sc.vehicle {
+        Vehicle::MovingForce(_) => {}
+        Vehicle::SprungMass(s) => check("vehicle.mass".into(), s.mass),
+        Vehicle::Maglev(v, lev) => {
+            check("vehicle.body.mass".into(), v.body.mass);
+            for (i, b) in v.bogies.iter().enumerate() {
+                check(format!("vehicle.bogies[{i}].mass"), b.mass);
+            }
+            for (j, m) in v.magnets.iter().enumerate() {
+                check(format!("vehicle.magnets[{j}].mass"), m.mass);
+                check(format!("vehicle.magnets[{j}].x"), m.x);
+            }
+            check("levitation.nominal_gap".into(), lev.nominal_gap);
+            check("levitation.max_gap".into(), lev.max_gap);
+        }
+    }
+    out
+}
+
+/// Why `value` is implausible for `key` (a scenario key, indices allowed), if it is: a gap over
+/// 0.1 m, a span under 1 m, a mass under 1 kg, a modulus under 1e8 Pa, a density under
+/// 100 kg/m3 or a magnet more than 50 m from its bogie, each with the unit slip it suggests.
+pub fn implausible(key: &str, value: f64) -> Option<String> {
+    let leaf = key.rsplit('.').next().unwrap_or(key);
+    let (why, fix) = if (leaf == "nominal_gap" || leaf == "max_gap") && value > 0.1 {
+        (
+            "an EMS air gap is a few millimetres",
+            format!("{value} mm = {} m", value * 1e-3),
+        )
+    } else if key.starts_with("guideway.spans") && value < 1.0 {
+        (
+            "a guideway span is metres long",
+            format!("{value} km = {} m", value * 1e3),
+        )
+    } else if leaf == "mass" && value < 1.0 {
+        (
+            "a vehicle part weighs kilograms to tonnes",
+            format!("{value} t = {} kg", value * 1e3),
+        )
+    } else if leaf == "youngs_modulus" && value < 1e8 {
+        (
+            "a structural modulus is tens of GPa",
+            format!("{value} GPa = {:e} Pa", value * 1e9),
+        )
+    } else if leaf == "density" && value < 100.0 {
+        (
+            "concrete and steel are 2400 to 7850 kg/m3",
+            format!("{value} t/m3 = {} kg/m3", value * 1e3),
+        )
+    } else if key.starts_with("vehicle.magnets") && leaf == "x" && value.abs() > 50.0 {
+        (
+            "a magnet sits within a few metres of its bogie's centre",
+            format!("{value} mm = {} m", value * 1e-3),
+        )
+    } else {
+        return None;
+    };
+    Some(format!(
+        "{value} is implausible: {why}, and the unit is SI (did you mean {fix}?)"
+    ))
 }

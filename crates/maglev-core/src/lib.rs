@@ -22,7 +22,7 @@
 //! | [`simulation`] | the time loop, recorders, summary, failures |
 //! | [`diagnostics`] | warnings about settings that make results suspect |
 //! | [`ride`] | ride quality: Welch PSD, ISO 2631-1, Sperling, limit curves |
-//! | [`motion`], [`problem`], [`paper`] | speed profile; input problems; the paper's numbers |
+//! | [`motion`], [`problem`], [`paper`], [`linear`] | speed profile; input problems; the paper's numbers; eigenpairs of non-symmetric matrices |
 //!
 //! Units are SI throughout. Signs: guideway deflections are positive downward, vehicle
 //! displacements positive upward, surface elevations positive upward (see [`interaction`]).
@@ -34,6 +34,7 @@ pub mod diagnostics;
 pub mod guideway;
 pub mod interaction;
 pub mod levitation;
+pub mod linear;
 pub mod model;
 pub mod motion;
 pub mod paper;

@@ -67,7 +67,36 @@ impl RunSettings {
     }
 }
 
+/// What `run.duration = "auto"` adds after the vehicle has left the guideway, for the
+/// guideway's free vibration and the vehicle's settling to show (s).
+pub const AUTO_SETTLE_TIME: f64 = 1.0;
+
 impl Scenario {
+    /// The time (s) at which every load point of the vehicle has passed the guideway's far end,
+    /// or `None` if the vehicle never gets there (speed 0, or the guideway is never left).
+    pub fn exit_time(&self) -> Option<f64> {
+        let end: f64 = self.guideway.spans.iter().sum();
+        let rear = crate::interaction::load_offsets(&self.vehicle)
+            .into_iter()
+            .fold(f64::INFINITY, f64::min);
+        if !rear.is_finite() {
+            return None;
+        }
+        self.motion.time_at((end - rear).max(self.motion.start))
+    }
+
+    /// The duration `run.duration = "auto"` stands for: [`Scenario::exit_time`] plus
+    /// [`AUTO_SETTLE_TIME`], as a whole number of output intervals.
+    pub fn auto_duration(&self) -> Option<f64> {
+        let t = self.exit_time()? + AUTO_SETTLE_TIME;
+        let oi = self.run.output_interval;
+        Some(if oi > 0.0 && oi.is_finite() {
+            (t / oi).ceil() * oi
+        } else {
+            t
+        })
+    }
+
     /// Every problem with the scenario's physical quantities, each naming its key.
     pub fn validate(&self) -> Vec<Problem> {
         let mut c = Checker::default();

@@ -120,9 +120,9 @@ pub const KEYS: &[KeyDoc] = keys! {
     "motion.speed", "m/s", Required, "Cruise speed.";
     "motion.hold_time", "s", Number(0.0), "Time at rest before the ramp.";
     "motion.ramp_time", "s", Number(0.0), "Duration of the linear ramp from rest to cruise speed.";
-    "run.duration", "s", Required, "Simulated time.";
+    "run.duration", "s", Required, "Simulated time, or `\"auto\"`: until every load point has left the guideway (see `motion.*`), plus 1 s for the guideway and vehicle to settle, rounded up to whole output intervals.";
     "run.time_step", "s", Number(0.0005), "Integration time step (Newmark average acceleration).";
-    "run.output_interval", "s", Number(0.002), "Interval between output rows; a whole multiple of run.time_step.";
+    "run.output_interval", "s", Number(0.002), "Interval between output rows; a whole multiple of run.time_step (the default is rounded to the nearest, at least one step).";
     "ride.window", "-", Word(window_name(DEFAULT_WINDOW)), "Welch window of the body-acceleration PSD: `\"hann\"`, `\"hamming\"` or `\"rectangular\"`.";
     "ride.segment", "s", Rule("8 s or less"), "Welch segment duration; default 8 s (0.125 Hz bins), shortened so that at least 2 segments fit the record.";
     "ride.overlap", "-", Number(DEFAULT_OVERLAP), "Overlap of consecutive Welch segments, a fraction in [0, 1).";

@@ -151,6 +151,7 @@ fn validate_raw(mut raw: RawScenario, source: &str, stem: &str, base: &std::path
     let mut v = Validator::default();
     let ride = v.ride(raw.ride.take(), base);
     let scenario = v.scenario(raw, stem);
+    v.note_implausible();
     if !v.problems.is_empty() {
         return Err(ScenarioErrors {
             source: source.into(),

@@ -21,6 +21,28 @@ pub(super) enum RawSpan {
     Repeat { count: i64, length: f64 },
 }
 
+/// `run.duration`: seconds, or `"auto"`.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(untagged, try_from = "toml::Value")]
+pub(super) enum RawDuration {
+    Seconds(f64),
+    Auto(String),
+}
+
+impl TryFrom<toml::Value> for RawDuration {
+    type Error = String;
+    fn try_from(v: toml::Value) -> std::result::Result<Self, String> {
+        match v {
+            toml::Value::Float(x) => Ok(RawDuration::Seconds(x)),
+            toml::Value::Integer(i) => Ok(RawDuration::Seconds(i as f64)),
+            toml::Value::String(s) if s == "auto" => Ok(RawDuration::Auto(s)),
+            _ => Err(format!(
+                "must be a duration in s (e.g. 5.5) or \"auto\" (until the vehicle has left the guideway, plus a settling time) (got {v})"
+            )),
+        }
+    }
+}
+
 impl TryFrom<toml::Value> for RawSpan {
     type Error = String;
     fn try_from(v: toml::Value) -> std::result::Result<Self, String> {
@@ -214,7 +236,7 @@ pub(super) struct RawMotion {
 #[derive(Debug, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub(super) struct RawRun {
-    pub(super) duration: Option<f64>,
+    pub(super) duration: Option<RawDuration>,
     pub(super) time_step: Option<f64>,
     pub(super) output_interval: Option<f64>,
 }

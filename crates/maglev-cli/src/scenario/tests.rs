@@ -146,7 +146,7 @@ fn every_documented_key_is_accepted_and_every_accepted_key_is_documented() {
             ramp_time: Some(0.0),
         }),
         run: Some(RawRun {
-            duration: Some(1.0),
+            duration: Some(RawDuration::Seconds(1.0)),
             time_step: Some(1.0),
             output_interval: Some(1.0),
         }),

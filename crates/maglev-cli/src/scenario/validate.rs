@@ -38,6 +38,8 @@ struct MagnetInput {
 pub(super) struct Validator {
     pub problems: Vec<(String, String)>,
     pub defaults: Vec<String>,
+    /// Every number the file gives, by the key it gives it under.
+    given: Vec<(String, f64)>,
     /// The file's key of every span after `{ count, length }` entries are expanded.
     span_keys: Vec<String>,
     /// The file's key of a value of the expanded vehicle that the file gives elsewhere
@@ -172,7 +174,10 @@ impl Validator {
     }
     fn required(&mut self, key: &str, v: Option<f64>) -> f64 {
         match v {
-            Some(x) => x,
+            Some(x) => {
+                self.given.push((key.to_string(), x));
+                x
+            }
             None => {
                 self.bad(key, "is required");
                 f64::NAN
@@ -181,6 +186,9 @@ impl Validator {
     }
     /// `v`, or the key's default from [`super::keys::KEYS`] (recorded as used).
     fn or_default(&mut self, key: &str, v: Option<f64>) -> f64 {
+        if let Some(x) = v {
+            self.given.push((key.to_string(), x));
+        }
         v.unwrap_or_else(|| {
             let default = number_default(key);
             self.used_default(key, &format!("{default}"));
@@ -201,6 +209,18 @@ impl Validator {
         };
         self.used_default(key, &format!("\"{w}\""));
         w
+    }
+    /// When the scenario has problems, the numbers given that look like a unit slip
+    /// (`levitation.nominal_gap = 7.62`) are named too: they are often the cause.
+    pub fn note_implausible(&mut self) {
+        if self.problems.is_empty() {
+            return;
+        }
+        for (key, v) in std::mem::take(&mut self.given) {
+            if let Some(why) = maglev_core::diagnostics::implausible(&key, v) {
+                self.problems.push((key, format!("note: {why}")));
+            }
+        }
     }
     /// Add the library's findings, except for keys already reported (a missing value is
     /// reported once, as "is required", not again as "got NaN").
@@ -283,7 +303,13 @@ impl Validator {
             ramp_time: self.or_default("motion.ramp_time", m.ramp_time),
         };
         let r = raw.run.unwrap_or_default();
-        let duration = self.required("run.duration", r.duration);
+        let auto = matches!(r.duration, Some(RawDuration::Auto(_)));
+        let duration = match r.duration {
+            Some(RawDuration::Seconds(d)) => d,
+            // Resolved below, once the vehicle and the guideway are known.
+            Some(RawDuration::Auto(_)) => 1.0,
+            None => self.required("run.duration", None),
+        };
         let time_step = self.or_default("run.time_step", r.time_step);
         let output_interval = match r.output_interval {
             Some(v) => v,
@@ -310,13 +336,26 @@ impl Validator {
         run.validate(&mut c);
         self.absorb(c);
         let vehicle = vehicle?;
-        self.problems.is_empty().then_some(Scenario {
+        let mut scenario = Scenario {
             name,
             guideway,
             vehicle,
             motion,
             run,
-        })
+        };
+        if auto && self.problems.is_empty() {
+            match scenario.auto_duration() {
+                Some(d) => {
+                    scenario.run.duration = d;
+                    self.used_default("run.duration", &format!("{d} (\"auto\")"));
+                }
+                None => self.bad(
+                    "run.duration",
+                    "\"auto\" runs until the vehicle has left the guideway, which it never does here (motion.speed = 0 or the guideway is not ahead): give the duration in s",
+                ),
+            }
+        }
+        self.problems.is_empty().then_some(scenario)
     }
 
     pub fn ride(&mut self, raw: Option<RawRide>, base: &std::path::Path) -> RideSettings {

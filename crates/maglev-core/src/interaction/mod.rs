@@ -27,7 +27,7 @@ use crate::guideway::{Guideway, Location};
 use crate::levitation::{Levitation, MagnetBank};
 use crate::motion::SpeedProfile;
 use crate::solver::{ConnectorLaw, ConnectorLaws, CoupledSystem, Force, SpringDamper};
-use crate::vehicle::{MaglevVehicle, PointForce};
+use crate::vehicle::{MaglevVehicle, PointForce, Vehicle};
 pub use surface::{Flat, Rail, SurfaceProfile};
 
 /// A magnet's load points: offsets from the reference point and weights (sum 1).
@@ -76,6 +76,18 @@ impl MagnetPoints {
     /// Mean offset of the points from the reference point (m).
     pub fn centre(&self) -> f64 {
         self.offsets.iter().sum::<f64>() / self.offsets.len() as f64
+    }
+}
+
+/// Offsets from the reference point of every load point of `vehicle` (m, positive ahead): the
+/// forces, the sprung mass's contact, or each magnet's points (see [`MagnetPoints::of`]).
+pub fn load_offsets(vehicle: &Vehicle) -> Vec<f64> {
+    match vehicle {
+        Vehicle::MovingForce(forces) => forces.iter().map(|f| f.offset).collect(),
+        Vehicle::SprungMass(_) => vec![0.0],
+        Vehicle::Maglev(v, lev) => (0..v.magnets.len())
+            .flat_map(|j| MagnetPoints::of(v, j, lev).offsets)
+            .collect(),
     }
 }
 
@@ -212,6 +224,15 @@ impl Interaction {
             Coupling::Magnets { magnets, .. } => magnets,
             _ => &[],
         }
+    }
+
+    /// The rear-most and front-most offsets of the load points from the reference point (m).
+    pub fn offset_range(&self) -> (f64, f64) {
+        self.offsets
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &o| {
+                (a.min(o), b.max(o))
+            })
     }
 
     /// The levitation surface's elevation (m, up) and slope (-) on `rail` at `x` (m).

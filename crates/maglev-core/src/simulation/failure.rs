@@ -19,8 +19,8 @@ pub struct Failure {
     pub magnet: Option<usize>,
     /// What failed: `"gap"`, `"current"`, `"state"` (non-finite) or `"convergence"`.
     pub quantity: &'static str,
-    /// Value of that quantity when the run stopped (m for a gap, A for a current, N for a
-    /// force residual; NaN when not finite).
+    /// Value of that quantity when the run stopped, as the reason states it first (m for a
+    /// gap, A for a current, N for a force residual; NaN when not finite).
     pub value: f64,
     /// What happened, naming the magnet, where it is on the guideway and the quantity.
     pub reason: String,
@@ -95,12 +95,15 @@ pub(crate) fn step_failure(model: &Model, e: &StepError, t: f64) -> Failure {
         StepError::NotConverged {
             iterations, residual, ..
         } if r[j] + rdot[j] * sys.dt() < 0.1 * g0 => (
+            // The value is the last gap known (the one the text gives first), not the
+            // extrapolation.
             "gap",
-            r[j] + rdot[j] * sys.dt(),
+            r[j],
             format!(
-                "air gap closing (gap = {:.4} mm at the last converged step, closing at {:.1} mm/s, below a tenth of the nominal gap at this step): the magnet strikes the guideway and its force diverges (no convergence in {iterations} Newton iterations, force residual {residual:.4e} N)",
+                "air gap closing (gap = {:.4} mm at the last converged step, closing at {:.1} mm/s, heading for {:.4} mm at this step, below a tenth of the nominal gap): the magnet strikes the guideway and its force diverges (no convergence in {iterations} Newton iterations, force residual {residual:.4e} N)",
                 r[j] * 1e3,
-                -rdot[j] * 1e3
+                -rdot[j] * 1e3,
+                (r[j] + rdot[j] * sys.dt()) * 1e3
             ),
         ),
         StepError::NotConverged {

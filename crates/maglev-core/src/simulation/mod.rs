@@ -19,7 +19,7 @@ pub mod summary;
 
 pub use failure::Failure;
 pub use recorder::{Record, Recorder};
-pub use summary::{static_midspan_deflections, SpanSummary, Summary};
+pub use summary::{place, static_midspan_deflections, Peak, SpanSummary, Summary};
 
 use crate::model::Model;
 use crate::solver::kernels::Simd;

@@ -7,6 +7,23 @@ use crate::guideway::Structure;
 use crate::model::{Channel, Model, Quantity};
 use crate::vehicle::PointForce;
 
+/// Where and when an extreme value of a run happened.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Peak {
+    /// The value (m/s^2 for an acceleration, m for a gap).
+    pub value: f64,
+    /// Simulated time (s).
+    pub time: f64,
+    /// Position of the vehicle's reference point (m).
+    pub position: f64,
+    /// Where the vehicle was: `"span k"` (its reference point on span k, every load point on
+    /// the guideway), `"entering the guideway"`, `"leaving the guideway"`, `"approach"` or
+    /// `"past the guideway"` (see [`place`]).
+    pub place: String,
+    /// The magnet (from 1), for a gap.
+    pub magnet: Option<usize>,
+}
+
 /// Per-span figures of a run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SpanSummary {
@@ -16,8 +33,12 @@ pub struct SpanSummary {
     pub midspan_min_deflection: f64,
     /// Largest static mid-span deflection under the same loads at any vehicle position (m).
     pub static_midspan_deflection: f64,
-    /// Dynamic amplification factor `midspan_max_deflection / static_midspan_deflection`.
+    /// Dynamic amplification factor `midspan_max_deflection / static_midspan_deflection`; NaN
+    /// unless the whole vehicle crossed the span during the run (a DAF of a span not crossed,
+    /// or of a vehicle at rest, means nothing).
     pub dynamic_amplification: f64,
+    /// Whether every load point of the vehicle passed the span's far end during the run.
+    pub crossed: bool,
 }
 
 /// Scalar results of a run.
@@ -31,6 +52,12 @@ pub struct Summary {
     pub max_abs_body_accel: Option<f64>,
     /// Smallest and largest air gap over all magnets (m), for a maglev.
     pub gap_range: Option<(f64, f64)>,
+    /// Where the largest |body acceleration| happened.
+    pub max_abs_body_accel_at: Option<Peak>,
+    /// Where the smallest and the largest gap happened.
+    pub min_gap_at: Option<Peak>,
+    /// Where the largest gap happened.
+    pub max_gap_at: Option<Peak>,
     /// Number of time steps taken.
     pub steps: u64,
     /// Settings that make the results suspect ([`diagnostics::warnings`]).
@@ -50,6 +77,15 @@ pub(crate) struct Extremes {
     /// Columns of the gaps and their range.
     gaps: Vec<usize>,
     gap_range: (f64, f64),
+    /// Columns of time and position; `(time, position, magnet)` of the peak acceleration and of
+    /// the smallest and largest gap (the first row that reached each).
+    time: usize,
+    position: usize,
+    accel_at: (f64, f64),
+    min_gap_at: (f64, f64, usize),
+    max_gap_at: (f64, f64, usize),
+    /// Position of the reference point in the last row.
+    last_position: f64,
 }
 
 impl Extremes {
@@ -68,6 +104,12 @@ impl Extremes {
             max_abs_accel: 0.0,
             gaps: cols(Quantity::Gap),
             gap_range: (f64::INFINITY, f64::NEG_INFINITY),
+            time: cols(Quantity::Time).first().copied().unwrap_or(0),
+            position: cols(Quantity::Position).first().copied().unwrap_or(0),
+            accel_at: (f64::NAN, f64::NAN),
+            min_gap_at: (f64::NAN, f64::NAN, 0),
+            max_gap_at: (f64::NAN, f64::NAN, 0),
+            last_position: f64::NAN,
         }
     }
 
@@ -77,11 +119,22 @@ impl Extremes {
             *h = h.max(row[c]);
             *l = l.min(row[c]);
         }
+        let at = (row[self.time], row[self.position]);
+        self.last_position = at.1;
         if let Some(c) = self.accel {
+            if row[c].abs() > self.max_abs_accel || self.accel_at.0.is_nan() {
+                self.accel_at = at;
+            }
             self.max_abs_accel = self.max_abs_accel.max(row[c].abs());
         }
-        for &c in &self.gaps {
+        for (j, &c) in self.gaps.iter().enumerate() {
             let r = &mut self.gap_range;
+            if row[c] < r.0 {
+                self.min_gap_at = (at.0, at.1, j);
+            }
+            if row[c] > r.1 {
+                self.max_gap_at = (at.0, at.1, j);
+            }
             *r = (r.0.min(row[c]), r.1.max(row[c]));
         }
     }
@@ -89,26 +142,67 @@ impl Extremes {
     /// The summary of a run of `model` whose rows these are.
     pub fn summary(&self, model: &Model) -> Summary {
         let stat = static_midspan_deflections(model);
+        let (rear, _) = model.interaction().offset_range();
         let spans = (0..self.spans.len())
             .map(|k| {
                 let (max, min) = (self.hi[k], self.lo[k]);
+                let sp = &model.guideway.spans[k];
+                let crossed = self.last_position + rear >= sp.start + sp.length;
                 SpanSummary {
                     midspan_max_deflection: max,
                     midspan_min_deflection: min,
                     static_midspan_deflection: stat[k],
-                    dynamic_amplification: if stat[k] > 0.0 { max / stat[k] } else { f64::NAN },
+                    dynamic_amplification: if stat[k] > 0.0 && crossed {
+                        max / stat[k]
+                    } else {
+                        f64::NAN
+                    },
+                    crossed,
                 }
             })
             .collect();
+        let peak = |value: f64, (time, position): (f64, f64), magnet: Option<usize>| Peak {
+            value,
+            time,
+            position,
+            place: place(model, position),
+            magnet,
+        };
+        let has_gaps = !self.gaps.is_empty();
+        let (mg, xg) = (self.min_gap_at, self.max_gap_at);
         let sys = model.system();
         Summary {
             simulated_time: sys.time(),
             spans,
             max_abs_body_accel: self.accel.map(|_| self.max_abs_accel),
-            gap_range: (!self.gaps.is_empty()).then_some(self.gap_range),
+            gap_range: has_gaps.then_some(self.gap_range),
+            max_abs_body_accel_at: self.accel.map(|_| peak(self.max_abs_accel, self.accel_at, None)),
+            min_gap_at: has_gaps.then(|| peak(self.gap_range.0, (mg.0, mg.1), Some(mg.2 + 1))),
+            max_gap_at: has_gaps.then(|| peak(self.gap_range.1, (xg.0, xg.1), Some(xg.2 + 1))),
             steps: sys.steps(),
             warnings: diagnostics::warnings(model),
         }
+    }
+}
+
+/// Where the vehicle is with its reference point at `position` (m): `"approach"` or `"past the
+/// guideway"` when every load point is off it, `"entering the guideway"` or `"leaving the
+/// guideway"` when some are, else `"span k"` (from 1) of the reference point.
+pub fn place(model: &Model, position: f64) -> String {
+    let (rear, front) = model.interaction().offset_range();
+    let end = model.guideway.total_length();
+    let (x0, x1) = (position + rear, position + front);
+    if x1 < 0.0 {
+        "approach".into()
+    } else if x0 > end {
+        "past the guideway".into()
+    } else if x0 < 0.0 {
+        "entering the guideway".into()
+    } else if x1 > end {
+        "leaving the guideway".into()
+    } else {
+        let span = model.guideway.locate(position).map_or(0, |l| l.span);
+        format!("span {}", span + 1)
     }
 }
 

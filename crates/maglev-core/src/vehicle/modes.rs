@@ -6,11 +6,18 @@ use crate::levitation::OperatingPoint;
 use nalgebra::DMatrix;
 use std::f64::consts::PI;
 
-/// One undamped mode of the linearised vehicle.
+/// One mode of the linearised vehicle: its undamped natural frequency and, from the damped
+/// closed-loop system, the damped frequency and damping ratio of the same mode.
 #[derive(Debug, Clone, PartialEq)]
 pub struct VehicleMode {
-    /// Natural frequency (Hz).
+    /// Undamped natural frequency (Hz): the eigenvalue problem `K phi = w^2 M phi`.
     pub frequency_hz: f64,
+    /// Damped frequency `|Im lambda| / 2 pi` (Hz) of the damped closed-loop eigenvalue paired
+    /// with this mode (the one whose shape matches best); 0 for an overdamped mode, NaN when
+    /// the damped eigenvalues could not be computed.
+    pub damped_frequency_hz: f64,
+    /// Damping ratio `-Re lambda / |lambda|` (-) of that eigenvalue.
+    pub damping_ratio: f64,
     /// `heave`, `pitch`, `roll` for the three body-dominated modes; otherwise what dominates
     /// (`bogie 1 pitch`, `magnets`, ...).
     pub label: String,
@@ -18,9 +25,7 @@ pub struct VehicleMode {
     pub body_energy: [f64; 3],
 }
 
-/// Iteration budget of the eigenvalue solvers: nalgebra's default is unbounded, which loops
-/// forever on matrices with extreme entries.
-const MAX_EIGEN_ITERATIONS: usize = 10_000;
+use crate::linear::{eigen_pairs, MAX_EIGEN_ITERATIONS};
 
 /// Vehicle modes and the closed-loop stability verdict.
 #[derive(Debug, Clone, PartialEq)]
@@ -67,18 +72,18 @@ pub fn vehicle_modes(v: &MaglevVehicle, mats: &VehicleMatrices, ops: &[Operating
     let Some(eig) = nalgebra::SymmetricEigen::try_new(ks, f64::EPSILON, MAX_EIGEN_ITERATIONS) else {
         return unknown;
     };
-    let mut modes: Vec<(f64, Vec<f64>)> = (0..n)
+    let mut modes: Vec<(f64, Vec<f64>, Vec<f64>)> = (0..n)
         .map(|i| {
             let w2 = eig.eigenvalues[i];
             let y = eig.eigenvectors.column(i);
             // kinetic-energy shares: (M^1/2 phi)_i^2 = y_i^2
             let e: Vec<f64> = y.iter().map(|v| v * v).collect();
-            (w2.max(0.0).sqrt() / (2.0 * PI), e)
+            (w2.max(0.0).sqrt() / (2.0 * PI), e, y.iter().copied().collect())
         })
         .collect();
     modes.sort_by(|a, b| a.0.total_cmp(&b.0));
     let bd = v.body_dof();
-    let mut labels: Vec<String> = modes.iter().map(|(_, e)| dominant(v, e)).collect();
+    let mut labels: Vec<String> = modes.iter().map(|(_, e, _)| dominant(v, e)).collect();
     for (q, name) in ["heave", "pitch", "roll"].iter().enumerate() {
         // The mode with the largest share in this body DOF, if the body dominates it.
         if let Some((i, _)) = modes
@@ -93,11 +98,13 @@ pub fn vehicle_modes(v: &MaglevVehicle, mats: &VehicleMatrices, ops: &[Operating
             }
         }
     }
-    let out = modes
+    let mut out: Vec<VehicleMode> = modes
         .iter()
         .zip(labels)
-        .map(|((f, e), label)| VehicleMode {
+        .map(|((f, e, _), label)| VehicleMode {
             frequency_hz: *f,
+            damped_frequency_hz: f64::NAN,
+            damping_ratio: f64::NAN,
             label,
             body_energy: [e[bd], e[bd + 1], e[bd + 2]],
         })
@@ -112,13 +119,14 @@ pub fn vehicle_modes(v: &MaglevVehicle, mats: &VehicleMatrices, ops: &[Operating
             a[(n + i, n + j)] = -minv[i] * c[(i, j)];
         }
     }
-    let Some(schur) = nalgebra::Schur::try_new(a, f64::EPSILON, MAX_EIGEN_ITERATIONS) else {
+    let Some(schur) = nalgebra::Schur::try_new(a.clone(), f64::EPSILON, MAX_EIGEN_ITERATIONS) else {
         return VehicleModes {
             modes: out,
             ..unknown
         };
     };
     let ev = schur.complex_eigenvalues();
+    pair_damped(&mut out, &modes, &a, &s);
     let max_re = ev.iter().map(|z| z.re).fold(f64::NEG_INFINITY, f64::max);
     let scale = ev.iter().map(|z| z.norm()).fold(0.0f64, f64::max);
     VehicleModes {
@@ -148,4 +156,38 @@ fn dominant(v: &MaglevVehicle, e: &[f64]) -> String {
         }
     }
     best.0
+}
+
+/// Give each undamped mode the damped closed-loop eigenvalue whose shape matches it best (the
+/// modal assurance criterion in mass-weighted coordinates `y = M^1/2 u`), each eigenvalue used
+/// once, modes taken in ascending frequency.
+fn pair_damped(out: &mut [VehicleMode], undamped: &[(f64, Vec<f64>, Vec<f64>)], a: &DMatrix<f64>, s: &[f64]) {
+    let n = undamped.len();
+    let Some(pairs) = eigen_pairs(a) else { return };
+    // One of each conjugate pair (and the real roots), with the displacement part weighted.
+    let candidates: Vec<(f64, f64, Vec<nalgebra::Complex<f64>>)> = pairs
+        .iter()
+        .filter(|p| p.value.im >= 0.0)
+        .map(|p| {
+            let y: Vec<_> = (0..n).map(|i| p.vector[i] / s[i]).collect();
+            (p.frequency_hz(), p.damping_ratio(), y)
+        })
+        .collect();
+    let mut used = vec![false; candidates.len()];
+    for (mode, (_, _, y)) in out.iter_mut().zip(undamped) {
+        let mac = |c: &[nalgebra::Complex<f64>]| {
+            let dot: nalgebra::Complex<f64> = c.iter().zip(y).map(|(ci, yi)| ci * *yi).sum();
+            let cc: f64 = c.iter().map(|ci| ci.norm_sqr()).sum();
+            let yy: f64 = y.iter().map(|yi| yi * yi).sum();
+            dot.norm_sqr() / (cc * yy).max(1e-300)
+        };
+        let best = (0..candidates.len())
+            .filter(|&k| !used[k])
+            .max_by(|&i, &j| mac(&candidates[i].2).total_cmp(&mac(&candidates[j].2)));
+        if let Some(k) = best {
+            used[k] = true;
+            mode.damped_frequency_hz = candidates[k].0;
+            mode.damping_ratio = candidates[k].1;
+        }
+    }
 }
