@@ -17,6 +17,7 @@
 //! other spans the route has.
 
 pub mod beam;
+pub mod profile;
 
 use crate::problem::{Checker, Problem};
 use nalgebra::{DMatrix, DVector};

@@ -1,0 +1,451 @@
+//! A random realisation of a target spectrum over the route, by the spectral representation.
+//!
+//! **The sum.** Over the band `[Omega_lo, Omega_hi] = [2 pi / wavelength_max,
+//! 2 pi / wavelength_min]` the profile of one rail is
+//!
+//! ```text
+//! h(x) = scale * sum_k A_k cos(Omega_k x + phi_k),   h'(x) = -scale * sum_k A_k Omega_k sin(Omega_k x + phi_k)
+//! ```
+//!
+//! on the lines `Omega_k = k dOmega`, `dOmega = 2 pi / P`, whose cells `[Omega_k - dOmega/2,
+//! Omega_k + dOmega/2]` meet the band; `A_k = sqrt(2 integral S dOmega)` over the part of the
+//! cell inside the band (3-point Gauss-Legendre), so that the variance `sum A_k^2 / 2` is the
+//! band integral of `S` (times `scale^2`) and each line carries the power of its cell. The
+//! phases `phi_k` are independent and uniform on `[0, 2 pi)`; the amplitudes are not random
+//! (every realisation has exactly the target variance over a period).
+//!
+//! **Period and grid.** The sum is periodic with period `P = max(32 wavelength_max,
+//! route length + wavelength_max)`: at least 32 lines per octave at the long-wave end of the band
+//! (8 in its lowest third-octave), and the route never meets its own repetition. Phases refer to
+//! `x = 0` (the first support), so a longer approach with the same `P` leaves the profile
+//! where both are defined unchanged. The sum is evaluated by one complex inverse FFT of `N`
+//! points (the smallest `2^a 3^b 5^c` with `P / N <= wavelength_min / 16`; elevation in the
+//! real part, slope in the imaginary part, both from the same lines), with rustfft's scalar
+//! planner, so that the result does not depend on the CPU's SIMD features. Only the grid
+//! points covering the route are kept.
+//!
+//! **Between grid points** the elevation is the cubic Hermite interpolant of the elevations and
+//! slopes at the two neighbouring points and the slope is its derivative: O(1), no allocation.
+//! At `wavelength_min` (16 points per wavelength) this reproduces a sine to about 1e-4 of its
+//! amplitude (elevation) and 3e-3 (slope); longer waves much better. Outside the route the
+//! elevation is held at the end value, with zero slope.
+//!
+//! **Seed.** ChaCha8 keyed by the seed's 8 little-endian bytes followed by 24 zero bytes; the
+//! left rail (and both rails when identical) uses stream 0, the right rail stream 1. Each line,
+//! in ascending order, takes one 64-bit word: `phi = 2 pi (word >> 11) 2^-53`. Sines and cosines
+//! of the phases are libm's, so the same seed gives the same bits on every machine and at
+//! every thread count (the FFT's twiddles are the platform's `sin`/`cos`, identical across
+//! x86-64 Linux builds).
+//!
+//! **Sides.** `identical`: both rails share one profile (no roll excitation).
+//! `independent`: the two rails are independent realisations of the same spectrum (streams 0
+//! and 1), coherence zero at every wavelength. This is the one model that applies to every
+//! spectrum (built-in, power law or table); it keeps each rail's PSD equal to the target, so a
+//! rail compares directly with a measured one; and it gives the largest roll excitation for a
+//! given rail roughness (cross-level `h_L - h_R` has PSD `2 S`, the centre-line mean `S / 2`),
+//! a conservative bound for roll. Real rails on one beam are partly coherent at long
+//! wavelengths; the German cross-level spectrum is not used, because it is defined for one
+//! track's gauge and for the German formulas only.
+
+use std::f64::consts::PI;
+
+use chacha20::rand_core::{Rng, SeedableRng};
+use chacha20::ChaCha8Rng;
+use rustfft::num_complex::Complex64;
+use rustfft::FftPlannerScalar;
+
+use super::spectra::Spectrum;
+use crate::interaction::{Rail, SurfaceProfile};
+use crate::problem::Problem;
+
+/// Grid points per `wavelength_min`.
+pub const POINTS_PER_MIN_WAVELENGTH: f64 = 16.0;
+/// The period is at least this many `wavelength_max`.
+pub const PERIODS_PER_MAX_WAVELENGTH: f64 = 32.0;
+/// Most FFT points of one realisation (2^22: 64 MiB of complex buffer).
+pub const MAX_GRID_POINTS: usize = 1 << 22;
+
+/// Default `wavelength_min` (m): the usual lower end of the FRA band.
+pub const DEFAULT_WAVELENGTH_MIN: f64 = 1.5;
+/// Default `wavelength_max` (m): the usual upper end of the FRA band.
+pub const DEFAULT_WAVELENGTH_MAX: f64 = 300.0;
+
+/// How the left and right rails' random profiles relate (see the module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Sides {
+    /// Both rails have the same profile.
+    #[default]
+    Identical,
+    /// Independent realisations of the same spectrum: coherence zero.
+    Independent,
+}
+
+impl Sides {
+    /// Values of the `sides` key.
+    pub const NAMES: [&'static str; 2] = ["identical", "independent"];
+
+    /// The side model called `name` (`"identical"` or `"independent"`).
+    pub fn from_name(name: &str) -> Option<Self> {
+        match name {
+            "identical" => Some(Sides::Identical),
+            "independent" => Some(Sides::Independent),
+            _ => None,
+        }
+    }
+}
+
+/// The random irregularity of `[guideway.irregularity]`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Irregularity {
+    /// Target one-sided PSD of each rail.
+    pub spectrum: Spectrum,
+    /// Seed of the random phases.
+    pub seed: u64,
+    /// Shortest wavelength kept (m).
+    pub wavelength_min: f64,
+    /// Longest wavelength kept (m).
+    pub wavelength_max: f64,
+    /// Amplitude factor (-): the PSD is multiplied by its square.
+    pub scale: f64,
+    /// Left and right rails identical or independent.
+    pub sides: Sides,
+}
+
+impl Irregularity {
+    /// `spectrum` with `seed`, the default band ([`DEFAULT_WAVELENGTH_MIN`] to
+    /// [`DEFAULT_WAVELENGTH_MAX`]), scale 1 and identical sides.
+    pub fn new(spectrum: Spectrum, seed: u64) -> Self {
+        Self {
+            spectrum,
+            seed,
+            wavelength_min: DEFAULT_WAVELENGTH_MIN,
+            wavelength_max: DEFAULT_WAVELENGTH_MAX,
+            scale: 1.0,
+            sides: Sides::Identical,
+        }
+    }
+
+    /// The band `[Omega_lo, Omega_hi]` (rad/m).
+    pub fn band(&self) -> (f64, f64) {
+        (2.0 * PI / self.wavelength_max, 2.0 * PI / self.wavelength_min)
+    }
+
+    /// The PSD a realisation has on each rail (m^2/(rad/m)) at `omega` (rad/m): `scale^2 S`
+    /// inside the band, zero outside.
+    pub fn target_psd(&self, omega: f64) -> f64 {
+        let (lo, hi) = self.band();
+        if omega >= lo && omega <= hi {
+            self.scale * self.scale * self.spectrum.psd(omega)
+        } else {
+            0.0
+        }
+    }
+
+    /// Variance of each rail's profile (m^2): `scale^2` times the band integral of `S`.
+    pub fn target_variance(&self) -> f64 {
+        let (lo, hi) = self.band();
+        self.scale * self.scale * self.spectrum.band_integral(lo, hi)
+    }
+}
+
+/// One realisation over the route: elevation and slope on a uniform grid, cubic Hermite
+/// between grid points.
+#[derive(Debug, Clone)]
+pub struct RandomProfile {
+    /// Grid index of the first kept point: point `i` is at `x = (first + i) dx`.
+    first: i64,
+    dx: f64,
+    inv_dx: f64,
+    /// Left rail (both rails when identical): `[elevation (m), slope * dx (m)]` per point.
+    left: Vec<[f64; 2]>,
+    /// Right rail when independent.
+    right: Option<Vec<[f64; 2]>>,
+    period: f64,
+    lines: usize,
+}
+
+impl RandomProfile {
+    /// A realisation of `irr` covering `x_range = (x_start, x_end)` (m), approaches included.
+    ///
+    /// # Errors
+    /// A [`Problem`] on `guideway.irregularity.wavelength_min` when the grid would need more
+    /// than [`MAX_GRID_POINTS`] points, or on `guideway` for an empty or non-finite range.
+    /// The irregularity itself is checked by [`super::ProfileSpec::validate`].
+    pub fn generate(irr: &Irregularity, x_range: (f64, f64)) -> Result<Self, Problem> {
+        let (x0, x1) = x_range;
+        if !(x0.is_finite() && x1.is_finite() && x1 >= x0) {
+            return Err(Problem {
+                key: "guideway".into(),
+                reason: format!("the route range [{x0}, {x1}] m for the surface profile is not an interval"),
+            });
+        }
+        let (lmin, lmax) = (irr.wavelength_min, irr.wavelength_max);
+        let period = (PERIODS_PER_MAX_WAVELENGTH * lmax).max(x1 - x0 + lmax);
+        let wanted = (POINTS_PER_MIN_WAVELENGTH * period / lmin).ceil();
+        if !(wanted <= MAX_GRID_POINTS as f64) {
+            return Err(Problem {
+                key: "guideway.irregularity.wavelength_min".into(),
+                reason: format!(
+                    "{lmin} m over a period of {period:.0} m (route plus approaches, at least {PERIODS_PER_MAX_WAVELENGTH} wavelength_max) needs {wanted:.0} grid points, more than {MAX_GRID_POINTS}: raise wavelength_min, lower wavelength_max or shorten the route"
+                ),
+            });
+        }
+        let n = fast_fft_size(wanted as usize);
+        let dx = period / n as f64;
+        let d_omega = 2.0 * PI / period;
+        let (lo, hi) = irr.band();
+        // Lines whose cells meet the band, with the band's power in each cell.
+        let k_lo = ((lo / d_omega).round() as usize).max(1);
+        let k_hi = (hi / d_omega).round() as usize;
+        let mut amplitudes = Vec::with_capacity(k_hi.saturating_sub(k_lo) + 1);
+        for k in k_lo..=k_hi {
+            let w = k as f64 * d_omega;
+            let (a, b) = ((w - 0.5 * d_omega).max(lo), (w + 0.5 * d_omega).min(hi));
+            let power = if b > a {
+                gauss_legendre_3(|o| irr.spectrum.psd(o), a, b)
+            } else {
+                0.0
+            };
+            amplitudes.push((k, irr.scale * (2.0 * power).sqrt()));
+        }
+        let first = (x0 / dx).floor() as i64 - 1;
+        let count = ((x1 / dx).ceil() as i64 + 1 - first + 1) as usize;
+        let rail = |stream: u64| realise(&amplitudes, irr.seed, stream, n, d_omega, dx, first, count);
+        let left = rail(0);
+        let right = (irr.sides == Sides::Independent).then(|| rail(1));
+        Ok(Self {
+            first,
+            dx,
+            inv_dx: 1.0 / dx,
+            left,
+            right,
+            period,
+            lines: amplitudes.len(),
+        })
+    }
+
+    /// Grid spacing (m).
+    pub fn spacing(&self) -> f64 {
+        self.dx
+    }
+
+    /// Period of the underlying sum (m).
+    pub fn period(&self) -> f64 {
+        self.period
+    }
+
+    /// Number of spectral lines in the band.
+    pub fn lines(&self) -> usize {
+        self.lines
+    }
+
+    /// The grid points kept: `(x (m), elevation (m), slope (-))` of `rail` (Centre: the mean).
+    pub fn grid(&self, rail: Rail) -> Vec<(f64, f64, f64)> {
+        (0..self.left.len())
+            .map(|i| {
+                let x = (self.first + i as i64) as f64 * self.dx;
+                let node = |v: &[[f64; 2]]| (v[i][0], v[i][1] * self.inv_dx);
+                let (e, s) = match (rail, &self.right) {
+                    (Rail::Right, Some(r)) => node(r),
+                    (Rail::Centre, Some(r)) => {
+                        let (a, b) = (node(&self.left), node(r));
+                        (0.5 * (a.0 + b.0), 0.5 * (a.1 + b.1))
+                    }
+                    _ => node(&self.left),
+                };
+                (x, e, s)
+            })
+            .collect()
+    }
+
+    #[inline]
+    fn hermite(&self, nodes: &[[f64; 2]], x: f64) -> (f64, f64) {
+        let u = x * self.inv_dx - self.first as f64;
+        let last = nodes.len() - 1;
+        // NaN falls here too.
+        if !(u > 0.0) {
+            return (nodes[0][0], 0.0);
+        }
+        if u >= last as f64 {
+            return (nodes[last][0], 0.0);
+        }
+        let j = u as usize;
+        let t = u - j as f64;
+        let ([e0, d0], [e1, d1]) = (nodes[j], nodes[j + 1]);
+        let (t2, t3) = (t * t, t * t * t);
+        let e = (2.0 * t3 - 3.0 * t2 + 1.0) * e0
+            + (t3 - 2.0 * t2 + t) * d0
+            + (3.0 * t2 - 2.0 * t3) * e1
+            + (t3 - t2) * d1;
+        let de = (6.0 * t2 - 6.0 * t) * (e0 - e1) + (3.0 * t2 - 4.0 * t + 1.0) * d0 + (3.0 * t2 - 2.0 * t) * d1;
+        (e, de * self.inv_dx)
+    }
+}
+
+impl SurfaceProfile for RandomProfile {
+    #[inline]
+    fn at(&self, rail: Rail, x: f64) -> (f64, f64) {
+        match (rail, &self.right) {
+            (Rail::Right, Some(r)) => self.hermite(r, x),
+            (Rail::Centre, Some(r)) => {
+                let (a, b) = (self.hermite(&self.left, x), self.hermite(r, x));
+                (0.5 * (a.0 + b.0), 0.5 * (a.1 + b.1))
+            }
+            _ => self.hermite(&self.left, x),
+        }
+    }
+}
+
+/// The grid points `first .. first + count` (indices modulo `n`) of one rail's sum:
+/// `[elevation, slope * dx]`.
+#[allow(clippy::too_many_arguments)]
+fn realise(
+    amplitudes: &[(usize, f64)],
+    seed: u64,
+    stream: u64,
+    n: usize,
+    d_omega: f64,
+    dx: f64,
+    first: i64,
+    count: usize,
+) -> Vec<[f64; 2]> {
+    let mut key = [0u8; 32];
+    key[..8].copy_from_slice(&seed.to_le_bytes());
+    let mut rng = ChaCha8Rng::from_seed(key);
+    rng.set_stream(stream);
+    // z_j = h_j + i h'_j: the two-sided spectra of the real h and h' combined as H + i H'.
+    let mut z = vec![Complex64::new(0.0, 0.0); n];
+    for &(k, a) in amplitudes {
+        let phi = 2.0 * PI * ((rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64));
+        let (s, c) = libm::sincos(phi);
+        let ck = Complex64::new(a * c, a * s);
+        let w = k as f64 * d_omega;
+        z[k] += ck * (0.5 * (1.0 - w));
+        z[n - k] += ck.conj() * (0.5 * (1.0 + w));
+    }
+    let fft = FftPlannerScalar::<f64>::new().plan_fft_inverse(n);
+    fft.process(&mut z);
+    (0..count)
+        .map(|i| {
+            let j = (first + i as i64).rem_euclid(n as i64) as usize;
+            [z[j].re, z[j].im * dx]
+        })
+        .collect()
+}
+
+/// The smallest `2^a 3^b 5^c >= m`.
+fn fast_fft_size(m: usize) -> usize {
+    let m = m.max(1);
+    let mut best = m.next_power_of_two();
+    let mut p5 = 1usize;
+    while p5 < best {
+        let mut p35 = p5;
+        while p35 < best {
+            let mut v = p35;
+            while v < m {
+                v *= 2;
+            }
+            best = best.min(v);
+            p35 *= 3;
+        }
+        p5 *= 5;
+    }
+    best
+}
+
+/// 3-point Gauss-Legendre quadrature of `f` over `[a, b]`.
+fn gauss_legendre_3(f: impl Fn(f64) -> f64, a: f64, b: f64) -> f64 {
+    let (m, h) = (0.5 * (a + b), 0.5 * (b - a));
+    let x = 0.774_596_669_241_483_4 * h;
+    h * (8.0 * f(m) + 5.0 * (f(m - x) + f(m + x))) / 9.0
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fast_sizes_are_5_smooth_and_minimal() {
+        let smooth = |mut v: usize| {
+            for p in [2, 3, 5] {
+                while v % p == 0 {
+                    v /= p;
+                }
+            }
+            v == 1
+        };
+        for m in 1..2000 {
+            let n = fast_fft_size(m);
+            assert!(n >= m && smooth(n), "{m} -> {n}");
+            assert!((m..n).all(|v| !smooth(v)), "{m} -> {n}");
+        }
+        assert_eq!(fast_fft_size(102_400), 102_400);
+    }
+
+    fn irr(sides: Sides) -> Irregularity {
+        Irregularity {
+            wavelength_min: 2.0,
+            wavelength_max: 50.0,
+            sides,
+            ..Irregularity::new(Spectrum::GermanHigh, 7)
+        }
+    }
+
+    /// At a grid point the interpolant returns the grid values; between points its slope is
+    /// the derivative of its elevation (central differences).
+    #[test]
+    fn hermite_reproduces_grid_and_is_consistent() {
+        let p = RandomProfile::generate(&irr(Sides::Independent), (-20.0, 100.0)).unwrap();
+        for rail in [Rail::Left, Rail::Right, Rail::Centre] {
+            let grid = p.grid(rail);
+            for &(x, e, s) in grid.iter().skip(1).step_by(37).take(30) {
+                let (ea, sa) = p.at(rail, x);
+                assert!((ea - e).abs() <= 1e-12 * e.abs().max(1e-6), "{x}");
+                assert!((sa - s).abs() <= 1e-9 * s.abs().max(1e-6), "{x}");
+            }
+            let h = 1e-5;
+            for i in 0..200 {
+                let x = -19.0 + 0.5937 * i as f64;
+                let (_, s) = p.at(rail, x);
+                let fd = (p.at(rail, x + h).0 - p.at(rail, x - h).0) / (2.0 * h);
+                assert!((fd - s).abs() < 1e-6 * s.abs().max(1e-4), "{x}: {fd} vs {s}");
+            }
+        }
+    }
+
+    /// The grid slope is the derivative of the grid elevation: a high-order central difference
+    /// of the grid elevations matches it to the truncation error of the difference.
+    #[test]
+    fn grid_slope_is_derivative_of_elevation() {
+        let p = RandomProfile::generate(&irr(Sides::Identical), (0.0, 200.0)).unwrap();
+        let g = p.grid(Rail::Left);
+        let dx = p.spacing();
+        let (mut err, mut scale) = (0.0f64, 0.0f64);
+        for i in 3..g.len() - 3 {
+            let e = |k: usize| g[k].1;
+            let fd = (45.0 * (e(i + 1) - e(i - 1)) - 9.0 * (e(i + 2) - e(i - 2)) + (e(i + 3) - e(i - 3)))
+                / (60.0 * dx);
+            err = err.max((fd - g[i].2).abs());
+            scale = scale.max(g[i].2.abs());
+        }
+        assert!(err < 1e-3 * scale, "{err} vs {scale}");
+    }
+
+    /// Outside the route the elevation is held and the slope is zero.
+    #[test]
+    fn held_outside_the_route() {
+        let p = RandomProfile::generate(&irr(Sides::Identical), (0.0, 100.0)).unwrap();
+        let g = p.grid(Rail::Left);
+        assert_eq!(p.at(Rail::Left, -1e3), (g[0].1, 0.0));
+        assert_eq!(p.at(Rail::Left, 1e6), (g[g.len() - 1].1, 0.0));
+        assert_eq!(p.at(Rail::Left, f64::NAN), (g[0].1, 0.0));
+    }
+
+    #[test]
+    fn too_fine_a_grid_is_refused() {
+        let mut i = irr(Sides::Identical);
+        i.wavelength_min = 1e-3;
+        let e = RandomProfile::generate(&i, (0.0, 100.0)).unwrap_err();
+        assert_eq!(e.key, "guideway.irregularity.wavelength_min");
+    }
+}
