@@ -30,6 +30,7 @@
 
 use std::f64::consts::PI;
 
+use super::Knots;
 use crate::interaction::{Rail, SurfaceProfile};
 
 /// A value at one support (settlement or step).
@@ -105,7 +106,11 @@ impl Feature {
                 if !(0.0..=1.0).contains(&xi) {
                     return (0.0, 0.0);
                 }
-                let a = if matches!(self, Feature::Dip { .. }) { -a } else { a };
+                let a = if matches!(self, Feature::Dip { .. }) {
+                    -a
+                } else {
+                    a
+                };
                 let (s, c) = libm::sincos(2.0 * PI * xi);
                 (0.5 * a * (1.0 - c), a * PI * s / l)
             }
@@ -127,10 +132,13 @@ impl Feature {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Geometry {
     /// Support positions `x_0 = 0 .. x_n` (m).
-    supports: Vec<f64>,
+    supports: Knots,
+    /// `1 / L` of every span (1/m).
+    inv_lengths: Vec<f64>,
     camber: f64,
-    /// Settlement as a piecewise-linear elevation `(x, e)`, empty when there is none.
-    settlement: Vec<(f64, f64)>,
+    /// Settlement as a piecewise-linear elevation: knots and elevations (m), `None` when
+    /// there is none.
+    settlement: Option<(Knots, Vec<f64>)>,
     /// `steps[k]`: sum of the steps at supports `0..=k` (empty when there are none).
     steps: Vec<f64>,
     features: Vec<Feature>,
@@ -163,17 +171,19 @@ impl Geometry {
             v
         };
         let settle = per_support(settlement);
-        let settlement = if settle.iter().any(|&d| d != 0.0) && !span_lengths.is_empty() {
+        let settlement = (settle.iter().any(|&d| d != 0.0) && !span_lengths.is_empty()).then(|| {
             let first = span_lengths[0];
             let last = span_lengths[span_lengths.len() - 1];
-            let mut nodes = Vec::with_capacity(ns + 2);
-            nodes.push((-first, 0.0));
-            nodes.extend(supports.iter().zip(&settle).map(|(&x, &d)| (x, -d)));
-            nodes.push((supports[ns - 1] + last, 0.0));
-            nodes
-        } else {
-            Vec::new()
-        };
+            let mut x = Vec::with_capacity(ns + 2);
+            x.push(-first);
+            x.extend(&supports);
+            x.push(supports[ns - 1] + last);
+            let mut e = Vec::with_capacity(ns + 2);
+            e.push(0.0);
+            e.extend(settle.iter().map(|d| -d));
+            e.push(0.0);
+            (Knots::new(x), e)
+        });
         let step = per_support(steps);
         let steps = if step.iter().any(|&s| s != 0.0) {
             step.iter()
@@ -186,7 +196,8 @@ impl Geometry {
             Vec::new()
         };
         Self {
-            supports,
+            supports: Knots::new(supports),
+            inv_lengths: span_lengths.iter().map(|l| 1.0 / l).collect(),
             camber,
             settlement,
             steps,
@@ -196,30 +207,30 @@ impl Geometry {
 
     /// No camber, settlement, step or feature.
     pub fn is_empty(&self) -> bool {
-        self.camber == 0.0 && self.settlement.is_empty() && self.steps.is_empty() && self.features.is_empty()
+        self.camber == 0.0 && self.settlement.is_none() && self.steps.is_empty() && self.features.is_empty()
     }
 
     /// `(elevation (m), slope (-))` at `x` (m).
     #[inline]
     pub fn elevation(&self, x: f64) -> (f64, f64) {
         // Supports at or before x.
-        let p = self.supports.partition_point(|&s| s <= x);
+        let p = self.supports.count_at_or_before(x);
         let (mut e, mut s) = (0.0, 0.0);
-        if self.camber != 0.0 && p >= 1 && p < self.supports.len() {
-            let (a, b) = (self.supports[p - 1], self.supports[p]);
-            let l = b - a;
-            let xi = (x - a) / l;
+        if self.camber != 0.0 && p >= 1 && p <= self.inv_lengths.len() {
+            let inv_l = self.inv_lengths[p - 1];
+            let xi = (x - self.supports.x()[p - 1]) * inv_l;
             e += 4.0 * self.camber * xi * (1.0 - xi);
-            s += 4.0 * self.camber * (1.0 - 2.0 * xi) / l;
+            s += 4.0 * self.camber * (1.0 - 2.0 * xi) * inv_l;
         }
         if p >= 1 && !self.steps.is_empty() {
             e += self.steps[p - 1];
         }
-        if !self.settlement.is_empty() {
-            let q = self.settlement.partition_point(|n| n.0 <= x);
-            if q >= 1 && q < self.settlement.len() {
-                let ((x0, e0), (x1, e1)) = (self.settlement[q - 1], self.settlement[q]);
-                let g = (e1 - e0) / (x1 - x0);
+        if let Some((knots, values)) = &self.settlement {
+            let q = knots.count_at_or_before(x);
+            if q >= 1 && q < values.len() {
+                let xs = knots.x();
+                let (x0, e0, e1) = (xs[q - 1], values[q - 1], values[q]);
+                let g = (e1 - e0) / (xs[q] - x0);
                 e += e0 + g * (x - x0);
                 s += g;
             }
@@ -278,7 +289,10 @@ mod tests {
         let g = Geometry::new(
             &SPANS,
             0.0,
-            &[SupportOffset { support: 1, value: 0.005 }],
+            &[SupportOffset {
+                support: 1,
+                value: 0.005,
+            }],
             &[],
             &[],
         );
@@ -287,7 +301,16 @@ mod tests {
         assert!((g.elevation(35.0).0 + 0.0025).abs() < 1e-15);
         assert!(g.elevation(0.0).0.abs() < 1e-15 && g.elevation(50.0).0.abs() < 1e-15);
         assert!((g.elevation(10.0).1 + 0.005 / 20.0).abs() < 1e-15);
-        let end = Geometry::new(&SPANS, 0.0, &[SupportOffset { support: 3, value: 0.002 }], &[], &[]);
+        let end = Geometry::new(
+            &SPANS,
+            0.0,
+            &[SupportOffset {
+                support: 3,
+                value: 0.002,
+            }],
+            &[],
+            &[],
+        );
         assert!((end.elevation(75.0).0 + 0.002).abs() < 1e-15);
         assert!((end.elevation(87.5).0 + 0.001).abs() < 1e-15);
         assert_eq!(end.elevation(100.0).0, 0.0);
@@ -302,7 +325,16 @@ mod tests {
             &SPANS,
             0.0,
             &[],
-            &[SupportOffset { support: 1, value: 0.002 }, SupportOffset { support: 2, value: -0.0005 }],
+            &[
+                SupportOffset {
+                    support: 1,
+                    value: 0.002,
+                },
+                SupportOffset {
+                    support: 2,
+                    value: -0.0005,
+                },
+            ],
             &[],
         );
         let e = 1e-9;

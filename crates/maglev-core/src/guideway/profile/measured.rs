@@ -13,7 +13,7 @@
 //!   senses (track-recording cars sample every 0.25 to 0.5 m).
 //! * Row indices in errors are 0-based among the data rows (the caller adds its header lines).
 
-use super::TableError;
+use super::{Knots, TableError};
 use crate::interaction::{Rail, SurfaceProfile};
 
 /// Largest spacing of consecutive measured positions (m).
@@ -28,17 +28,19 @@ pub const LEFT: &str = "left";
 /// Right-rail column.
 pub const RIGHT: &str = "right";
 
-/// One natural cubic spline: values and second derivatives at the knots.
+/// One natural cubic spline: on interval `i`, `e = a0 + a1 t + a2 t^2 + a3 t^3` with
+/// `t = x - x_i` (m).
 #[derive(Debug, Clone, PartialEq)]
 struct Spline {
-    y: Vec<f64>,
-    m: Vec<f64>,
+    coef: Vec<[f64; 4]>,
+    /// First and last values (m), held outside the range.
+    ends: [f64; 2],
 }
 
 impl Spline {
-    /// Natural spline through `(x_i, y_i)`, by the tridiagonal (Thomas) solve of the knot
-    /// curvatures.
-    fn new(x: &[f64], y: Vec<f64>) -> Self {
+    /// Natural spline through `(x_i, y_i)` (at least 2 rows): the knot curvatures `M_i` from
+    /// the tridiagonal (Thomas) solve, then each interval's polynomial.
+    fn new(x: &[f64], y: &[f64]) -> Self {
         let n = x.len();
         let mut m = vec![0.0; n];
         if n > 2 {
@@ -65,26 +67,38 @@ impl Spline {
                 m[j + 1] = (rhs[j] - upper[j] * next) / diag[j];
             }
         }
-        Self { y, m }
+        let coef = (0..n - 1)
+            .map(|i| {
+                let h = x[i + 1] - x[i];
+                let (m0, m1) = (m[i], m[i + 1]);
+                [
+                    y[i],
+                    (y[i + 1] - y[i]) / h - h * (2.0 * m0 + m1) / 6.0,
+                    0.5 * m0,
+                    (m1 - m0) / (6.0 * h),
+                ]
+            })
+            .collect();
+        Self {
+            coef,
+            ends: [y[0], y[n - 1]],
+        }
     }
 
     #[inline]
-    fn at(&self, x: &[f64], i: usize, u: f64) -> (f64, f64) {
-        let (x0, x1) = (x[i], x[i + 1]);
-        let h = x1 - x0;
-        let (a, b) = (x1 - u, u - x0);
-        let (m0, m1) = (self.m[i], self.m[i + 1]);
-        let (c0, c1) = (self.y[i] / h - m0 * h / 6.0, self.y[i + 1] / h - m1 * h / 6.0);
-        let e = (m0 * a * a * a + m1 * b * b * b) / (6.0 * h) + c0 * a + c1 * b;
-        let s = (m1 * b * b - m0 * a * a) / (2.0 * h) + c1 - c0;
-        (e, s)
+    fn at(&self, i: usize, t: f64) -> (f64, f64) {
+        let [a0, a1, a2, a3] = self.coef[i];
+        (
+            a0 + t * (a1 + t * (a2 + t * a3)),
+            a1 + t * (2.0 * a2 + t * (3.0 * a3)),
+        )
     }
 }
 
 /// A measured profile, validated and splined.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MeasuredProfile {
-    x: Vec<f64>,
+    x: Knots,
     left: Spline,
     /// The right rail when it has its own column.
     right: Option<Spline>,
@@ -99,9 +113,9 @@ impl MeasuredProfile {
     pub fn single(position: Vec<f64>, elevation: Vec<f64>) -> Result<Self, TableError> {
         check(&position, &[(ELEVATION, &elevation)])?;
         Ok(Self {
-            left: Spline::new(&position, elevation),
+            left: Spline::new(&position, &elevation),
             right: None,
-            x: position,
+            x: Knots::new(position),
         })
     }
 
@@ -112,29 +126,31 @@ impl MeasuredProfile {
     pub fn left_right(position: Vec<f64>, left: Vec<f64>, right: Vec<f64>) -> Result<Self, TableError> {
         check(&position, &[(LEFT, &left), (RIGHT, &right)])?;
         Ok(Self {
-            left: Spline::new(&position, left),
-            right: Some(Spline::new(&position, right)),
-            x: position,
+            left: Spline::new(&position, &left),
+            right: Some(Spline::new(&position, &right)),
+            x: Knots::new(position),
         })
     }
 
     /// First and last measured positions (m).
     pub fn range(&self) -> (f64, f64) {
-        (self.x[0], self.x[self.x.len() - 1])
+        let x = self.x.x();
+        (x[0], x[x.len() - 1])
     }
 
     #[inline]
     fn eval(&self, s: &Spline, u: f64) -> (f64, f64) {
-        let n = self.x.len();
+        let x = self.x.x();
+        let n = x.len();
         // NaN falls here too.
-        if !(u > self.x[0]) {
-            return (s.y[0], 0.0);
+        if u.is_nan() || u <= x[0] {
+            return (s.ends[0], 0.0);
         }
-        if u >= self.x[n - 1] {
-            return (s.y[n - 1], 0.0);
+        if u >= x[n - 1] {
+            return (s.ends[1], 0.0);
         }
-        let i = self.x.partition_point(|&p| p <= u) - 1;
-        s.at(&self.x, i, u)
+        let i = self.x.count_at_or_before(u) - 1;
+        s.at(i, u - x[i])
     }
 }
 
@@ -170,11 +186,19 @@ fn check(position: &[f64], columns: &[(&'static str, &Vec<f64>)]) -> Result<(), 
     }
     for (i, &x) in position.iter().enumerate() {
         if !x.is_finite() {
-            return Err(TableError::at(i, POSITION, format!("must be a finite number (got {x})")));
+            return Err(TableError::at(
+                i,
+                POSITION,
+                format!("must be a finite number (got {x})"),
+            ));
         }
         for (name, c) in columns {
             if !c[i].is_finite() {
-                return Err(TableError::at(i, name, format!("must be a finite number in m (got {})", c[i])));
+                return Err(TableError::at(
+                    i,
+                    name,
+                    format!("must be a finite number in m (got {})", c[i]),
+                ));
             }
         }
         if i == 0 {
@@ -182,7 +206,11 @@ fn check(position: &[f64], columns: &[(&'static str, &Vec<f64>)]) -> Result<(), 
         }
         let prev = position[i - 1];
         if x == prev {
-            return Err(TableError::at(i, POSITION, format!("duplicates the row before ({x} m)")));
+            return Err(TableError::at(
+                i,
+                POSITION,
+                format!("duplicates the row before ({x} m)"),
+            ));
         }
         if x < prev {
             return Err(TableError::at(
@@ -210,7 +238,9 @@ mod tests {
     use super::*;
 
     fn table() -> (Vec<f64>, Vec<f64>) {
-        let x: Vec<f64> = (0..41).map(|i| -2.0 + 0.25 * i as f64 + 0.01 * (i % 3) as f64).collect();
+        let x: Vec<f64> = (0..41)
+            .map(|i| -2.0 + 0.25 * i as f64 + 0.01 * (i % 3) as f64)
+            .collect();
         let y = x.iter().map(|&x| 1e-3 * (0.7 * x).sin() + 2e-4 * x).collect();
         (x, y)
     }
@@ -230,14 +260,20 @@ mod tests {
             assert!((below.0 - above.0).abs() < 1e-12);
             assert!((below.1 - above.1).abs() < 1e-9, "slope jumps at {xi}");
             let curv = |u: f64| (p.at(Rail::Left, u + h).1 - p.at(Rail::Left, u - h).1) / (2.0 * h);
-            assert!((curv(xi - 1e-4) - curv(xi + 1e-4)).abs() < 1e-5, "curvature jumps at {xi}");
+            assert!(
+                (curv(xi - 1e-4) - curv(xi + 1e-4)).abs() < 1e-5,
+                "curvature jumps at {xi}"
+            );
         }
         for i in 0..100 {
             let u = -1.9 + 0.0997 * i as f64;
             let fd = (p.at(Rail::Left, u + h).0 - p.at(Rail::Left, u - h).0) / (2.0 * h);
             assert!((fd - p.at(Rail::Left, u).1).abs() < 1e-7);
             // Close to the smooth function it samples.
-            assert!((p.at(Rail::Left, u).0 - (1e-3 * (0.7 * u).sin() + 2e-4 * u)).abs() < 2e-6, "{u}");
+            assert!(
+                (p.at(Rail::Left, u).0 - (1e-3 * (0.7 * u).sin() + 2e-4 * u)).abs() < 2e-6,
+                "{u}"
+            );
         }
         // Held outside.
         assert_eq!(p.at(Rail::Centre, -10.0), (y[0], 0.0));
@@ -277,7 +313,8 @@ mod tests {
         assert!(e.reason.contains("too coarse") && e.row == Some(2), "{e}");
         let e = MeasuredProfile::single(vec![0.0, f64::NAN], vec![0.0; 2]).unwrap_err();
         assert_eq!((e.row, e.column), (Some(1), Some(POSITION)));
-        let e = MeasuredProfile::left_right(vec![0.0, 0.5], vec![0.0; 2], vec![0.0, f64::INFINITY]).unwrap_err();
+        let e =
+            MeasuredProfile::left_right(vec![0.0, 0.5], vec![0.0; 2], vec![0.0, f64::INFINITY]).unwrap_err();
         assert_eq!((e.row, e.column), (Some(1), Some(RIGHT)));
         let e = MeasuredProfile::single(vec![0.0], vec![0.0]).unwrap_err();
         assert_eq!(e.row, None);

@@ -207,7 +207,13 @@ impl GuidewayProfile {
             Some(irr) if irr.scale != 0.0 => Some(RandomProfile::generate(irr, x_range)?),
             _ => None,
         };
-        let geometry = Geometry::new(span_lengths, spec.camber, &spec.settlement, &spec.steps, &spec.features);
+        let geometry = Geometry::new(
+            span_lengths,
+            spec.camber,
+            &spec.settlement,
+            &spec.steps,
+            &spec.features,
+        );
         Ok(Self {
             random,
             measured: spec.measured.clone(),
@@ -236,23 +242,84 @@ impl GuidewayProfile {
     }
 }
 
-impl SurfaceProfile for GuidewayProfile {
-    #[inline]
-    fn at(&self, rail: Rail, x: f64) -> (f64, f64) {
-        let (mut e, mut s) = (0.0, 0.0);
-        if let Some(r) = &self.random {
-            let (a, b) = r.at(rail, x);
-            (e, s) = (e + a, s + b);
-        }
-        if let Some(m) = &self.measured {
-            let (a, b) = m.at(rail, x);
-            (e, s) = (e + a, s + b);
-        }
+impl GuidewayProfile {
+    /// The measured profile and the geometry (kept out of line so that a random profile alone
+    /// stays a short call).
+    #[inline(never)]
+    fn deterministic_at(&self, rail: Rail, x: f64) -> (f64, f64) {
+        let (mut e, mut s) = match &self.measured {
+            Some(m) => m.at(rail, x),
+            None => (0.0, 0.0),
+        };
         if let Some(g) = &self.geometry {
             let (a, b) = g.elevation(x);
             (e, s) = (e + a, s + b);
         }
         (e, s)
+    }
+}
+
+impl SurfaceProfile for GuidewayProfile {
+    #[inline]
+    fn at(&self, rail: Rail, x: f64) -> (f64, f64) {
+        let (e, s) = match &self.random {
+            Some(r) => r.at(rail, x),
+            None => (0.0, 0.0),
+        };
+        if self.measured.is_none() && self.geometry.is_none() {
+            return (e, s);
+        }
+        let (a, b) = self.deterministic_at(rail, x);
+        (e + a, s + b)
+    }
+}
+
+/// Sorted positions with an O(1) search for near-uniform spacing: `partition_point(|p| p <= x)`
+/// started from the index the mean spacing predicts.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Knots {
+    x: Vec<f64>,
+    inv_mean: f64,
+}
+
+impl Knots {
+    /// `x` increasing, at least 1 entry.
+    pub(crate) fn new(x: Vec<f64>) -> Self {
+        let n = x.len();
+        let inv_mean = (n.saturating_sub(1)) as f64 / (x[n - 1] - x[0]);
+        let inv_mean = if inv_mean.is_finite() && inv_mean > 0.0 {
+            inv_mean
+        } else {
+            0.0
+        };
+        Self { x, inv_mean }
+    }
+
+    pub(crate) fn x(&self) -> &[f64] {
+        &self.x
+    }
+
+    /// How many knots are at or before `x` (0 for NaN).
+    #[inline]
+    pub(crate) fn count_at_or_before(&self, x: f64) -> usize {
+        let xs = &self.x;
+        let n = xs.len();
+        let g = (x - xs[0]) * self.inv_mean + 1.0;
+        let mut p = if g > 0.0 { (g as i64 as usize).min(n) } else { 0 };
+        for _ in 0..4 {
+            if p > 0 && xs[p - 1] > x {
+                p -= 1;
+            } else if p < n && xs[p] <= x {
+                p += 1;
+            } else {
+                return p;
+            }
+        }
+        if (p == 0 || xs[p - 1] <= x) && (p == n || xs[p] > x) {
+            p
+        } else {
+            xs.partition_point(|&k| k <= x)
+        }
     }
 }
 
@@ -270,7 +337,13 @@ pub struct ProfileSamples {
 /// `profile` on `rail` at `x_start + i spacing` for every `i` with the position not beyond
 /// `x_end` (to within 1e-9 of a spacing). Empty for a non-positive or non-finite spacing or an
 /// empty range.
-pub fn sample(profile: &dyn SurfaceProfile, rail: Rail, x_start: f64, x_end: f64, spacing: f64) -> ProfileSamples {
+pub fn sample(
+    profile: &dyn SurfaceProfile,
+    rail: Rail,
+    x_start: f64,
+    x_end: f64,
+    spacing: f64,
+) -> ProfileSamples {
     let mut out = ProfileSamples::default();
     let steps = (x_end - x_start) / spacing;
     if !(spacing > 0.0 && steps.is_finite() && steps >= 0.0) {
@@ -322,7 +395,11 @@ impl SpatialPsd {
 /// # Errors
 /// Those of [`crate::ride::welch`]: too few samples, a non-finite sample, a bad spacing or a
 /// segment longer than the record.
-pub fn realised_psd(elevation: &[f64], spacing: f64, segment_length: Option<f64>) -> Result<SpatialPsd, RideError> {
+pub fn realised_psd(
+    elevation: &[f64],
+    spacing: f64,
+    segment_length: Option<f64>,
+) -> Result<SpatialPsd, RideError> {
     let len = match segment_length {
         Some(l) => {
             let n = (l / spacing).round();
@@ -363,7 +440,11 @@ mod tests {
             .map(|i| a * (2.0 * PI * i as f64 * dx / lambda).sin())
             .collect();
         let p = realised_psd(&y, dx, Some(200.0)).unwrap();
-        assert!((p.total_power() - a * a / 2.0).abs() < 1e-3 * a * a / 2.0, "{}", p.total_power());
+        assert!(
+            (p.total_power() - a * a / 2.0).abs() < 1e-3 * a * a / 2.0,
+            "{}",
+            p.total_power()
+        );
         let peak = (0..p.psd_m2_per_rad_per_m.len())
             .max_by(|&i, &j| p.psd_m2_per_rad_per_m[i].total_cmp(&p.psd_m2_per_rad_per_m[j]))
             .unwrap();
@@ -374,7 +455,9 @@ mod tests {
         let mut state = 1u64;
         let noise: Vec<f64> = (0..40_000)
             .map(|_| {
-                state = state.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
+                state = state
+                    .wrapping_mul(6_364_136_223_846_793_005)
+                    .wrapping_add(1_442_695_040_888_963_407);
                 ((state >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 12f64.sqrt()
             })
             .collect();
@@ -404,6 +487,31 @@ mod tests {
             ..ProfileSpec::default()
         }
         .is_flat());
+    }
+
+    /// The guided search agrees with a binary search on uniform, irregular and clustered knots.
+    #[test]
+    fn knot_search_is_partition_point() {
+        let sets: [Vec<f64>; 3] = [
+            (0..50).map(|i| i as f64 * 0.5).collect(),
+            (0..50)
+                .map(|i| i as f64 * 0.5 + 0.2 * ((i * 7) % 5) as f64 / 5.0)
+                .collect(),
+            (0..50)
+                .map(|i| if i < 45 { i as f64 * 0.01 } else { 10.0 * i as f64 })
+                .collect(),
+        ];
+        for xs in sets {
+            let k = Knots::new(xs.clone());
+            for j in -100..6000 {
+                let x = j as f64 * 0.0973;
+                assert_eq!(k.count_at_or_before(x), xs.partition_point(|&p| p <= x), "{x}");
+            }
+            for &x in &xs {
+                assert_eq!(k.count_at_or_before(x), xs.partition_point(|&p| p <= x));
+            }
+            assert_eq!(k.count_at_or_before(f64::NAN), 0);
+        }
     }
 
     #[test]

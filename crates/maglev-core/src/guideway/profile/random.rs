@@ -48,11 +48,12 @@
 //! track's gauge and for the German formulas only.
 
 use std::f64::consts::PI;
+use std::sync::{Arc, Mutex, OnceLock};
 
 use chacha20::rand_core::{Rng, SeedableRng};
 use chacha20::ChaCha8Rng;
 use rustfft::num_complex::Complex64;
-use rustfft::FftPlannerScalar;
+use rustfft::{Fft, FftPlannerScalar};
 
 use super::spectra::Spectrum;
 use crate::interaction::{Rail, SurfaceProfile};
@@ -148,6 +149,65 @@ impl Irregularity {
     }
 }
 
+/// One rail's grid as cubics: interval `j` (between points `j` and `j + 1`) holds the
+/// coefficients of `e(t) = c0 + c1 t + c2 t^2 + c3 t^3`, `t` in [0, 1], the cubic Hermite
+/// interpolant of the two points' elevations and slopes.
+#[derive(Debug, Clone)]
+struct Cubics {
+    coef: Vec<[f64; 4]>,
+    /// Elevation (m) and slope (-) of the last point.
+    last: [f64; 2],
+}
+
+impl Cubics {
+    /// From points `[elevation, slope * dx]` (at least 2).
+    fn new(points: &[[f64; 2]], inv_dx: f64) -> Self {
+        let coef = points
+            .windows(2)
+            .map(|w| {
+                let ([e0, d0], [e1, d1]) = (w[0], w[1]);
+                [e0, d0, 3.0 * (e1 - e0) - 2.0 * d0 - d1, 2.0 * (e0 - e1) + d0 + d1]
+            })
+            .collect();
+        let [e, d] = points[points.len() - 1];
+        Self {
+            coef,
+            last: [e, d * inv_dx],
+        }
+    }
+
+    /// The mean of two rails' cubics (the interpolant is linear in the point values).
+    fn mean(a: &Self, b: &Self) -> Self {
+        Self {
+            coef: a
+                .coef
+                .iter()
+                .zip(&b.coef)
+                .map(|(p, q)| [0, 1, 2, 3].map(|i| 0.5 * (p[i] + q[i])))
+                .collect(),
+            last: [0.5 * (a.last[0] + b.last[0]), 0.5 * (a.last[1] + b.last[1])],
+        }
+    }
+
+    /// `(elevation, slope)` at `u` grid spacings from the first point.
+    #[inline(always)]
+    fn at(&self, u: f64, inv_dx: f64) -> (f64, f64) {
+        // NaN falls here too.
+        if u.is_nan() || u <= 0.0 {
+            return (self.coef[0][0], 0.0);
+        }
+        // u > 0: the signed conversion (cheaper than the unsigned one) truncates to floor(u).
+        let j = u as i64;
+        let Some(&[c0, c1, c2, c3]) = self.coef.get(j as usize) else {
+            return (self.last[0], 0.0);
+        };
+        let t = u - j as f64;
+        let e = c0 + t * (c1 + t * (c2 + t * c3));
+        let d = c1 + t * (2.0 * c2 + t * (3.0 * c3));
+        (e, d * inv_dx)
+    }
+}
+
 /// One realisation over the route: elevation and slope on a uniform grid, cubic Hermite
 /// between grid points.
 #[derive(Debug, Clone)]
@@ -156,10 +216,10 @@ pub struct RandomProfile {
     first: i64,
     dx: f64,
     inv_dx: f64,
-    /// Left rail (both rails when identical): `[elevation (m), slope * dx (m)]` per point.
-    left: Vec<[f64; 2]>,
-    /// Right rail when independent.
-    right: Option<Vec<[f64; 2]>>,
+    /// Left rail (both rails when identical).
+    left: Cubics,
+    /// Right rail and the centre (the mean of both) when independent.
+    right: Option<(Cubics, Cubics)>,
     period: f64,
     lines: usize,
 }
@@ -182,7 +242,7 @@ impl RandomProfile {
         let (lmin, lmax) = (irr.wavelength_min, irr.wavelength_max);
         let period = (PERIODS_PER_MAX_WAVELENGTH * lmax).max(x1 - x0 + lmax);
         let wanted = (POINTS_PER_MIN_WAVELENGTH * period / lmin).ceil();
-        if !(wanted <= MAX_GRID_POINTS as f64) {
+        if wanted.is_nan() || wanted > MAX_GRID_POINTS as f64 {
             return Err(Problem {
                 key: "guideway.irregularity.wavelength_min".into(),
                 reason: format!(
@@ -192,6 +252,7 @@ impl RandomProfile {
         }
         let n = fast_fft_size(wanted as usize);
         let dx = period / n as f64;
+        let inv_dx = 1.0 / dx;
         let d_omega = 2.0 * PI / period;
         let (lo, hi) = irr.band();
         // Lines whose cells meet the band, with the band's power in each cell.
@@ -210,13 +271,21 @@ impl RandomProfile {
         }
         let first = (x0 / dx).floor() as i64 - 1;
         let count = ((x1 / dx).ceil() as i64 + 1 - first + 1) as usize;
-        let rail = |stream: u64| realise(&amplitudes, irr.seed, stream, n, d_omega, dx, first, count);
+        let fft = inverse_fft(n);
+        let rail = |stream: u64| {
+            let points = realise(&amplitudes, irr.seed, stream, &*fft, d_omega, dx, first, count);
+            Cubics::new(&points, inv_dx)
+        };
         let left = rail(0);
-        let right = (irr.sides == Sides::Independent).then(|| rail(1));
+        let right = (irr.sides == Sides::Independent).then(|| {
+            let right = rail(1);
+            let centre = Cubics::mean(&left, &right);
+            (right, centre)
+        });
         Ok(Self {
             first,
             dx,
-            inv_dx: 1.0 / dx,
+            inv_dx,
             left,
             right,
             period,
@@ -239,61 +308,53 @@ impl RandomProfile {
         self.lines
     }
 
-    /// The grid points kept: `(x (m), elevation (m), slope (-))` of `rail` (Centre: the mean).
-    pub fn grid(&self, rail: Rail) -> Vec<(f64, f64, f64)> {
-        (0..self.left.len())
-            .map(|i| {
-                let x = (self.first + i as i64) as f64 * self.dx;
-                let node = |v: &[[f64; 2]]| (v[i][0], v[i][1] * self.inv_dx);
-                let (e, s) = match (rail, &self.right) {
-                    (Rail::Right, Some(r)) => node(r),
-                    (Rail::Centre, Some(r)) => {
-                        let (a, b) = (node(&self.left), node(r));
-                        (0.5 * (a.0 + b.0), 0.5 * (a.1 + b.1))
-                    }
-                    _ => node(&self.left),
-                };
-                (x, e, s)
-            })
-            .collect()
+    #[inline(always)]
+    fn cubics(&self, rail: Rail) -> &Cubics {
+        match (rail, &self.right) {
+            (Rail::Right, Some((r, _))) => r,
+            (Rail::Centre, Some((_, c))) => c,
+            _ => &self.left,
+        }
     }
 
-    #[inline]
-    fn hermite(&self, nodes: &[[f64; 2]], x: f64) -> (f64, f64) {
-        let u = x * self.inv_dx - self.first as f64;
-        let last = nodes.len() - 1;
-        // NaN falls here too.
-        if !(u > 0.0) {
-            return (nodes[0][0], 0.0);
-        }
-        if u >= last as f64 {
-            return (nodes[last][0], 0.0);
-        }
-        let j = u as usize;
-        let t = u - j as f64;
-        let ([e0, d0], [e1, d1]) = (nodes[j], nodes[j + 1]);
-        let (t2, t3) = (t * t, t * t * t);
-        let e = (2.0 * t3 - 3.0 * t2 + 1.0) * e0
-            + (t3 - 2.0 * t2 + t) * d0
-            + (3.0 * t2 - 2.0 * t3) * e1
-            + (t3 - t2) * d1;
-        let de = (6.0 * t2 - 6.0 * t) * (e0 - e1) + (3.0 * t2 - 4.0 * t + 1.0) * d0 + (3.0 * t2 - 2.0 * t) * d1;
-        (e, de * self.inv_dx)
+    /// The grid points kept: `(x (m), elevation (m), slope (-))` of `rail` (Centre: the mean).
+    pub fn grid(&self, rail: Rail) -> Vec<(f64, f64, f64)> {
+        let c = self.cubics(rail);
+        let x = |i: usize| (self.first + i as i64) as f64 * self.dx;
+        c.coef
+            .iter()
+            .enumerate()
+            .map(|(i, k)| (x(i), k[0], k[1] * self.inv_dx))
+            .chain(std::iter::once((x(c.coef.len()), c.last[0], c.last[1])))
+            .collect()
     }
 }
 
 impl SurfaceProfile for RandomProfile {
-    #[inline]
+    #[inline(always)]
     fn at(&self, rail: Rail, x: f64) -> (f64, f64) {
-        match (rail, &self.right) {
-            (Rail::Right, Some(r)) => self.hermite(r, x),
-            (Rail::Centre, Some(r)) => {
-                let (a, b) = (self.hermite(&self.left, x), self.hermite(r, x));
-                (0.5 * (a.0 + b.0), 0.5 * (a.1 + b.1))
-            }
-            _ => self.hermite(&self.left, x),
-        }
+        let u = x * self.inv_dx - self.first as f64;
+        self.cubics(rail).at(u, self.inv_dx)
     }
+}
+
+/// An inverse FFT of `n` points from rustfft's scalar planner, kept for the next realisations
+/// of the same size (the last four sizes are kept: a sweep over seeds plans once).
+fn inverse_fft(n: usize) -> Arc<dyn Fft<f64>> {
+    type Cache = Mutex<Vec<(usize, Arc<dyn Fft<f64>>)>>;
+    static CACHE: OnceLock<Cache> = OnceLock::new();
+    let cache = CACHE.get_or_init(|| Mutex::new(Vec::new()));
+    // A poisoned cache only lost an entry being pushed: its contents are still plans.
+    let mut plans = cache.lock().unwrap_or_else(|e| e.into_inner());
+    if let Some((_, f)) = plans.iter().find(|(m, _)| *m == n) {
+        return Arc::clone(f);
+    }
+    let f = FftPlannerScalar::<f64>::new().plan_fft_inverse(n);
+    if plans.len() == 4 {
+        plans.remove(0);
+    }
+    plans.push((n, Arc::clone(&f)));
+    f
 }
 
 /// The grid points `first .. first + count` (indices modulo `n`) of one rail's sum:
@@ -303,7 +364,7 @@ fn realise(
     amplitudes: &[(usize, f64)],
     seed: u64,
     stream: u64,
-    n: usize,
+    fft: &dyn Fft<f64>,
     d_omega: f64,
     dx: f64,
     first: i64,
@@ -311,6 +372,7 @@ fn realise(
 ) -> Vec<[f64; 2]> {
     let mut key = [0u8; 32];
     key[..8].copy_from_slice(&seed.to_le_bytes());
+    let n = fft.len();
     let mut rng = ChaCha8Rng::from_seed(key);
     rng.set_stream(stream);
     // z_j = h_j + i h'_j: the two-sided spectra of the real h and h' combined as H + i H'.
@@ -323,7 +385,6 @@ fn realise(
         z[k] += ck * (0.5 * (1.0 - w));
         z[n - k] += ck.conj() * (0.5 * (1.0 + w));
     }
-    let fft = FftPlannerScalar::<f64>::new().plan_fft_inverse(n);
     fft.process(&mut z);
     (0..count)
         .map(|i| {

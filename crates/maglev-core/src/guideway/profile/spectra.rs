@@ -190,7 +190,11 @@ impl Spectrum {
         }
         for (i, (&w, &s)) in wavenumber.iter().zip(psd).enumerate() {
             if !(w.is_finite() && w > 0.0) {
-                return Err(TableError::at(i, W, format!("must be a positive finite number (got {w})")));
+                return Err(TableError::at(
+                    i,
+                    W,
+                    format!("must be a positive finite number (got {w})"),
+                ));
             }
             if !(s.is_finite() && s > 0.0) {
                 return Err(TableError::at(
@@ -251,9 +255,7 @@ impl Spectrum {
                 let c2 = FRA_OMEGA_C * FRA_OMEGA_C;
                 FRA_K * class.a_v() * c2 / (w2 * (w2 + c2))
             }
-            Spectrum::PowerLaw(p) => {
-                p.reference_psd * libm::pow(omega / p.reference_wavenumber, -p.exponent)
-            }
+            Spectrum::PowerLaw(p) => p.reference_psd * libm::pow(omega / p.reference_wavenumber, -p.exponent),
             Spectrum::Tabulated(t) => t.psd(omega),
         }
     }
@@ -311,8 +313,16 @@ mod tests {
     /// the module table) at 0.05, 0.5 and 2 rad/m.
     #[test]
     fn german_spectra_match_hand_values() {
-        let low = [1.373_712_544_029_536_3e-4, 1.177_237_081_235_397_5e-6, 1.464_395_889_625_851e-8];
-        let high = [3.679_587_171_507_686e-4, 3.153_313_610_451_957_7e-6, 3.922_488_990_069_244e-8];
+        let low = [
+            1.373_712_544_029_536_3e-4,
+            1.177_237_081_235_397_5e-6,
+            1.464_395_889_625_851e-8,
+        ];
+        let high = [
+            3.679_587_171_507_686e-4,
+            3.153_313_610_451_957_7e-6,
+            3.922_488_990_069_244e-8,
+        ];
         for (i, w) in [0.05, 0.5, 2.0].into_iter().enumerate() {
             assert!(close(Spectrum::GermanLow.psd(w), low[i], 1e-12), "{w}");
             assert!(close(Spectrum::GermanHigh.psd(w), high[i], 1e-12), "{w}");
@@ -323,12 +333,36 @@ mod tests {
     #[test]
     fn fra_spectra_match_hand_values() {
         let expected = [
-            [0.012_062_639_031_350_202, 8.851_730_924_733_567e-5, 1.099_184_418_548_366_8e-6],
-            [0.010_143_696_041_808_573, 7.443_584_087_281_113e-5, 9.243_244_870_934_931e-7],
-            [0.006_791_025_657_692_489, 4.983_348_309_489_054e-5, 6.188_189_474_540_074e-7],
-            [0.005_356_301_927_194_076, 3.930_528_244_104_043e-5, 4.880_825_501_045_691e-7],
-            [0.002_087_323_760_690_4, 1.531_706_970_126_110_6e-5, 1.902_033_003_104_673_3e-7],
-            [3.377_578_782_215_015e-4, 2.478_513_903_927_214_6e-6, 3.077_752_687_601_357e-8],
+            [
+                0.012_062_639_031_350_202,
+                8.851_730_924_733_567e-5,
+                1.099_184_418_548_366_8e-6,
+            ],
+            [
+                0.010_143_696_041_808_573,
+                7.443_584_087_281_113e-5,
+                9.243_244_870_934_931e-7,
+            ],
+            [
+                0.006_791_025_657_692_489,
+                4.983_348_309_489_054e-5,
+                6.188_189_474_540_074e-7,
+            ],
+            [
+                0.005_356_301_927_194_076,
+                3.930_528_244_104_043e-5,
+                4.880_825_501_045_691e-7,
+            ],
+            [
+                0.002_087_323_760_690_4,
+                1.531_706_970_126_110_6e-5,
+                1.902_033_003_104_673_3e-7,
+            ],
+            [
+                3.377_578_782_215_015e-4,
+                2.478_513_903_927_214_6e-6,
+                3.077_752_687_601_357e-8,
+            ],
         ];
         for (c, row) in expected.iter().enumerate() {
             let s = Spectrum::parse_name(&format!("fra_{}", c + 1)).unwrap();
@@ -389,7 +423,10 @@ mod tests {
         for bad in ["fra_0", "fra_7", "fra_01", "fra_"] {
             assert!(Spectrum::parse_name(bad).is_err(), "{bad}");
         }
-        assert!(Spectrum::parse_name("file").unwrap_err().reason.contains("guideway.irregularity.file"));
+        assert!(Spectrum::parse_name("file")
+            .unwrap_err()
+            .reason
+            .contains("guideway.irregularity.file"));
         for n in &SPECTRUM_NAMES[..8] {
             assert_eq!(Spectrum::parse_name(n).unwrap().name(), *n);
         }
