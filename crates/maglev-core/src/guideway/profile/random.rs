@@ -26,9 +26,10 @@
 //!
 //! **Between grid points** the elevation is the cubic Hermite interpolant of the elevations and
 //! slopes at the two neighbouring points and the slope is its derivative: O(1), no allocation.
-//! At `wavelength_min` (16 points per wavelength) this reproduces a sine to about 1e-4 of its
-//! amplitude (elevation) and 3e-3 (slope); longer waves much better. Outside the route the
-//! elevation is held at the end value, with zero slope.
+//! At `wavelength_min` (16 points per wavelength) this reproduces a sine to 6e-5 of its
+//! amplitude and its slope to 5e-4 of the slope's amplitude; longer waves better (as the
+//! 4th and 3rd powers of the points per wavelength). Outside the route the elevation is held
+//! at the end value, with zero slope.
 //!
 //! **Seed.** ChaCha8 keyed by the seed's 8 little-endian bytes followed by 24 zero bytes; the
 //! left rail (and both rails when identical) uses stream 0, the right rail stream 1. Each line,
