@@ -845,8 +845,14 @@ fn help_documents_the_exit_codes() {
         let o = maglev(&args, &d);
         assert_exit(&o, 0);
         let out = stdout(&o);
-        assert!(out.contains("Exit codes: 0 success") && out.contains("2 bad input or usage"), "{args:?}: {out}");
-        assert!(!out.contains("1 the simulation") && !out.contains("3 "), "{args:?}: {out}");
+        assert!(
+            out.contains("Exit codes: 0 success") && out.contains("2 bad input or usage"),
+            "{args:?}: {out}"
+        );
+        assert!(
+            !out.contains("1 the simulation") && !out.contains("3 "),
+            "{args:?}: {out}"
+        );
     }
     let o = maglev(&["run", "--no-such-flag"], &d);
     assert_exit(&o, 2);

@@ -293,6 +293,7 @@ impl Validator {
             damping_ratio,
             elements_per_span: epp,
             max_mode_frequency: max_f,
+            profile: Default::default(),
         };
         let vehicle = self.vehicle(raw.vehicle, raw.levitation);
         let m = raw.motion.unwrap_or_default();

@@ -81,6 +81,9 @@ pub struct GuidewaySpec {
     pub elements_per_span: usize,
     /// Modes with natural frequency above this (Hz) are not retained for time integration.
     pub max_mode_frequency: f64,
+    /// The levitation surface's profile: irregularity, measured profile, camber, settlement,
+    /// steps, features (`Default`: flat).
+    pub profile: profile::ProfileSpec,
 }
 
 impl GuidewaySpec {
@@ -113,6 +116,7 @@ impl GuidewaySpec {
                 ),
             );
         }
+        self.profile.validate(c, self.spans.len() + 1);
         if !(self.damping_ratio.is_finite() && (0.0..1.0).contains(&self.damping_ratio)) {
             c.push(
                 "guideway.damping_ratio",
@@ -690,6 +694,7 @@ mod tests {
             damping_ratio: 0.0,
             elements_per_span: ne,
             max_mode_frequency: 1e4,
+            profile: Default::default(),
         }
     }
 

@@ -28,7 +28,7 @@ use crate::levitation::{Levitation, MagnetBank};
 use crate::motion::SpeedProfile;
 use crate::solver::{ConnectorLaw, ConnectorLaws, CoupledSystem, Force, SpringDamper};
 use crate::vehicle::{MaglevVehicle, PointForce, Vehicle};
-pub use surface::{Flat, Rail, SurfaceProfile};
+pub use surface::{Flat, Rail, Surface, SurfaceProfile};
 
 /// A magnet's load points: offsets from the reference point and weights (sum 1).
 #[derive(Debug, Clone, PartialEq)]
@@ -149,8 +149,8 @@ impl ConnectorLaws for Laws {
 #[derive(Debug)]
 pub struct Interaction {
     coupling: Coupling,
-    /// The levitation surface; `None` for the flat one (nothing to evaluate).
-    surface: Option<Box<dyn SurfaceProfile>>,
+    /// The levitation surface.
+    surface: Surface,
     /// Offsets of every load point from the reference point, in the order of the coupling: the
     /// forces, the contact, or each magnet's points magnet by magnet.
     offsets: Vec<f64>,
@@ -172,12 +172,8 @@ pub struct Interaction {
 
 impl Interaction {
     /// The interaction of `coupling` with a guideway whose structure `s` has its modes at DOF
-    /// `structure_offsets[s]` of the system, on the surface `surface` (`None`: flat).
-    pub fn new(
-        mut coupling: Coupling,
-        surface: Option<Box<dyn SurfaceProfile>>,
-        structure_offsets: Vec<usize>,
-    ) -> Self {
+    /// `structure_offsets[s]` of the system, on the surface `surface`.
+    pub fn new(mut coupling: Coupling, surface: Surface, structure_offsets: Vec<usize>) -> Self {
         let n_structures = structure_offsets.len();
         if let Coupling::Magnets { magnets, .. } = &mut coupling {
             for j in 0..magnets.len() {
@@ -237,7 +233,22 @@ impl Interaction {
 
     /// The levitation surface's elevation (m, up) and slope (-) on `rail` at `x` (m).
     pub fn surface_at(&self, rail: Rail, x: f64) -> (f64, f64) {
-        self.surface.as_ref().map_or((0.0, 0.0), |s| s.at(rail, x))
+        self.surface.at(rail, x)
+    }
+
+    /// The levitation surface.
+    pub fn surface(&self) -> &Surface {
+        &self.surface
+    }
+
+    /// The surface elevation under magnet `j` (m, up), the mean over its points, with the
+    /// reference point at `x_ref` (m).
+    pub fn surface_under_magnet(&self, j: usize, x_ref: f64) -> f64 {
+        let p = &self.magnets()[j];
+        p.offsets
+            .iter()
+            .map(|&o| p.weight * self.surface.at(p.rail, x_ref + o).0)
+            .sum()
     }
 
     /// Set the loads, connectors and active structures of `sys` for time `t` (s), the vehicle's
@@ -273,8 +284,8 @@ impl Interaction {
                 e.clear();
                 e.begin(0.0, 0);
                 e.term(dof, 1.0);
-                if let Some(s) = &self.surface {
-                    let (h, slope) = s.at(Rail::Centre, x_ref);
+                if !self.surface.is_flat() {
+                    let (h, slope) = self.surface.at(Rail::Centre, x_ref);
                     e.set_offsets(0, -h, -v * slope);
                 }
                 if let Some(l) = &self.locations[0] {
@@ -401,7 +412,8 @@ impl Interaction {
             self.layout.clear();
             self.layout.extend(self.locations.iter().map(structure_of));
         }
-        if let Some(s) = &self.surface {
+        if !self.surface.is_flat() {
+            let s = &self.surface;
             for (j, p) in magnets.iter().enumerate() {
                 let (mut h, mut slope) = (0.0, 0.0);
                 for &o in &p.offsets {

@@ -35,6 +35,35 @@ pub trait SurfaceProfile: std::fmt::Debug + Send + Sync {
     fn at(&self, rail: Rail, x: f64) -> (f64, f64);
 }
 
+/// The surface the interaction evaluates: flat (nothing to evaluate), the guideway's built
+/// profile (called directly, so it inlines), or any other profile.
+#[derive(Debug, Default)]
+pub enum Surface {
+    /// The perfectly flat surface: gaps and rates get no offset at all.
+    #[default]
+    Flat,
+    /// The guideway's profile ([`crate::guideway::profile::GuidewayProfile`]).
+    Profile(crate::guideway::profile::GuidewayProfile),
+    /// A profile from elsewhere.
+    Custom(Box<dyn SurfaceProfile>),
+}
+
+impl Surface {
+    /// Whether the surface is flat.
+    pub fn is_flat(&self) -> bool {
+        matches!(self, Surface::Flat)
+    }
+    /// `(elevation (m, up), slope (-))` of `rail` at `x` (m).
+    #[inline(always)]
+    pub fn at(&self, rail: Rail, x: f64) -> (f64, f64) {
+        match self {
+            Surface::Flat => (0.0, 0.0),
+            Surface::Profile(p) => p.at(rail, x),
+            Surface::Custom(p) => p.at(rail, x),
+        }
+    }
+}
+
 /// The perfectly flat surface of the seed paper: elevation and slope zero everywhere.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Flat;

@@ -2,8 +2,9 @@
 //! interaction, and the static equilibrium at t = 0.
 
 use super::{signals, Model, ModelError};
+use crate::guideway::profile::GuidewayProfile;
 use crate::guideway::Guideway;
-use crate::interaction::{Coupling, Interaction, Laws, MagnetPoints};
+use crate::interaction::{Coupling, Interaction, Laws, MagnetPoints, Surface};
 use crate::levitation::MagnetBank;
 use crate::problem::Problem;
 use crate::scenario::Scenario;
@@ -85,7 +86,8 @@ impl Model {
         let structure_offsets = (0..guideway.structures.len())
             .map(|s| system.block_offset(s))
             .collect();
-        let interaction = Interaction::new(coupling, None, structure_offsets);
+        let surface = surface(&scenario, &guideway)?;
+        let interaction = Interaction::new(coupling, surface, structure_offsets);
         let max_modes = guideway.structures.iter().map(|s| s.n_modes()).max().unwrap_or(0);
         let midspan = guideway
             .spans
@@ -131,6 +133,42 @@ impl Model {
         }
         Ok(model)
     }
+}
+
+/// How far beyond the vehicle's path the surface profile is built (m): the profile covers the
+/// guideway and the approaches the load points travel, with this margin either side.
+pub const PROFILE_MARGIN: f64 = 10.0;
+
+/// The route range the surface must cover: the whole guideway and every position a load point
+/// takes during the run, with [`PROFILE_MARGIN`] either side (m).
+pub fn profile_range(scenario: &Scenario) -> (f64, f64) {
+    let end: f64 = scenario.guideway.spans.iter().sum();
+    let offsets = crate::interaction::load_offsets(&scenario.vehicle);
+    let (rear, front) = offsets
+        .iter()
+        .fold((0.0f64, 0.0f64), |(a, b), &o| (a.min(o), b.max(o)));
+    let m = &scenario.motion;
+    let (x0, x1) = (m.position(0.0), m.position(scenario.run.duration));
+    (
+        (x0 + rear).min(0.0) - PROFILE_MARGIN,
+        (x1 + front).max(end) + PROFILE_MARGIN,
+    )
+}
+
+/// The levitation surface of `scenario`: flat, or its guideway profile built over
+/// [`profile_range`].
+fn surface(scenario: &Scenario, guideway: &Guideway) -> Result<Surface, ModelError> {
+    let spec = &scenario.guideway.profile;
+    if spec.is_flat() {
+        return Ok(Surface::Flat);
+    }
+    let spans: Vec<f64> = guideway.spans.iter().map(|s| s.length).collect();
+    let p = GuidewayProfile::build(spec, &spans, profile_range(scenario))?;
+    Ok(if p.is_flat() {
+        Surface::Flat
+    } else {
+        Surface::Profile(p)
+    })
 }
 
 /// Static force each magnet must carry for all magnets to sit at the same height (nominal gap

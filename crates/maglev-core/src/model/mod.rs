@@ -19,7 +19,7 @@ use crate::problem::Problem;
 use crate::scenario::Scenario;
 use crate::solver::{CoupledSystem, StepError};
 use crate::vehicle::{PointForce, Vehicle, G};
-pub use assembly::static_shares;
+pub use assembly::{profile_range, static_shares, PROFILE_MARGIN};
 pub use derived::{Derived, Masses};
 pub use signals::{Channel, Quantity};
 

@@ -27,6 +27,9 @@ pub enum Quantity {
     Current,
     /// Attractive force of a magnet (N).
     Force,
+    /// Elevation of the levitation surface under a magnet (mean over its points), or under a
+    /// sprung mass's contact (m, positive upward); recorded when the surface is not flat.
+    Surface,
     /// Vertical acceleration of the car body (or sprung mass) (m/s2, upward, gravity excluded).
     BodyAccel,
     /// Vertical displacement of the sprung mass (m, upward, from the static position).
@@ -53,7 +56,7 @@ impl Quantity {
         use Quantity::*;
         match self {
             Time => "s",
-            Position | MidspanDeflection | Gap | BodyDisplacement | BodyHeave | BogieHeave => "m",
+            Position | MidspanDeflection | Gap | Surface | BodyDisplacement | BodyHeave | BogieHeave => "m",
             Speed => "m/s",
             Current => "A",
             Force | ContactForce => "N",
@@ -74,6 +77,7 @@ impl Quantity {
             Gap => format!("gap_{n}"),
             Current => format!("current_{n}"),
             Force => format!("force_{n}"),
+            Surface => format!("surface_{n}"),
             BodyAccel => "body_accel".into(),
             BodyDisplacement => "body_displacement".into(),
             ContactForce => "contact_force".into(),
@@ -98,6 +102,7 @@ impl Quantity {
             Gap => format!("air gap of magnet {n}"),
             Current => format!("coil current of magnet {n}"),
             Force => format!("attractive force of magnet {n} (up on the magnet, down on the guideway)"),
+            Surface => format!("elevation of the levitation surface under load point {n} (magnet {n}, or the contact), positive upward"),
             BodyAccel => "vertical acceleration of the car body, upward, gravity excluded".into(),
             BodyDisplacement => {
                 "vertical displacement of the sprung mass, upward, from its static position".into()
@@ -164,18 +169,26 @@ pub fn catalog(scenario: &Scenario, spans: usize) -> Vec<Channel> {
     group(Position, 1);
     group(Speed, 1);
     group(MidspanDeflection, spans);
+    // The surface under the load points, only when it is not flat (flat runs keep their columns).
+    let surface = !scenario.guideway.profile.is_flat();
     match &scenario.vehicle {
         Vehicle::MovingForce(_) => {}
         Vehicle::SprungMass(_) => {
             group(BodyAccel, 1);
             group(BodyDisplacement, 1);
             group(ContactForce, 1);
+            if surface {
+                group(Surface, 1);
+            }
         }
         Vehicle::Maglev(v, _) => {
             let n = v.magnets.len();
             group(Gap, n);
             group(Current, n);
             group(Force, n);
+            if surface {
+                group(Surface, n);
+            }
             group(BodyAccel, 1);
             group(BodyHeave, 1);
             group(BodyPitch, 1);
@@ -235,6 +248,17 @@ impl Model {
                     }
                 }
                 Force => out.copy_from_slice(&sys.lambda()[..len]),
+                Surface => {
+                    let x = m.position(t);
+                    let ia = &self.interaction;
+                    if ia.magnets().is_empty() {
+                        out[0] = ia.surface_at(crate::interaction::Rail::Centre, x).0;
+                    } else {
+                        for (j, o) in out.iter_mut().enumerate() {
+                            *o = ia.surface_under_magnet(index + j, x);
+                        }
+                    }
+                }
                 BodyAccel => out[0] = st.a[vo + self.body_dof],
                 BodyDisplacement => out[0] = st.x[vo],
                 ContactForce => out[0] = -sys.lambda().first().copied().unwrap_or(0.0),

@@ -61,6 +61,7 @@ pub fn guideway(
         damping_ratio,
         elements_per_span,
         max_mode_frequency,
+        profile: Default::default(),
     }
 }
 
