@@ -25,7 +25,7 @@
 
 use super::grid::{Axis, Grid};
 use super::table::Status;
-use super::TableRow;
+use super::table::TableRow;
 use crate::scenario::{Loaded, KEYS};
 use anyhow::{anyhow, Result};
 use maglev_core::guideway::Guideway;
@@ -539,7 +539,7 @@ impl Study {
         self.points.push(Point {
             run: row.run,
             status,
-            reason: row.get(super::REASON).to_string(),
+            reason: row.get(super::table::REASON).to_string(),
             axes: self.axes.iter().map(|a| row.get(a).to_string()).collect(),
             values,
         });

@@ -1,5 +1,5 @@
-//! The sweep table: a run's summary flattened into named cells, the column order, and the CSV
-//! form (RFC 4180 quoting, one line per row).
+//! The sweep table: a run's summary flattened into named cells, the columns seen and their
+//! order, rows by column name, and the CSV form (RFC 4180 quoting, one line per row).
 //!
 //! Column names: nested objects join their keys with `.`, arrays number their elements from 1
 //! (as spans and magnets are numbered), so `spans.2.dynamic_amplification`,
@@ -8,9 +8,11 @@
 //! `reason`, then every summary column in [`column_order`]: the union over all runs, so rows of
 //! failed runs or of scenarios with more spans fit one table (a cell a run does not have is empty).
 
+use super::grid::Grid;
 use anyhow::{anyhow, bail, Result};
 use serde_json::Value;
 use std::cmp::Ordering;
+use std::collections::{HashMap, HashSet};
 
 /// How a run ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -204,6 +206,54 @@ pub fn parse_csv_line(line: &str) -> Result<Vec<String>> {
             out.push(f);
         }
     }
+}
+
+/// The columns every table starts with, around the varied keys.
+pub(super) const RUN: &str = "run";
+pub(super) const STATUS: &str = "status";
+pub(super) const REASON: &str = "reason";
+
+/// A row of the table, by column name.
+pub(crate) struct TableRow {
+    pub(super) run: usize,
+    pub(super) cells: HashMap<String, String>,
+}
+
+impl TableRow {
+    pub(super) fn get(&self, column: &str) -> &str {
+        self.cells.get(column).map_or("", String::as_str)
+    }
+}
+
+/// The summary columns seen so far.
+#[derive(Default)]
+pub(super) struct Columns {
+    seen: HashSet<String>,
+}
+
+impl Columns {
+    pub(super) fn add(&mut self, name: &str) {
+        if !self.seen.contains(name) {
+            self.seen.insert(name.to_string());
+        }
+    }
+
+    /// The full header: the [`fixed_columns`], then the summary columns in order.
+    pub(super) fn header(&self, fixed: &[String]) -> Vec<String> {
+        let mut h = fixed.to_vec();
+        let mut rest: Vec<&String> = self.seen.iter().filter(|c| !fixed.contains(*c)).collect();
+        rest.sort_by(|a, b| column_order(a, b));
+        h.extend(rest.into_iter().cloned());
+        h
+    }
+}
+
+/// The columns every table starts with: run, the varied keys, status, reason.
+pub(super) fn fixed_columns(grid: &Grid) -> Vec<String> {
+    std::iter::once(RUN.to_string())
+        .chain(grid.axes.iter().map(|a| a.key.clone()))
+        .chain([STATUS.to_string(), REASON.to_string()])
+        .collect()
 }
 
 #[cfg(test)]
