@@ -1,8 +1,6 @@
 //! The key metrics of a sweep: what each is, where its value comes from in the table, and the
 //! metrics a table has columns for.
 
-use super::Study;
-
 /// Where a metric's value comes from in the table.
 #[derive(Debug, Clone, Copy)]
 enum Source {
@@ -159,40 +157,33 @@ pub(super) struct Metric {
     pub(super) columns: Vec<String>,
 }
 
-impl Study {
-    /// Pick the metrics of [`METRICS`] the table has columns for.
-    pub fn new(header: &[String], axes: &[String]) -> Self {
-        let metrics = METRICS
-            .iter()
-            .filter_map(|spec| {
-                let columns: Vec<String> = header
-                    .iter()
-                    .filter(|h| {
-                        let p: Vec<&str> = h.split('.').collect();
-                        let numbered = |i: usize| p.get(i).is_some_and(|x| x.parse::<usize>().is_ok());
-                        match spec.source {
-                            Source::Column(c) => h.as_str() == c,
-                            Source::Spans(field) => {
-                                p.len() == 3 && p[0] == "spans" && numbered(1) && p[2] == field
-                            }
-                            Source::Criteria => {
-                                p.len() == 4
-                                    && p[0] == "ride"
-                                    && p[1] == "criteria"
-                                    && numbered(2)
-                                    && p[3] == "worst_ratio"
-                            }
+/// The metrics of [`METRICS`] the table (its `header`) has columns for, in order.
+pub(super) fn select(header: &[String]) -> Vec<Metric> {
+    METRICS
+        .iter()
+        .filter_map(|spec| {
+            let columns: Vec<String> = header
+                .iter()
+                .filter(|h| {
+                    let p: Vec<&str> = h.split('.').collect();
+                    let numbered = |i: usize| p.get(i).is_some_and(|x| x.parse::<usize>().is_ok());
+                    match spec.source {
+                        Source::Column(c) => h.as_str() == c,
+                        Source::Spans(field) => {
+                            p.len() == 3 && p[0] == "spans" && numbered(1) && p[2] == field
                         }
-                    })
-                    .cloned()
-                    .collect();
-                (!columns.is_empty()).then_some(Metric { spec: *spec, columns })
-            })
-            .collect();
-        Self {
-            axes: axes.to_vec(),
-            metrics,
-            points: Vec::new(),
-        }
-    }
+                        Source::Criteria => {
+                            p.len() == 4
+                                && p[0] == "ride"
+                                && p[1] == "criteria"
+                                && numbered(2)
+                                && p[3] == "worst_ratio"
+                        }
+                    }
+                })
+                .cloned()
+                .collect();
+            (!columns.is_empty()).then_some(Metric { spec: *spec, columns })
+        })
+        .collect()
 }

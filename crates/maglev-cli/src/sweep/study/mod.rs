@@ -74,6 +74,16 @@ fn varies(values: &[f64]) -> bool {
 }
 
 impl Study {
+    /// A study of a table with these columns (`header`), plotted against the varied `axes`: the
+    /// metrics of [`METRICS`](metrics::METRICS) the table has columns for.
+    pub fn new(header: &[String], axes: &[String]) -> Self {
+        Self {
+            axes: axes.to_vec(),
+            metrics: metrics::select(header),
+            points: Vec::new(),
+        }
+    }
+
     /// Take one row (in grid order).
     pub fn add(&mut self, row: &TableRow, status: Status) {
         let num = |c: &str| row.get(c).parse::<f64>().ok().filter(|v| v.is_finite());
