@@ -12,6 +12,7 @@ use crate::scenario::Loaded;
 use anyhow::{Context, Result};
 use maglev_core::guideway::Support;
 use maglev_core::levitation::ForceLaw;
+use maglev_core::model::{Channel, Quantity};
 use maglev_core::ride::RideAssessment;
 use maglev_core::scenario::Scenario;
 use maglev_core::simulation::RunOutput;
@@ -323,7 +324,8 @@ fn verdicts(h: &mut String, ride: &RunRide, criteria: &[Criterion]) {
     );
     let _ = writeln!(
         h,
-        "<p class=\"note\">Analysis of channel <code>body_accel</code> over the whole record ({} samples at {} Hz, {:.3} s from t = 0, including any hold and ramp). Welch PSD: {} window, segment {} samples ({:.3} s), overlap {:.3}, {} segment(s), bin spacing {:.4} Hz, segment mean removed; one-sided, in g<sup>2</sup>/Hz with g = 9.80665 m/s<sup>2</sup>. Sperling: {}. Limit curves are compared bin by bin with log-log interpolation between their vertices.</p>",
+        "<p class=\"note\">Analysis of channel <code>{}</code> over the whole record ({} samples at {} Hz, {:.3} s from t = 0, including any hold and ramp). Welch PSD: {} window, segment {} samples ({:.3} s), overlap {:.3}, {} segment(s), bin spacing {:.4} Hz, segment mean removed; one-sided, in g<sup>2</sup>/Hz with g = 9.80665 m/s<sup>2</sup>. Sperling: {}. Limit curves are compared bin by bin with log-log interpolation between their vertices.</p>",
+        esc(&Channel::new(Quantity::BodyAccel, 0).name),
         a.samples,
         a.sample_rate_hz,
         a.duration_s,

@@ -4,6 +4,7 @@
 
 use super::plot::{palette, Plot, Series};
 use crate::ride::Criterion;
+use maglev_core::model::Quantity;
 use maglev_core::ride::RideAssessment;
 use maglev_core::scenario::Scenario;
 use maglev_core::simulation::Record;
@@ -57,8 +58,8 @@ fn gap_series(rec: &Record, time: &[f64], scenario: &Scenario) -> Option<Vec<Ser
     let Vehicle::Maglev(v, lev) = &scenario.vehicle else {
         return None;
     };
-    let columns: Vec<Vec<f64>> = (1..=v.magnets.len())
-        .map(|j| rec.column(&format!("gap_{j}")))
+    let columns: Vec<Vec<f64>> = (0..v.magnets.len())
+        .map(|j| rec.column_of(Quantity::Gap, j))
         .collect::<Option<_>>()?;
     let front_rear = v.bogies.len() == 2 && v.bogies[0].position != v.bogies[1].position;
     let bogie_name = |b: usize| {
@@ -155,7 +156,7 @@ pub fn run_plots(
     scenario: &Scenario,
 ) -> Vec<(&'static str, Result<Plot, String>)> {
     let supports = crate::report::support_positions(scenario);
-    let time = rec.column("time").unwrap_or_default();
+    let time = rec.column_of(Quantity::Time, 0).unwrap_or_default();
     let xy = |ys: &[f64], scale: f64| -> Vec<(f64, f64)> {
         time.iter().zip(ys).map(|(&t, &y)| (t, y * scale)).collect()
     };
@@ -163,11 +164,11 @@ pub fn run_plots(
         time.first().copied().unwrap_or(0.0),
         time.last().copied().unwrap_or(0.0),
     );
-    let time_axis = "time (s)".to_string();
-    // One line per channel `<prefix>1`, `<prefix>2`, ... (mm), labelled `<word> <j>`, or
-    // one entry for them all when there are many.
-    let numbered = |prefix: &str, title: &str, y_label: &str, word: &str, missing: &str| {
-        let cols: Vec<Vec<f64>> = (1..).map_while(|j| rec.column(&format!("{prefix}{j}"))).collect();
+    let time_axis = format!("time ({})", Quantity::Time.unit());
+    // One line per item 1, 2, ... of `quantity` (mm), labelled `<word> <j>`, or one entry for
+    // them all when there are many.
+    let numbered = |quantity: Quantity, title: &str, y_label: &str, word: &str, missing: &str| {
+        let cols: Vec<Vec<f64>> = (0..).map_while(|i| rec.column_of(quantity, i)).collect();
         if cols.is_empty() {
             return Err(missing.to_string());
         }
@@ -202,7 +203,7 @@ pub fn run_plots(
             ..Plot::default()
         }),
         None => numbered(
-            "gap_",
+            Quantity::Gap,
             "Air gaps",
             "air gap (mm)",
             "magnet",
@@ -210,14 +211,14 @@ pub fn run_plots(
         ),
     };
 
-    let accel = match rec.column("body_accel") {
+    let accel = match rec.column_of(Quantity::BodyAccel, 0) {
         None => Err("no car body in this vehicle (no body_accel channel)".to_string()),
         Some(a) => {
             let limit = maglev_core::paper::ACCEL_LIMIT;
             Ok(Plot {
                 title: "Body vertical acceleration".into(),
                 x_label: time_axis.clone(),
-                y_label: "acceleration (m/s2)".into(),
+                y_label: format!("acceleration ({})", Quantity::BodyAccel.unit()),
                 series: vec![
                     Series::data("body", xy(&a, 1.0)),
                     Series::reference(
@@ -233,7 +234,7 @@ pub fn run_plots(
     };
 
     let deflection = numbered(
-        "deflection_mid_",
+        Quantity::MidspanDeflection,
         "Mid-span deflections",
         "deflection, positive downward (mm)",
         "span",
@@ -276,7 +277,7 @@ pub fn run_plots(
         }
     };
 
-    let position = match rec.column("position") {
+    let position = match rec.column_of(Quantity::Position, 0) {
         None => Err("no position channel".to_string()),
         Some(p) => {
             let mut series = vec![Series::data("vehicle reference point", xy(&p, 1.0))];
@@ -287,7 +288,7 @@ pub fn run_plots(
             Ok(Plot {
                 title: "Vehicle position on the guideway".into(),
                 x_label: time_axis.clone(),
-                y_label: "position (m)".into(),
+                y_label: format!("position ({})", Quantity::Position.unit()),
                 series,
                 ..Plot::default()
             })

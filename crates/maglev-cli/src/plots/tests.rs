@@ -74,6 +74,55 @@ fn odu_plots() -> Vec<(&'static str, Plot)> {
         .collect()
 }
 
+/// The figures read each channel by the quantity it measures, not by its column name: the
+/// same record with every column renamed gives the same figures; without the body
+/// acceleration that figure is missing with its reason and the others are unchanged.
+#[test]
+fn figures_find_channels_by_quantity_not_by_name() {
+    use maglev_core::model::Quantity;
+    let (loaded, rec) = odu_record();
+    let plots = |r: &Record| run_plots(r, None, "no ride", &[], &loaded.scenario);
+    let mut renamed = rec.clone();
+    for (i, c) in renamed.channels.iter_mut().enumerate() {
+        c.name = format!("column {i}");
+    }
+    let (by_name, by_quantity) = (plots(&rec), plots(&renamed));
+    for ((name, a), (_, b)) in by_name.iter().zip(&by_quantity) {
+        if *name != "fig14_psd" {
+            assert!(b.is_ok(), "{name}: {:?}", b.as_ref().err());
+        }
+        assert!(a == b, "{name}: another figure from the renamed record");
+    }
+    // One deflection line per span, in span order, from that span's channel (mm).
+    let deflection = by_quantity[2].1.as_ref().unwrap();
+    assert_eq!(deflection.series.len(), 3);
+    for (k, line) in deflection.series.iter().enumerate() {
+        let expected = rec.column_of(Quantity::MidspanDeflection, k).unwrap();
+        assert_eq!(line.label, format!("span {}", k + 1));
+        assert!(line.points.iter().zip(&expected).all(|(p, d)| p.1 == d * 1e3));
+    }
+    // The same record without the body acceleration channel.
+    let drop = renamed.find(Quantity::BodyAccel, 0).unwrap();
+    let n = renamed.channels.len();
+    let mut no_body = renamed.clone();
+    no_body.channels.remove(drop);
+    no_body.data = renamed
+        .data
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| i % n != drop)
+        .map(|(_, v)| *v)
+        .collect();
+    let without = plots(&no_body);
+    assert_eq!(
+        without[1].1,
+        Err("no car body in this vehicle (no body_accel channel)".to_string())
+    );
+    for i in [0, 2, 4] {
+        assert!(without[i] == by_quantity[i], "{}: changed", without[i].0);
+    }
+}
+
 #[test]
 fn air_gaps_are_grouped_by_bogie_and_side_with_the_nominal_gap() {
     let (loaded, rec) = odu_record();
