@@ -35,6 +35,8 @@ pub struct ScenarioArgs {
     /// Override a scenario key: KEY.PATH=VALUE with VALUE a TOML literal (repeatable), e.g.
     /// --set 'guideway.spans=[27.0]' --set 'guideway.support="simply_supported"'; `[*]` sets
     /// every entry of an array: --set 'vehicle.springs[*].damping_ratio=0.05'.
+    // The text is also the --help text, where `[*]` is literal, not a link.
+    #[allow(rustdoc::broken_intra_doc_links)]
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
 }

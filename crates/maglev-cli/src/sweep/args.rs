@@ -27,6 +27,8 @@ pub struct SweepArgs {
     /// 'motion.speed=10,20,40; run.duration=10,5.5,3.5' is 3 runs. Repeatable: the grid is the
     /// cartesian product of the --vary, the first varying slowest. The table has one column
     /// per key, named as given.
+    // The text is also the --help text, where `[*]` is literal, not a link.
+    #[allow(rustdoc::broken_intra_doc_links)]
     #[arg(long, value_name = "KEY=SPEC", required = true)]
     pub vary: Vec<String>,
     /// Output folder (default: `<scenario name>-sweep`, or `...-shard-I-of-N` with --shard).
