@@ -43,7 +43,7 @@ pub enum Surface {
     #[default]
     Flat,
     /// The guideway's profile ([`crate::guideway::profile::GuidewayProfile`]).
-    Profile(crate::guideway::profile::GuidewayProfile),
+    Profile(Box<crate::guideway::profile::GuidewayProfile>),
     /// A profile from elsewhere.
     Custom(Box<dyn SurfaceProfile>),
 }

@@ -149,6 +149,7 @@ impl ConnectorLaws for MagnetBank {
 #[cfg(test)]
 impl MagnetBank {
     /// The vectorised pass, for the tests (the solver reaches it through `trials`).
+    #[inline(always)]
     pub(crate) fn nonlinear_pass(&self, r: &[f64], rdot: &[f64], out: (&mut [f64], &mut [f64], &mut [f64])) {
         self.nonlinear(r, rdot, out)
     }

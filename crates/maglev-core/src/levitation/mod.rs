@@ -140,6 +140,22 @@ mod tests {
         }
     }
 
+    /// The bank's vectorised pass as a kernel (compiled for AVX2 on that path).
+    struct Pass<'a> {
+        bank: &'a MagnetBank,
+        r: &'a [f64],
+        rd: &'a [f64],
+        out: (&'a mut [f64], &'a mut [f64], &'a mut [f64]),
+    }
+
+    impl crate::solver::kernels::Kernel for Pass<'_> {
+        type Output = ();
+        #[inline(always)]
+        fn run(self) {
+            self.bank.nonlinear_pass(self.r, self.rd, self.out)
+        }
+    }
+
     /// Derived figures from the notes: I0 ~ 15.4 A for W/12 of 10,890 kg.
     #[test]
     fn odu_operating_point() {
@@ -277,7 +293,12 @@ mod tests {
             if law == ForceLaw::Nonlinear {
                 for simd in [Simd::detect(), Simd::portable()] {
                     let (mut f, mut kr, mut kv) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-                    simd.run(|| bank.nonlinear_pass(&r, &rd, (&mut f, &mut kr, &mut kv)));
+                    simd.run(Pass {
+                        bank: &bank,
+                        r: &r,
+                        rd: &rd,
+                        out: (&mut f, &mut kr, &mut kv),
+                    });
                     for j in 0..n {
                         let want = laws[j].force(r[j], rd[j]);
                         assert_eq!(

@@ -21,8 +21,12 @@ pub use failure::Failure;
 pub use recorder::{Record, Recorder};
 pub use summary::{place, static_midspan_deflections, Peak, SpanSummary, Summary};
 
+use crate::guideway::Guideway;
+use crate::interaction::{Interaction, Laws};
 use crate::model::Model;
-use crate::solver::kernels::Simd;
+use crate::motion::SpeedProfile;
+use crate::solver::kernels::{Kernel, Simd};
+use crate::solver::{CoupledSystem, StepError};
 use summary::Extremes;
 
 /// Result of a run: the signals, the summary, and the failure if the run stopped early.
@@ -45,6 +49,26 @@ pub struct Progress {
     pub duration: f64,
     /// Vehicle speed (m/s).
     pub speed: f64,
+}
+
+/// One time step as a [`Kernel`]: the interaction writes loads and connectors for time `t`,
+/// then the solver steps.
+struct Step<'a> {
+    t: f64,
+    motion: &'a SpeedProfile,
+    interaction: &'a mut Interaction,
+    guideway: &'a Guideway,
+    system: &'a mut CoupledSystem<Laws>,
+}
+
+impl Kernel for Step<'_> {
+    type Output = Result<(), StepError>;
+    #[inline(always)]
+    fn run(self) -> Self::Output {
+        self.interaction
+            .prepare(self.t, self.motion, self.guideway, self.system);
+        self.system.step()
+    }
 }
 
 /// A run of a model.
@@ -112,11 +136,12 @@ impl Simulation {
         let (mut to_row, mut to_report) = (stride, report_every);
         while failure.is_none() && step < n_steps {
             let t_new = model.system.next_time();
-            let (interaction, guideway, system) =
-                (&mut model.interaction, &model.guideway, &mut model.system);
-            let stepped = simd.run(|| {
-                interaction.prepare(t_new, &motion, guideway, system);
-                system.step()
+            let stepped = simd.run(Step {
+                t: t_new,
+                motion: &motion,
+                interaction: &mut model.interaction,
+                guideway: &model.guideway,
+                system: &mut model.system,
             });
             if let Err(e) = stepped {
                 failure = Some(failure::step_failure(model, &e, t_new));

@@ -10,12 +10,22 @@
 //! registers.
 //!
 //! ## AVX2
-//! [`Simd::run`] runs a closure as code compiled for AVX2 when the CPU has it (four-wide vectors
-//! instead of two). It covers what the closure's body inlines: the time loop wraps each whole
-//! step (the interaction's update and the solver step) in it once, and the functions of the
-//! step are marked `#[inline(always)]` so that they are compiled into it. The benchmark
-//! `odu_maglev_5.5s_portable` times the same run on the portable path, so that a lost
-//! annotation shows as a lost gain rather than silently.
+//! [`Simd::run`] runs a [`Kernel`] compiled for AVX2 when the CPU has it (four-wide vectors
+//! instead of two). It covers what the kernel's `run` inlines: the time loop runs each whole
+//! step (the interaction's update and the solver step) as one kernel, and the functions of the
+//! step are marked `#[inline(always)]` so that they are compiled into it. (A closure would not
+//! do: its body is a function of its own that the compiler may leave out of line, and then
+//! portable.) The benchmark `odu_maglev_5.5s_portable` times the same run on the portable path,
+//! so that a lost annotation shows as a lost gain rather than silently.
+
+/// Work that [`Simd::run`] compiles for AVX2: `run` must be `#[inline(always)]`, and so must
+/// everything hot it calls.
+pub trait Kernel {
+    /// What the work returns.
+    type Output;
+    /// Do the work.
+    fn run(self) -> Self::Output;
+}
 
 /// Which code a step runs as: compiled for AVX2 (when the CPU has it) or portable. The results
 /// are the same bit for bit.
@@ -41,26 +51,26 @@ impl Simd {
     pub fn is_avx2(self) -> bool {
         self.avx2
     }
-    /// Run `f`, compiled for AVX2 if this is the AVX2 path.
+    /// Run `k`, compiled for AVX2 if this is the AVX2 path.
     #[inline(always)]
-    pub fn run<R>(self, f: impl FnOnce() -> R) -> R {
+    pub fn run<K: Kernel>(self, k: K) -> K::Output {
         #[cfg(target_arch = "x86_64")]
         if self.avx2 {
             // SAFETY: `avx2` is true only when the CPU has AVX2 (`Simd::detect`).
-            return unsafe { in_avx2(f) };
+            return unsafe { in_avx2(k) };
         }
-        f()
+        k.run()
     }
 }
 
-/// `f()` compiled for AVX2.
+/// `k.run()` compiled for AVX2.
 ///
 /// # Safety
 /// The CPU must have AVX2.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn in_avx2<R>(f: impl FnOnce() -> R) -> R {
-    f()
+unsafe fn in_avx2<K: Kernel>(k: K) -> K::Output {
+    k.run()
 }
 
 /// Dot product with four accumulators (vectorises; fixed order, so deterministic).

@@ -238,8 +238,8 @@ fn avx2_step_equals_portable_step_bit_for_bit() {
                 s.edit_connectors().rate_terms(0, 1.0, &rate);
             }
         }
-        Simd::detect().run(|| a.step()).unwrap();
-        Simd::portable().run(|| b.step()).unwrap();
+        Simd::detect().run(StepOf(&mut a)).unwrap();
+        Simd::portable().run(StepOf(&mut b)).unwrap();
     }
     assert!(a.state.x[11].abs() > 1e-3, "the vehicle moved: {}", a.state.x[11]);
     let bits = |s: &CoupledSystem<Vec<Cubic>>| {
@@ -248,6 +248,17 @@ fn avx2_step_equals_portable_step_bit_for_bit() {
             .map(|v| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>())
     };
     assert_eq!(bits(&a), bits(&b));
+}
+
+/// One step of a system as a kernel (compiled for AVX2 on that path).
+struct StepOf<'a, L>(&'a mut CoupledSystem<L>);
+
+impl<L: ConnectorLaws> super::kernels::Kernel for StepOf<'_, L> {
+    type Output = Result<(), StepError>;
+    #[inline(always)]
+    fn run(self) -> Self::Output {
+        self.0.step()
+    }
 }
 
 /// An inactive block synced later equals one stepped every step.
