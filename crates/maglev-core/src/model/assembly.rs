@@ -167,7 +167,7 @@ fn surface(scenario: &Scenario, guideway: &Guideway) -> Result<Surface, ModelErr
     Ok(if p.is_flat() {
         Surface::Flat
     } else {
-        Surface::Profile(p)
+        Surface::Profile(Box::new(p))
     })
 }
 
