@@ -202,7 +202,8 @@ fn variance_of_a_long_realisation_is_the_band_integral() {
 
 /// A realisation is the documented sum: lines `k dOmega` (`dOmega = 2 pi / P`) whose cells meet
 /// the band, amplitude `sqrt(2 * cell integral)`, phases from ChaCha8 keyed by the seed's
-/// little-endian bytes (stream 0 left, 1 right), `phi = 2 pi (word >> 11) 2^-53`, phases
+/// little-endian bytes (stream 0 left; the right rail's mixed with stream 1 as documented),
+/// `phi = 2 pi (word >> 11) 2^-53`, phases
 /// referred to x = 0. Summed directly here and compared with the library's FFT and Hermite
 /// interpolation, elevation and slope, on both rails, at points between grid points.
 #[test]
@@ -229,15 +230,30 @@ fn realisation_is_the_documented_sum() {
         })
         .collect();
     assert_eq!(lines.len(), p.lines());
-    for (stream, rail) in [(0u64, Rail::Left), (1, Rail::Right)] {
+    let stream_phases = |stream: u64| -> Vec<f64> {
         let mut key = [0u8; 32];
         key[..8].copy_from_slice(&seed.to_le_bytes());
         let mut rng = ChaCha8Rng::from_seed(key);
         rng.set_stream(stream);
-        let phases: Vec<f64> = lines
+        lines
             .iter()
             .map(|_| 2.0 * PI * (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64)
-            .collect();
+            .collect()
+    };
+    let left = stream_phases(0);
+    // The right rail: the phase of rho e^{i phi} + sqrt(1 - rho^2) e^{i psi}, with
+    // rho = Omega_s^2 / (Omega^2 + Omega_s^2), Omega_s = 0.438 rad/m (module docs).
+    let own = stream_phases(1);
+    let right: Vec<f64> = lines
+        .iter()
+        .zip(left.iter().zip(&own))
+        .map(|(&(w, _), (&phi, &psi))| {
+            let rho = 0.438f64.powi(2) / (w * w + 0.438f64.powi(2));
+            let s = (1.0 - rho * rho).sqrt();
+            (rho * phi.sin() + s * psi.sin()).atan2(rho * phi.cos() + s * psi.cos())
+        })
+        .collect();
+    for (phases, rail) in [(left, Rail::Left), (right, Rail::Right)] {
         let (mut rms, mut worst, mut rms_s, mut worst_s) = (0.0, 0.0f64, 0.0, 0.0f64);
         for i in 0..60 {
             let x = -29.0 + 3.777 * i as f64;
@@ -297,12 +313,27 @@ fn same_seed_same_bits_other_seed_other_profile() {
     assert!(correlation(&sa.slope, &sb.slope).abs() < 0.2);
 }
 
-/// Independent sides: the rails are uncorrelated (sample correlation over a long route), each
-/// has the target variance, the centre is their mean, and the left rail is the identical-sides
-/// profile of the same seed. Identical sides: left, right and centre are the same bits.
+/// Independent sides: over short wavelengths (2-5 m, far below `2 pi / Omega_s` = 14.3 m) the
+/// rails are nearly uncorrelated, over long ones (60-100 m) nearly the same profile; each rail
+/// has the target variance and the centre line is their mean. Identical sides: the same bits.
 #[test]
 fn sides_independent_uncorrelated_identical_equal() {
-    let (lmin, lmax, length) = (2.0, 100.0, 12_000.0);
+    let length = 12_000.0;
+    for (lmin, lmax, lo, hi) in [(2.0, 5.0, -0.15, 0.15), (60.0, 100.0, 0.85, 1.0)] {
+        let ind = random_only(
+            irregularity(Spectrum::GermanLow, 3, lmin, lmax, Sides::Independent),
+            (0.0, length),
+        );
+        let l = sample(&ind, Rail::Left, 0.0, length, 0.5);
+        let r = sample(&ind, Rail::Right, 0.0, length, 0.5);
+        let rho = correlation(&l.elevation, &r.elevation);
+        println!("wavelengths {lmin}-{lmax} m: rail correlation {rho:.3}");
+        assert!(
+            rho > lo && rho < hi,
+            "wavelengths {lmin}-{lmax} m: rail correlation {rho}"
+        );
+    }
+    let (lmin, lmax) = (2.0, 100.0);
     let ind = random_only(
         irregularity(Spectrum::GermanLow, 3, lmin, lmax, Sides::Independent),
         (0.0, length),
@@ -314,9 +345,13 @@ fn sides_independent_uncorrelated_identical_equal() {
     let l = sample(&ind, Rail::Left, 0.0, length, 0.5);
     let r = sample(&ind, Rail::Right, 0.0, length, 0.5);
     let c = sample(&ind, Rail::Centre, 0.0, length, 0.5);
-    let rho = correlation(&l.elevation, &r.elevation);
-    assert!(rho.abs() < 0.1, "{rho}");
-    assert!(correlation(&l.slope, &r.slope).abs() < 0.05);
+    // The slopes weight the short, independent waves more than the elevations do.
+    let (re, rs) = (
+        correlation(&l.elevation, &r.elevation),
+        correlation(&l.slope, &r.slope),
+    );
+    println!("2-100 m: rail correlation of elevations {re:.3}, of slopes {rs:.3}");
+    assert!(rs < re - 0.2, "slopes {rs}, elevations {re}");
     let target = integral(
         |w| german(GERMAN_LOW, w),
         2.0 * PI / lmax,

@@ -14,8 +14,18 @@ use nalgebra::DMatrix;
 
 impl Model {
     /// Build the guideway, the vehicle and the coupled system, and put it in static
-    /// equilibrium at t = 0.
+    /// equilibrium at t = 0, on the surface the scenario's `guideway.profile` describes.
     pub fn new(scenario: Scenario) -> Result<Self, ModelError> {
+        Self::build(scenario, None)
+    }
+
+    /// [`Model::new`] on a surface given by the caller instead of the scenario's profile (for
+    /// profiles from elsewhere: a measurement pipeline, an analytic test surface).
+    pub fn with_surface(scenario: Scenario, surface: Surface) -> Result<Self, ModelError> {
+        Self::build(scenario, Some(surface))
+    }
+
+    fn build(scenario: Scenario, given: Option<Surface>) -> Result<Self, ModelError> {
         if let Some(p) = scenario.validate().into_iter().next() {
             return Err(p.into());
         }
@@ -33,6 +43,7 @@ impl Model {
         let vehicle_offset = guideway.n_modes();
         let mut gravity = Vec::new();
         let mut operating_points = Vec::new();
+        let mut vehicle_k = None;
         let (laws, coupling) = match &scenario.vehicle {
             Vehicle::MovingForce(forces) => (Laws::Springs(Vec::new()), Coupling::Forces(forces.clone())),
             Vehicle::SprungMass(s) => {
@@ -64,6 +75,7 @@ impl Model {
                     magnets.push(MagnetPoints::of(v, j, lev));
                 }
                 gravity = mats.gravity.clone();
+                vehicle_k = Some(mats.k.clone());
                 blocks.push(BlockSpec::Dense {
                     m: mats.m,
                     c: mats.c,
@@ -86,7 +98,11 @@ impl Model {
         let structure_offsets = (0..guideway.structures.len())
             .map(|s| system.block_offset(s))
             .collect();
-        let surface = surface(&scenario, &guideway)?;
+        let surface = match given {
+            Some(s) => s,
+            None => surface(&scenario, &guideway)?,
+        };
+        let has_surface = !surface.is_flat();
         let interaction = Interaction::new(coupling, surface, structure_offsets);
         let max_modes = guideway.structures.iter().map(|s| s.n_modes()).max().unwrap_or(0);
         let midspan = guideway
@@ -99,7 +115,7 @@ impl Model {
                 (loc, v)
             })
             .collect();
-        let channels = signals::catalog(&scenario, guideway.spans.len());
+        let channels = signals::catalog(&scenario, guideway.spans.len(), has_surface);
         let body_dof = match &scenario.vehicle {
             Vehicle::Maglev(v, _) => v.body_dof(),
             _ => 0,
@@ -123,6 +139,16 @@ impl Model {
         model
             .interaction
             .prepare(0.0, &motion, &model.guideway, &mut model.system);
+        if let Some(k) = vehicle_k.filter(|_| !model.interaction.surface().is_flat()) {
+            let x0 = motion.position(0.0);
+            let h: Vec<f64> = (0..model.interaction.magnets().len())
+                .map(|j| model.interaction.surface_under_magnet(j, x0))
+                .collect();
+            if let Some(u) = follow_surface(&k, &h) {
+                let vo = model.vehicle_offset;
+                model.system.state.x[vo..vo + u.len()].copy_from_slice(&u);
+            }
+        }
         model.system.solve_static().map_err(ModelError::Equilibrium)?;
         // Extreme values (a mass of 1e-300 kg) can leave round-off accelerations that overflow:
         // the first recorded row must be finite like every other.
@@ -133,6 +159,20 @@ impl Model {
         }
         Ok(model)
     }
+}
+
+/// Vehicle displacements (m, rad) with every magnet at the surface elevation `h` under it
+/// (`u_m = h`, so every gap is nominal on the rigid guideway) and the other DOFs in elastic
+/// balance with them (`u_r = -K_rr^-1 K_rm h`; a uniform `h` moves the vehicle rigidly): where
+/// the static equilibrium's Newton iteration starts on a surface that is not flat, so that it
+/// begins at the nominal gaps however high or low the surface is there. `None` when `K_rr` is
+/// singular (then the iteration starts at rest, as on a flat surface).
+fn follow_surface(k: &DMatrix<f64>, h: &[f64]) -> Option<Vec<f64>> {
+    let (nm, n) = (h.len(), k.nrows());
+    let hm = nalgebra::DVector::from_column_slice(h);
+    let rhs = -(k.view((nm, 0), (n - nm, nm)) * &hm);
+    let ur = k.view((nm, nm), (n - nm, n - nm)).into_owned().lu().solve(&rhs)?;
+    Some(h.iter().copied().chain(ur.iter().copied()).collect())
 }
 
 /// How far beyond the vehicle's path the surface profile is built (m): the profile covers the

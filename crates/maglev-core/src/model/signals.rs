@@ -160,8 +160,9 @@ pub(crate) fn groups(channels: &[Channel]) -> Vec<(Quantity, usize, usize, usize
 }
 
 /// The channels of a run of `scenario` over a guideway of `spans` spans, in column order:
-/// time, position, speed, the mid-span deflections, then per vehicle kind its channels.
-pub fn catalog(scenario: &Scenario, spans: usize) -> Vec<Channel> {
+/// time, position, speed, the mid-span deflections, then per vehicle kind its channels (with
+/// the surface under the load points when `surface`: a surface that is not flat).
+pub fn catalog(scenario: &Scenario, spans: usize, surface: bool) -> Vec<Channel> {
     use Quantity::*;
     let mut c = Vec::new();
     let mut group = |q: Quantity, n: usize| c.extend((0..n).map(|i| Channel::new(q, i)));
@@ -170,7 +171,6 @@ pub fn catalog(scenario: &Scenario, spans: usize) -> Vec<Channel> {
     group(Speed, 1);
     group(MidspanDeflection, spans);
     // The surface under the load points, only when it is not flat (flat runs keep their columns).
-    let surface = !scenario.guideway.profile.is_flat();
     match &scenario.vehicle {
         Vehicle::MovingForce(_) => {}
         Vehicle::SprungMass(_) => {

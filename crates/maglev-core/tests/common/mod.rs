@@ -8,11 +8,12 @@
 use std::f64::consts::PI;
 
 use maglev_core::guideway::{GuidewaySpec, Section, Support};
+use maglev_core::levitation::{ForceLaw, Levitation};
 use maglev_core::model::Model;
 use maglev_core::motion::SpeedProfile;
 use maglev_core::scenario::{RunSettings, Scenario};
 use maglev_core::simulation::{RunOutput, Simulation};
-use maglev_core::vehicle::Vehicle;
+use maglev_core::vehicle::{Bogie, CarBody, MaglevVehicle, Magnet, SecondarySpring, SpringDamping, Vehicle};
 
 /// ODU span length (m), seed paper Sec. 2 / `docs/odu-model.md`.
 pub const ODU_L: f64 = 27.0;
@@ -150,4 +151,69 @@ pub fn max_of(a: &[f64]) -> f64 {
 /// Observed order of convergence from errors at two resolutions differing by `ratio`.
 pub fn observed_order(e_coarse: f64, e_fine: f64, ratio: f64) -> f64 {
     (e_coarse / e_fine).ln() / ratio.ln()
+}
+
+/// ODU nominal gap g0 = 0.3 in (paper Sec. 3.1).
+pub const G0: f64 = 0.00762;
+
+/// ODU levitation parameters (paper Eqs. 2-3; scenarios/odu.toml).
+pub fn odu_levitation(law: ForceLaw) -> Levitation {
+    Levitation {
+        force_law: law,
+        nominal_gap: G0,
+        magnet_constant: 0.002168,
+        proportional_gain: 110.0 / 0.0254,
+        derivative_gain: 1.5 / 0.0254,
+        spread_over_length: false,
+        max_gap: 0.02,
+        max_current: 100.0,
+    }
+}
+
+/// The ODU vehicle of scenarios/odu.toml: body, 2 bogies, 4 springs, 12 magnets.
+pub fn odu_vehicle() -> MaglevVehicle {
+    let bogie = |position| Bogie {
+        mass: 800.0,
+        pitch_inertia: 1400.0,
+        roll_inertia: 300.0,
+        position,
+    };
+    let spring = |bogie, x, y, stiffness| SecondarySpring {
+        bogie,
+        x,
+        y,
+        stiffness,
+        damping: SpringDamping::Ratio(0.025),
+    };
+    let mut magnets = Vec::new();
+    for b in 0..2 {
+        for x in [-1.5, 0.0, 1.5] {
+            for y in [0.9, -0.9] {
+                magnets.push(Magnet {
+                    bogie: b,
+                    x,
+                    y,
+                    mass: 89.8,
+                    stiffness: 3.23e7,
+                    damping: 2692.0,
+                    length: 1.2,
+                });
+            }
+        }
+    }
+    MaglevVehicle {
+        body: CarBody {
+            mass: 8212.4,
+            pitch_inertia: 105000.0,
+            roll_inertia: 10800.0,
+        },
+        bogies: vec![bogie(3.03), bogie(-4.37)],
+        magnets,
+        springs: vec![
+            spring(0, 3.03, 0.45, 2.353e6),
+            spring(0, 3.03, -0.45, 2.359e6),
+            spring(1, -4.37, 0.45, 1.637e6),
+            spring(1, -4.37, -0.45, 1.629e6),
+        ],
+    }
 }

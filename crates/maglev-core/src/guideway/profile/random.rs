@@ -39,14 +39,24 @@
 //! x86-64 Linux builds).
 //!
 //! **Sides.** `identical`: both rails share one profile (no roll excitation).
-//! `independent`: the two rails are independent realisations of the same spectrum (streams 0
-//! and 1), coherence zero at every wavelength. This is the one model that applies to every
-//! spectrum (built-in, power law or table); it keeps each rail's PSD equal to the target, so a
-//! rail compares directly with a measured one; and it gives the largest roll excitation for a
-//! given rail roughness (cross-level `h_L - h_R` has PSD `2 S`, the centre-line mean `S / 2`),
-//! a conservative bound for roll. Real rails on one beam are partly coherent at long
-//! wavelengths; the German cross-level spectrum is not used, because it is defined for one
-//! track's gauge and for the German formulas only.
+//! `independent`: each rail is a realisation of the target spectrum with its own phases at short
+//! wavelengths and the other rail's at long ones, as the two rails of one beam are: the right
+//! rail's phase of line `k` is the phase of
+//!
+//! ```text
+//! rho_k e^{i phi_k} + sqrt(1 - rho_k^2) e^{i psi_k},   rho(Omega) = Omega_s^2 / (Omega^2 + Omega_s^2)
+//! ```
+//!
+//! with `phi_k` the left rail's phase (stream 0), `psi_k` an independent one (stream 1) and
+//! `Omega_s` = [`CROSS_LEVEL_OMEGA`] = 0.438 rad/m, the corner of the German cross-level
+//! spectrum (Guo, Xia, De Roeck, Liu, Comput. Struct. 112-113 (2012) 205-216: its factor
+//! `Omega^2 / (Omega^2 + Omega_s^2)` is what separates the rails). Both rails keep the target
+//! amplitudes exactly (each rail's PSD is the target); the rails are coherent at wavelengths
+//! well above `2 pi / Omega_s` = 14.3 m (the mean cosine of the phase difference tends to 1) and
+//! independent well below (it tends to 0), so the cross-level `h_L - h_R` is small at the long
+//! wavelengths that carry most of the variance (and that a beam carries as a whole), and the
+//! roll excitation comes from the short ones. Rails fully independent at every wavelength would
+//! give cross-levels of centimetres over a few metres with the German spectra's long waves.
 
 use std::f64::consts::PI;
 use std::sync::{Arc, Mutex, OnceLock};
@@ -57,6 +67,16 @@ use rustfft::num_complex::Complex64;
 use rustfft::{Fft, FftPlannerScalar};
 
 use super::spectra::Spectrum;
+
+/// The spatial frequency that separates coherent from independent rails (rad/m): the corner
+/// `Omega_s` of the German cross-level spectrum (see the module docs).
+pub const CROSS_LEVEL_OMEGA: f64 = 0.438;
+
+/// The weight of the left rail's phase in the right rail's, `Omega_s^2 / (Omega^2 + Omega_s^2)`.
+pub fn rail_coherence_weight(omega: f64) -> f64 {
+    let s2 = CROSS_LEVEL_OMEGA * CROSS_LEVEL_OMEGA;
+    s2 / (omega * omega + s2)
+}
 use crate::interaction::{Rail, SurfaceProfile};
 use crate::problem::Problem;
 
@@ -78,7 +98,8 @@ pub enum Sides {
     /// Both rails have the same profile.
     #[default]
     Identical,
-    /// Independent realisations of the same spectrum: coherence zero.
+    /// Each rail its own realisation of the spectrum at short wavelengths, coherent with the
+    /// other at long ones (see the module docs).
     Independent,
 }
 
@@ -273,13 +294,29 @@ impl RandomProfile {
         let first = (x0 / dx).floor() as i64 - 1;
         let count = ((x1 / dx).ceil() as i64 + 1 - first + 1) as usize;
         let fft = inverse_fft(n);
-        let rail = |stream: u64| {
-            let points = realise(&amplitudes, irr.seed, stream, &*fft, d_omega, dx, first, count);
+        let rail = |phasors: &[Complex64]| {
+            let points = realise(&amplitudes, phasors, &*fft, d_omega, dx, first, count);
             Cubics::new(&points, inv_dx)
         };
-        let left = rail(0);
+        let left_phasors = phasors(irr.seed, 0, amplitudes.len());
+        let left = rail(&left_phasors);
         let right = (irr.sides == Sides::Independent).then(|| {
-            let right = rail(1);
+            let own = phasors(irr.seed, 1, amplitudes.len());
+            let mixed: Vec<Complex64> = amplitudes
+                .iter()
+                .zip(left_phasors.iter().zip(&own))
+                .map(|(&(k, _), (&p, &q))| {
+                    let rho = rail_coherence_weight(k as f64 * d_omega);
+                    let m = p * rho + q * (1.0 - rho * rho).sqrt();
+                    let norm = m.norm();
+                    if norm > 1e-12 {
+                        m / norm
+                    } else {
+                        q
+                    }
+                })
+                .collect();
+            let right = rail(&mixed);
             let centre = Cubics::mean(&left, &right);
             (right, centre)
         });
@@ -358,30 +395,38 @@ fn inverse_fft(n: usize) -> Arc<dyn Fft<f64>> {
     f
 }
 
-/// The grid points `first .. first + count` (indices modulo `n`) of one rail's sum:
-/// `[elevation, slope * dx]`.
-#[allow(clippy::too_many_arguments)]
+/// The unit phasors `e^{i phi_k}` of `lines` lines from stream `stream` of the seed's ChaCha8
+/// generator, in ascending line order.
+fn phasors(seed: u64, stream: u64, lines: usize) -> Vec<Complex64> {
+    let mut key = [0u8; 32];
+    key[..8].copy_from_slice(&seed.to_le_bytes());
+    let mut rng = ChaCha8Rng::from_seed(key);
+    rng.set_stream(stream);
+    (0..lines)
+        .map(|_| {
+            let phi = 2.0 * PI * ((rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64));
+            let (s, c) = libm::sincos(phi);
+            Complex64::new(c, s)
+        })
+        .collect()
+}
+
+/// The grid points `first .. first + count` (indices modulo `n`) of one rail's sum of lines
+/// `amplitudes` with unit phasors `phasors`: `[elevation, slope * dx]`.
 fn realise(
     amplitudes: &[(usize, f64)],
-    seed: u64,
-    stream: u64,
+    phasors: &[Complex64],
     fft: &dyn Fft<f64>,
     d_omega: f64,
     dx: f64,
     first: i64,
     count: usize,
 ) -> Vec<[f64; 2]> {
-    let mut key = [0u8; 32];
-    key[..8].copy_from_slice(&seed.to_le_bytes());
     let n = fft.len();
-    let mut rng = ChaCha8Rng::from_seed(key);
-    rng.set_stream(stream);
     // z_j = h_j + i h'_j: the two-sided spectra of the real h and h' combined as H + i H'.
     let mut z = vec![Complex64::new(0.0, 0.0); n];
-    for &(k, a) in amplitudes {
-        let phi = 2.0 * PI * ((rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64));
-        let (s, c) = libm::sincos(phi);
-        let ck = Complex64::new(a * c, a * s);
+    for (&(k, a), p) in amplitudes.iter().zip(phasors) {
+        let ck = p * a;
         let w = k as f64 * d_omega;
         z[k] += ck * (0.5 * (1.0 - w));
         z[n - k] += ck.conj() * (0.5 * (1.0 + w));
