@@ -168,6 +168,10 @@ pub struct Interaction {
     /// Structures active in the last step (all of them before the first), and a spare list.
     active: Vec<usize>,
     spare: Vec<usize>,
+    /// The reference position (m) of the last gaps set over a surface that is not flat, and
+    /// the surface elevation under each magnet there (m), for recording without evaluating the
+    /// profile again.
+    under_magnets: (f64, Vec<f64>),
 }
 
 impl Interaction {
@@ -206,6 +210,7 @@ impl Interaction {
             structure_offsets,
             active: (0..n_structures).collect(),
             spare: Vec::new(),
+            under_magnets: (f64::NAN, Vec::new()),
         }
     }
 
@@ -244,11 +249,18 @@ impl Interaction {
     /// The surface elevation under magnet `j` (m, up), the mean over its points, with the
     /// reference point at `x_ref` (m).
     pub fn surface_under_magnet(&self, j: usize, x_ref: f64) -> f64 {
+        let (x_last, h_last) = &self.under_magnets;
+        if *x_last == x_ref {
+            if let Some(&h) = h_last.get(j) {
+                return h;
+            }
+        }
         let p = &self.magnets()[j];
-        p.offsets
-            .iter()
-            .map(|&o| p.weight * self.surface.at(p.rail, x_ref + o).0)
-            .sum()
+        let mut h = 0.0;
+        for &o in &p.offsets {
+            h += p.weight * self.surface.at(p.rail, x_ref + o).0;
+        }
+        h
     }
 
     /// Set the loads, connectors and active structures of `sys` for time `t` (s), the vehicle's
@@ -414,6 +426,9 @@ impl Interaction {
         }
         if !self.surface.is_flat() {
             let s = &self.surface;
+            let (x_last, under) = &mut self.under_magnets;
+            *x_last = x_ref;
+            under.resize(magnets.len(), 0.0);
             for (j, p) in magnets.iter().enumerate() {
                 let (mut h, mut slope) = (0.0, 0.0);
                 for &o in &p.offsets {
@@ -421,6 +436,7 @@ impl Interaction {
                     h += p.weight * hi;
                     slope += p.weight * si;
                 }
+                under[j] = h;
                 e.set_offsets(j, g0 + h, v * slope);
             }
         }
