@@ -183,7 +183,12 @@ pub fn summary_json(l: &Loaded, res: &RunOutput, ops: &[OperatingPoint]) -> Valu
 }
 
 /// [`summary_json`] with the ride assessment already made.
-fn summary_with_ride(l: &Loaded, res: &RunOutput, ops: &[OperatingPoint], ride: &RunRide) -> Value {
+pub(crate) fn summary_with_ride(
+    l: &Loaded,
+    res: &RunOutput,
+    ops: &[OperatingPoint],
+    ride: &RunRide,
+) -> Value {
     let s = &res.summary;
     let spans: Vec<Value> = s
         .spans

@@ -54,6 +54,13 @@ pub struct SweepArgs {
     /// `invalid` rows).
     #[arg(long)]
     pub allow_unstable: bool,
+    /// Statistics over one varied key (a Monte Carlo over seeds): for every value of the other
+    /// keys, the mean, standard deviation and 95th percentile of every summary metric over
+    /// this key's values, and the mean body-acceleration PSD with its ride verdicts
+    /// (stats.csv, stats_psd.csv, the page and sweep.json). KEY is a --vary key or its last
+    /// part (`seed` for guideway.irregularity.seed). Not with --shard.
+    #[arg(long, value_name = "KEY")]
+    pub stats: Option<String>,
     /// No progress bar and no summary on stdout.
     #[arg(long)]
     pub quiet: bool,

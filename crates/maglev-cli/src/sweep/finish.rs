@@ -29,6 +29,7 @@ pub(super) fn finish(
     header: &[String],
     rows: impl Iterator<Item = Result<TableRow>>,
     format: Format,
+    stats: Option<&super::stats::Report>,
     started: std::time::Instant,
 ) -> Result<Written> {
     let csv_path = staging.path("sweep.csv");
@@ -78,12 +79,18 @@ pub(super) fn finish(
     let report = if let Some(study) = study {
         let report = study.report(meta.resonance_basis.as_ref());
         // A figure that cannot be drawn does not cost the table.
-        let plots = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| study.plots(&report)))
-            .unwrap_or_else(|_| Err(anyhow!("the plotting library failed on this data")))
-            .unwrap_or_else(|e| {
-                eprintln!("warning: sweep plots not drawn: {e:#}");
-                Vec::new()
-            });
+        let plots = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            let mut p = study.plots(&report)?;
+            if let Some(st) = stats {
+                p.extend(study.stats_plots(st)?);
+            }
+            Ok(p)
+        }))
+        .unwrap_or_else(|_| Err(anyhow!("the plotting library failed on this data")))
+        .unwrap_or_else(|e| {
+            eprintln!("warning: sweep plots not drawn: {e:#}");
+            Vec::new()
+        });
         if !plots.is_empty() {
             std::fs::create_dir(staging.path("plots")).context("cannot create plots/")?;
         }
@@ -99,6 +106,7 @@ pub(super) fn finish(
                 .map(|d| d.axis)
                 .collect::<Vec<_>>(),
             &report,
+            stats,
             &plots,
         );
         std::fs::write(staging.path("sweep.html"), html).context("cannot write sweep.html")?;
@@ -109,6 +117,7 @@ pub(super) fn finish(
             std::fs::remove_file(&csv_path).ok();
         }
         meta.study = Some(report.json());
+        meta.stats = stats.map(super::stats::Report::json);
         Some(report)
     } else {
         None

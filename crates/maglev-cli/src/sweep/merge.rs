@@ -263,9 +263,10 @@ pub fn merge(a: &MergeArgs) -> Result<Outcome> {
         shard: None,
         table: None,
         study: None,
+        stats: None,
         ..first.clone()
     };
-    let written = finish(&staging, meta, &header, rows, a.format, started)?;
+    let written = finish(&staging, meta, &header, rows, a.format, None, started)?;
     // A table changed while it was read does not make a result.
     for (d, m) in a.dirs.iter().zip(&metas) {
         check_table(d, m, false)?;

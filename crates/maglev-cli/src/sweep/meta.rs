@@ -25,6 +25,9 @@ pub(super) struct Meta {
     pub(super) table: Option<TableInfo>,
     #[serde(default)]
     pub(super) study: Option<serde_json::Value>,
+    /// With `--stats`: the statistics over one key.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub(super) stats: Option<serde_json::Value>,
 }
 
 #[derive(Serialize, Deserialize, Clone)]

@@ -12,6 +12,7 @@
 //! | `args` | the command lines of `sweep` and `sweep merge` |
 //! | `grid` | `--vary` specs, the grid in row-major order, `--shard I/N` |
 //! | `run` | `maglev sweep`: running the grid on a thread pool into a scratch file |
+//! | `stats` | `--stats KEY`: mean, standard deviation, 95th percentile and mean PSD over one key |
 //! | `merge` | `maglev sweep merge`: checking and joining shards |
 //! | `finish` | writing the table, plots, page and `sweep.json`; the printed summary |
 //! | `meta` | `sweep.json` and the scenario and grid fingerprints |
@@ -26,6 +27,7 @@ mod merge;
 mod meta;
 mod parquet;
 mod run;
+mod stats;
 mod study;
 mod table;
 

@@ -6,15 +6,17 @@ use super::args::SweepArgs;
 use super::finish::{finish, print_report};
 use super::grid::{Grid, Shard};
 use super::meta::{fingerprint, grid_fingerprint, GridInfo, Meta, Options, ScenarioInfo, FORMAT};
+use super::stats::{Plan, RunPsd, Stats};
 use super::study::Basis;
 use super::table::{
     fixed_columns, flatten_summary, one_line, Columns, Status, TableRow, REASON, RUN, STATUS,
 };
-use crate::commands::{self, summary_json};
+use crate::commands::{self, summary_with_ride};
 use crate::outcome::Outcome;
 use crate::output::{write_csv, write_json, Staging};
+use crate::ride::RunRide;
 use crate::scenario::{self, ScenarioErrors};
-use anyhow::{anyhow, Context, Result};
+use anyhow::{anyhow, bail, Context, Result};
 use maglev_core::model::{Model, ModelError};
 use maglev_core::simulation::Simulation;
 use rayon::prelude::*;
@@ -31,6 +33,9 @@ struct RunRow {
     status: String,
     reason: String,
     cells: Vec<(String, String)>,
+    /// With `--stats`: the body-acceleration PSD of an assessed run.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    psd: Option<RunPsd>,
 }
 
 impl RunRow {
@@ -40,6 +45,7 @@ impl RunRow {
             status: status.as_str().into(),
             reason,
             cells: Vec::new(),
+            psd: None,
         }
     }
 }
@@ -55,6 +61,8 @@ struct Base<'a> {
     grid: &'a Grid,
     allow_unstable: bool,
     series: Option<PathBuf>,
+    /// Keep each run's body-acceleration PSD (`--stats`).
+    psd: bool,
 }
 
 impl Base<'_> {
@@ -118,7 +126,12 @@ fn run_point_inner(b: &Base, run: usize) -> Result<RunRow> {
     }
     let ops = model.operating_points.clone();
     let res = Simulation::new(model).run();
-    let summary = summary_json(&loaded, &res, &ops);
+    let ride = RunRide::of(&loaded.ride, &res.record);
+    let summary = summary_with_ride(&loaded, &res, &ops, &ride);
+    let psd = ride.assessment().filter(|_| b.psd).map(|a| RunPsd {
+        frequency_hz: a.psd.frequency_hz.clone(),
+        density: a.psd.density.clone(),
+    });
     if let Some(dir) = &b.series {
         // Not `create_dir_all`: a staging folder removed on a signal must not be made again.
         let d = dir.join(run.to_string());
@@ -137,6 +150,7 @@ fn run_point_inner(b: &Base, run: usize) -> Result<RunRow> {
         status: status.as_str().into(),
         reason: reason.unwrap_or_default(),
         cells,
+        psd,
     })
 }
 
@@ -146,6 +160,13 @@ pub fn sweep(a: &SweepArgs) -> Result<Outcome> {
     let (text, source, stem) = scenario::read_source(a.scenario.scenario.as_deref())?;
     let grid = Grid::parse(&a.vary)?;
     let shard = a.shard.as_deref().map(Shard::parse).transpose()?;
+    let plan = match (&a.stats, shard) {
+        (Some(_), Some(_)) => bail!(
+            "--stats with --shard: the statistics need every run of the grid; run the sweep whole (or merge the shards and rerun without --shard)"
+        ),
+        (Some(k), None) => Some(Plan::resolve(&grid, k)?),
+        (None, _) => None,
+    };
     // Keys, literals and types are checked for every value before anything runs; values that
     // are out of range for the physics become `invalid` rows instead.
     for axis in &grid.axes {
@@ -171,6 +192,7 @@ pub fn sweep(a: &SweepArgs) -> Result<Outcome> {
         grid: &grid,
         allow_unstable: a.allow_unstable,
         series: None,
+        psd: plan.is_some(),
     };
     // Point 0 names the sweep and is the first candidate for the resonance basis.
     let mut first = base.load(0).ok();
@@ -229,6 +251,7 @@ pub fn sweep(a: &SweepArgs) -> Result<Outcome> {
         resonance_basis,
         table: None,
         study: None,
+        stats: None,
     };
 
     let threads = thread_count(a.jobs, runs.len(), a.quiet);
@@ -243,12 +266,24 @@ pub fn sweep(a: &SweepArgs) -> Result<Outcome> {
     // Rows in grid order from the scratch file.
     let mut file =
         std::fs::File::open(&scratch).with_context(|| format!("cannot read {}", scratch.display()))?;
-    let header = columns.header(&fixed_columns(&grid));
+    let fixed = fixed_columns(&grid);
+    let header = columns.header(&fixed);
+    let stats = match plan {
+        Some(plan) => {
+            let mut stats = Stats::new(plan, &grid, &header[fixed.len()..]);
+            for (&run, &(off, len)) in runs.iter().zip(&offsets) {
+                let r = read_row(&mut file, off, len)?;
+                let cells: HashMap<String, String> = r.cells.into_iter().collect();
+                let cell = |c: &str| cells.get(c).cloned().unwrap_or_default();
+                stats.add(&grid, run, r.status == Status::Ok.as_str(), cell, r.psd);
+            }
+            let criteria = |run: usize| base.load(run).map(|l| l.ride.criteria).unwrap_or_default();
+            Some(stats.write(&staging.path(""), criteria)?)
+        }
+        None => None,
+    };
     let rows = runs.iter().zip(&offsets).map(|(&run, &(off, len))| {
-        let mut buf = vec![0; len];
-        file.seek(SeekFrom::Start(off))?;
-        file.read_exact(&mut buf)?;
-        let r: RunRow = serde_json::from_slice(&buf)?;
+        let r = read_row(&mut file, off, len)?;
         debug_assert_eq!(r.run, run);
         let mut cells: HashMap<String, String> = r.cells.into_iter().collect();
         cells.insert(RUN.into(), run.to_string());
@@ -259,13 +294,21 @@ pub fn sweep(a: &SweepArgs) -> Result<Outcome> {
         cells.insert(REASON.into(), r.reason);
         Ok(TableRow { run, cells })
     });
-    let written = finish(&staging, meta, &header, rows, a.format, started)?;
+    let written = finish(&staging, meta, &header, rows, a.format, stats.as_ref(), started)?;
     std::fs::remove_file(&scratch).ok();
     let dir = staging.commit()?;
     if !a.quiet {
         print_report(&written, &dir, Some(threads));
     }
     Ok(Outcome::Ok)
+}
+
+/// The row at `(off, len)` of the scratch file.
+fn read_row(file: &mut std::fs::File, off: u64, len: usize) -> Result<RunRow> {
+    let mut buf = vec![0; len];
+    file.seek(SeekFrom::Start(off))?;
+    file.read_exact(&mut buf)?;
+    Ok(serde_json::from_slice(&buf)?)
 }
 
 /// Threads for `runs` runs: the number asked for (`--jobs`, else `RAYON_NUM_THREADS`, else one

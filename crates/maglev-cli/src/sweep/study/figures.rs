@@ -49,6 +49,11 @@ const COLORS: [(u8, u8, u8); 8] = [
     (0, 0, 0),
 ];
 
+/// Line colour `i` of [`COLORS`], cycled.
+pub(super) fn color(i: usize) -> (u8, u8, u8) {
+    COLORS[i % COLORS.len()]
+}
+
 impl Study {
     /// One SVG per metric that varies over the `ok` runs, against the first varied key: one
     /// line per value of the other keys, the worst point ringed, and against `motion.speed`

@@ -30,12 +30,14 @@
 //! | `report` | the worst point and the resonance speeds, for `sweep.json` and the terminal |
 //! | `figures` | the sweep plots |
 //! | `page` | `sweep.html` |
+//! | `stats_view` | the statistics of `--stats` on the page and in plots |
 
 mod figures;
 mod metrics;
 mod page;
 mod report;
 mod resonance;
+mod stats_view;
 #[cfg(test)]
 mod tests;
 

@@ -12,7 +12,16 @@ use std::fmt::Write as _;
 impl Study {
     /// The self-contained HTML page: summary, resonance speeds, plots (inline SVG) and the
     /// table of the metrics that vary (every column is in sweep.csv).
-    pub fn html(&self, name: &str, source: &str, axes: &[Axis], report: &Report, plots: &[Plot]) -> String {
+    #[allow(clippy::too_many_arguments)]
+    pub fn html(
+        &self,
+        name: &str,
+        source: &str,
+        axes: &[Axis],
+        report: &Report,
+        stats: Option<&crate::sweep::stats::Report>,
+        plots: &[Plot],
+    ) -> String {
         let mut h = String::new();
         let e = crate::report::esc;
         let _ = write!(
@@ -120,6 +129,9 @@ impl Study {
                 }
                 let _ = writeln!(h, "</table>");
             }
+        }
+        if let Some(st) = stats {
+            h.push_str(&self.stats_html(st));
         }
         if !plots.is_empty() {
             let _ = writeln!(h, "<h2>Plots</h2>");

@@ -176,7 +176,7 @@ fn metrics_that_matter_are_plotted_and_constants_are_not() {
     distinct.dedup();
     assert!(labels.len() >= 3 && distinct.len() == labels.len(), "{labels:?}");
     // The page tabulates what varies, names what does not, and nothing else.
-    let html = st.html("t", "t.toml", &[], &report, &plots);
+    let html = st.html("t", "t.toml", &[], &report, None, &plots);
     let table = &html[html.find("<h2>Runs</h2>").unwrap()..];
     assert!(table.contains("max gap<br>(mm)") && table.contains("PSD / limit"));
     assert!(!table.contains("min gap") && !table.contains("reason"));
