@@ -20,6 +20,7 @@ fn args(jobs: u16, out: std::path::PathBuf) -> SweepArgs {
         shard: None,
         format: Format::Csv,
         allow_unstable: false,
+        stats: None,
         quiet: true,
     }
 }
