@@ -313,8 +313,9 @@ fn random_response_matches_the_linear_model() {
     };
     let mut worst = 0.0f64;
     let mut f_lo = 0.5;
-    while f_lo * 2f64.powf(1.0 / 3.0) <= 20.0 + 1e-9 {
-        let f_hi = f_lo * 2f64.powf(1.0 / 3.0);
+    // Third-octave bands from 0.5 Hz; the last one ends at 20 Hz (16-20 Hz).
+    while f_lo < 20.0 - 1e-9 {
+        let f_hi = (f_lo * 2f64.powf(1.0 / 3.0)).min(20.0);
         let bins: Vec<usize> = (0..psd.frequency_hz.len())
             .filter(|&i| psd.frequency_hz[i] >= f_lo && psd.frequency_hz[i] < f_hi)
             .collect();
