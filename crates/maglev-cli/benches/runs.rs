@@ -6,6 +6,7 @@
 
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
 use maglev_cli::scenario;
+use maglev_core::guideway::profile::{Irregularity, Sides, Spectrum};
 use maglev_core::model::Model;
 use maglev_core::simulation::Simulation;
 
@@ -58,6 +59,23 @@ fn bench(c: &mut Criterion) {
         b.iter_batched(
             || checked(None, &[]),
             |m| Simulation::new(m).portable().run(),
+            BatchSize::LargeInput,
+        )
+    });
+    // The ODU run over a random guideway (`german_low`, independent rails, seed 1): the cost of
+    // the surface against `odu_maglev_5.5s` (issue 14: at most 10 % more).
+    g.bench_function("odu_maglev_5.5s_irregular", |b| {
+        b.iter_batched(
+            || {
+                let mut l = scenario::load(None, &[]).expect("scenario");
+                let mut irr = Irregularity::new(Spectrum::GermanLow, 1);
+                irr.sides = Sides::Independent;
+                l.scenario.guideway.profile.irregularity = Some(irr);
+                let m = Model::new(l.scenario).expect("model");
+                m.derived();
+                m
+            },
+            |m| Simulation::new(m).run(),
             BatchSize::LargeInput,
         )
     });
