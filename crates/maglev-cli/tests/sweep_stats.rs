@@ -9,25 +9,14 @@ use std::process::Output;
 
 mod common;
 
-use common::{assert_nothing_written, maglev, read_json, stderr, tmp};
+use common::{assert_nothing_written, csv_rows, maglev, read_json, stderr, tmp};
 
 fn ok(o: &Output) {
     assert_eq!(o.status.code(), Some(0), "stderr: {}", stderr(o));
 }
 
-/// A CSV file as one map per row.
 fn rows(path: &Path) -> Vec<HashMap<String, String>> {
-    let mut r = csv::Reader::from_path(path).unwrap();
-    let header: Vec<String> = r.headers().unwrap().iter().map(String::from).collect();
-    r.records()
-        .map(|rec| {
-            header
-                .iter()
-                .cloned()
-                .zip(rec.unwrap().iter().map(String::from))
-                .collect()
-        })
-        .collect()
+    csv_rows(path).1
 }
 
 const SETS: [&str; 4] = [

@@ -4,32 +4,14 @@
 
 use serde_json::Value;
 use std::collections::HashMap;
-use std::path::Path;
 use std::process::Output;
 
 mod common;
 
-use common::{maglev, read_json, scenario_path, stderr, tmp};
+use common::{csv_rows, maglev, read_json, scenario_path, stderr, tmp};
 
 fn ok(o: &Output) {
     assert_eq!(o.status.code(), Some(0), "stderr: {}", stderr(o));
-}
-
-/// `sweep.csv` as one map per row (the csv crate reads it; quoted fields allowed).
-fn rows(path: &Path) -> (Vec<String>, Vec<HashMap<String, String>>) {
-    let mut r = csv::Reader::from_path(path).unwrap();
-    let header: Vec<String> = r.headers().unwrap().iter().map(String::from).collect();
-    let rows = r
-        .records()
-        .map(|rec| {
-            header
-                .iter()
-                .cloned()
-                .zip(rec.unwrap().iter().map(String::from))
-                .collect()
-        })
-        .collect();
-    (header, rows)
 }
 
 /// Every numeric leaf of summary.json under its column name (objects joined by `.`, arrays
@@ -73,7 +55,7 @@ fn star_sweep_equals_setting_every_spring_by_hand() {
         ],
         &d,
     ));
-    let (header, table) = rows(&d.join("sw/sweep.csv"));
+    let (header, table) = csv_rows(&d.join("sw/sweep.csv"));
     assert_eq!(table.len(), 2);
     // One column for the varied key, named as given.
     assert_eq!(&header[..4], ["run", key, "status", "reason"]);
@@ -122,7 +104,7 @@ fn linked_keys_give_n_points_not_n_squared() {
     // Faster crossings need shorter records: speed and duration move together.
     let linked = "motion.speed=60,90,120; run.duration=0.5,0.35,0.25";
     ok(&sweep(&["--vary", linked], "zip"));
-    let (header, table) = rows(&d.join("zip/sweep.csv"));
+    let (header, table) = csv_rows(&d.join("zip/sweep.csv"));
     assert_eq!(table.len(), 3);
     assert_eq!(
         &header[..5],
@@ -145,7 +127,7 @@ fn linked_keys_give_n_points_not_n_squared() {
         &["--vary", "guideway.damping_ratio=0,0.02", "--vary", linked],
         "two",
     ));
-    let (_, table) = rows(&d.join("two/sweep.csv"));
+    let (_, table) = csv_rows(&d.join("two/sweep.csv"));
     assert_eq!(table.len(), 6);
     let pairs: Vec<(&str, &str, &str)> = table
         .iter()

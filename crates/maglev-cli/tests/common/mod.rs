@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 use serde_json::Value;
+use std::collections::HashMap;
 
 /// Runs the `maglev` binary with `args` in `dir`. `RAYON_NUM_THREADS` is removed so that a
 /// value in the caller's environment cannot change a sweep's default thread count (only
@@ -59,4 +60,22 @@ pub fn assert_no_staging_folder(dir: &Path) {
 pub fn assert_nothing_written(dir: &Path, target: &str) {
     assert!(!dir.join(target).exists(), "{target} was written");
     assert_no_staging_folder(dir);
+}
+
+/// A CSV file (the csv crate reads it; quoted fields allowed): its header, and one map from
+/// column to cell per row.
+pub fn csv_rows(path: &Path) -> (Vec<String>, Vec<HashMap<String, String>>) {
+    let mut r = csv::Reader::from_path(path).unwrap();
+    let header: Vec<String> = r.headers().unwrap().iter().map(String::from).collect();
+    let rows = r
+        .records()
+        .map(|rec| {
+            header
+                .iter()
+                .cloned()
+                .zip(rec.unwrap().iter().map(String::from))
+                .collect()
+        })
+        .collect();
+    (header, rows)
 }
