@@ -3,6 +3,7 @@
 //! that unknown keys are checked against.
 
 use crate::ride::settings::window_name;
+use maglev_core::guideway::profile::random::{DEFAULT_WAVELENGTH_MAX, DEFAULT_WAVELENGTH_MIN};
 use maglev_core::ride::{DEFAULT_OVERLAP, DEFAULT_WINDOW};
 use KeyDefault::{Absent, Bool, Integer, Number, Required, Rule, Word};
 
@@ -68,6 +69,27 @@ pub const KEYS: &[KeyDoc] = keys! {
     "guideway.damping_ratio", "-", Number(0.02), "Modal damping ratio applied to every mode (assumption: the paper gives none); 0 allowed.";
     "guideway.elements_per_span", "-", Integer(12), "Euler-Bernoulli beam elements per span.";
     "guideway.max_mode_frequency", "Hz", Number(300.0), "Modes above this frequency are not retained in the time integration.";
+    "guideway.irregularity.spectrum", "-", Required, "Random irregularity of the levitation surface, added to everything else (the table `[guideway.irregularity]` is optional: without it there is none): the one-sided target PSD of each rail, `\"german_low\"`, `\"german_high\"`, `\"fra_1\"` .. `\"fra_6\"` (formulas, coefficients and sources in docs/surface.md), `\"power_law\"` (with reference_psd, reference_wavenumber, exponent) or `\"file\"` (with file).";
+    "guideway.irregularity.file", "-", Absent, "spectrum = \"file\": PSD table, CSV `wavenumber_rad_per_m,psd_m2_per_rad_per_m` (rad/m, m2/(rad/m)), wavenumbers strictly increasing, values positive, interpolated log-log; relative to the scenario's folder.";
+    "guideway.irregularity.reference_psd", "m2/(rad/m)", Absent, "spectrum = \"power_law\": A in S = A (Omega / Omega_0)^-n (required for it).";
+    "guideway.irregularity.reference_wavenumber", "rad/m", Absent, "spectrum = \"power_law\": Omega_0 (required for it).";
+    "guideway.irregularity.exponent", "-", Absent, "spectrum = \"power_law\": n (required for it; 2 for an ISO 8608 class).";
+    "guideway.irregularity.seed", "-", Required, "Seed of the random phases, a whole number >= 0: the same seed gives the same profile on every machine and at any thread count.";
+    "guideway.irregularity.wavelength_min", "m", Number(DEFAULT_WAVELENGTH_MIN), "Shortest wavelength of the irregularity (the band's upper wavenumber 2 pi / wavelength_min).";
+    "guideway.irregularity.wavelength_max", "m", Number(DEFAULT_WAVELENGTH_MAX), "Longest wavelength of the irregularity, above wavelength_min.";
+    "guideway.irregularity.scale", "-", Number(1.0), "Amplitude factor: the PSD is multiplied by its square; 0 gives no irregularity.";
+    "guideway.irregularity.sides", "-", Word("identical"), "`\"identical\"` (both rails the same: no roll excitation) or `\"independent\"` (independent realisations of the spectrum: cross-level PSD 2 S, the most roll for a given rail roughness; see docs/surface.md).";
+    "guideway.profile_file", "-", Absent, "Measured surface profile, added to everything else: CSV `position,elevation` (both rails) or `position,left,right`, in m, positions in route coordinates strictly increasing and at most 1 m apart; natural cubic spline, the end values held beyond; relative to the scenario's folder.";
+    "guideway.camber", "m", Absent, "Camber of every span at mid-span, positive upward: 4 c xi (1 - xi) with xi the position in the span (zero at the supports); none when absent.";
+    "guideway.settlement[].support", "-", Required, "Support that has settled: 0 at x = 0, k at the end of span k.";
+    "guideway.settlement[].value", "m", Required, "Settlement, positive: the support is lower; linear to zero at the neighbouring supports (over one span length along an approach).";
+    "guideway.steps[].support", "-", Required, "Support with a step in the surface: 0 at x = 0, k at the end of span k.";
+    "guideway.steps[].value", "m", Required, "Step, positive: the surface from the support on is higher (a jump; use a ramp feature for a finite transition).";
+    "guideway.features[].kind", "-", Required, "Local feature of the surface: `\"dip\"` (-depth (1 - cos 2 pi xi) / 2), `\"bump\"` (+height (1 - cos 2 pi xi) / 2) or `\"ramp\"` (height (1 - cos pi xi) / 2, then height after it), xi = (x - position) / length.";
+    "guideway.features[].position", "m", Required, "Start of the feature (route coordinate).";
+    "guideway.features[].length", "m", Required, "Length of the feature, > 0.";
+    "guideway.features[].depth", "m", Absent, "dip: depth at its middle, > 0 downward (required for a dip, not for the others).";
+    "guideway.features[].height", "m", Absent, "bump: height at its middle, > 0 upward; ramp: level after it, positive upward (required for them, not for a dip).";
     "vehicle.kind", "-", Required, "`\"moving_force\"`, `\"sprung_mass\"` or `\"maglev\"`.";
     "vehicle.forces[].offset", "m", Required, "moving_force: offset of the force from the reference point, positive ahead.";
     "vehicle.forces[].force", "N", Required, "moving_force: force on the guideway, positive downward.";

@@ -12,6 +12,7 @@ pub mod keys;
 mod raw;
 mod set;
 mod structure;
+mod table_file;
 #[cfg(test)]
 mod tests;
 mod validate;
@@ -67,7 +68,7 @@ pub fn load(path: Option<&std::path::Path>, sets: &[String]) -> Result<Loaded> {
     parse_in(&text, &source, &stem, sets, base_dir(path))
 }
 
-/// The folder that files named in a scenario (criterion curves) are relative to: the scenario
+/// The folder that files named in a scenario (criterion curves, surface files) are relative to: the scenario
 /// file's own folder, or the current one for the built-in scenario.
 pub fn base_dir(path: Option<&std::path::Path>) -> &std::path::Path {
     path.and_then(|p| p.parent())
@@ -96,12 +97,14 @@ pub fn read_source(path: Option<&std::path::Path>) -> Result<(String, String, St
     })
 }
 
-/// Parse scenario text with overrides; criterion files are found relative to the current folder.
+/// Parse scenario text with overrides; the files it names (criterion curves, surface profiles,
+/// PSD tables) are found relative to the current folder.
 pub fn parse(text: &str, source: &str, stem: &str, sets: &[String]) -> Result<Loaded> {
     parse_in(text, source, stem, sets, std::path::Path::new("."))
 }
 
-/// As [`parse`], with criterion files (`ride.criteria[].file`) relative to `base`.
+/// As [`parse`], with the files it names (`ride.criteria[].file`, `guideway.profile_file`,
+/// `guideway.irregularity.file`) relative to `base`.
 pub fn parse_in(
     text: &str,
     source: &str,
@@ -150,7 +153,7 @@ fn parse_raw(text: &str, source: &str, sets: &[String]) -> Result<RawScenario> {
 fn validate_raw(mut raw: RawScenario, source: &str, stem: &str, base: &std::path::Path) -> Result<Loaded> {
     let mut v = Validator::default();
     let ride = v.ride(raw.ride.take(), base);
-    let scenario = v.scenario(raw, stem);
+    let scenario = v.scenario(raw, stem, base);
     v.note_implausible();
     if !v.problems.is_empty() {
         return Err(ScenarioErrors {

@@ -82,6 +82,47 @@ pub(super) struct RawGuideway {
     pub(super) damping_ratio: Option<f64>,
     pub(super) elements_per_span: Option<i64>,
     pub(super) max_mode_frequency: Option<f64>,
+    pub(super) irregularity: Option<RawIrregularity>,
+    pub(super) profile_file: Option<String>,
+    pub(super) camber: Option<f64>,
+    pub(super) settlement: Option<Vec<RawSupportOffset>>,
+    pub(super) steps: Option<Vec<RawSupportOffset>>,
+    pub(super) features: Option<Vec<RawFeature>>,
+}
+
+/// `[guideway.irregularity]`: the random irregularity of the surface.
+#[derive(Debug, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawIrregularity {
+    pub(super) spectrum: Option<String>,
+    pub(super) file: Option<String>,
+    pub(super) reference_psd: Option<f64>,
+    pub(super) reference_wavenumber: Option<f64>,
+    pub(super) exponent: Option<f64>,
+    pub(super) seed: Option<i64>,
+    pub(super) wavelength_min: Option<f64>,
+    pub(super) wavelength_max: Option<f64>,
+    pub(super) scale: Option<f64>,
+    pub(super) sides: Option<String>,
+}
+
+/// An entry of `guideway.settlement` or `guideway.steps`.
+#[derive(Debug, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawSupportOffset {
+    pub(super) support: Option<i64>,
+    pub(super) value: Option<f64>,
+}
+
+/// `[[guideway.features]]`: a dip, bump or ramp.
+#[derive(Debug, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawFeature {
+    pub(super) kind: Option<String>,
+    pub(super) position: Option<f64>,
+    pub(super) length: Option<f64>,
+    pub(super) depth: Option<f64>,
+    pub(super) height: Option<f64>,
 }
 
 #[derive(Debug, Default, Deserialize, Serialize)]

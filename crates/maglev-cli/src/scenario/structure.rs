@@ -46,8 +46,11 @@ pub(super) fn type_problem(doc: &toml::Table, e: &toml::de::Error) -> (String, S
         return ("(scenario)".into(), reason);
     };
     type FindBad = fn(&[toml::Value]) -> Option<(usize, toml::de::Error)>;
-    let arrays: [(&str, FindBad); 6] = [
+    let arrays: [(&str, FindBad); 9] = [
         ("guideway.spans", first_bad::<RawSpan>),
+        ("guideway.settlement", first_bad::<RawSupportOffset>),
+        ("guideway.steps", first_bad::<RawSupportOffset>),
+        ("guideway.features", first_bad::<RawFeature>),
         ("vehicle.forces", first_bad::<RawForce>),
         ("vehicle.bogies", first_bad::<RawBogie>),
         ("vehicle.magnets", first_bad::<RawMagnet>),

@@ -17,6 +17,8 @@ use maglev_core::vehicle::{
 };
 use std::collections::HashMap;
 
+mod surface;
+
 /// The fields of a magnet, in the order of [`MagnetInput::keys`].
 const MAGNET_FIELDS: [&str; 7] = ["bogie", "x", "y", "mass", "stiffness", "damping", "length"];
 
@@ -241,13 +243,15 @@ impl Validator {
         }
     }
 
-    pub fn scenario(&mut self, raw: RawScenario, stem: &str) -> Option<Scenario> {
+    /// The model input of `raw`, named `stem` unless it names itself; the files it names are
+    /// relative to `base`.
+    pub fn scenario(&mut self, raw: RawScenario, stem: &str, base: &std::path::Path) -> Option<Scenario> {
         let name = raw.name.unwrap_or_else(|| stem.to_string());
         if name.is_empty() || name.contains(['/', '\\']) || name == "." || name == ".." {
             self.bad("name", "must be a plain folder name (no slashes)");
         }
-        let g = raw.guideway.unwrap_or_default();
-        let spans = self.spans(g.spans);
+        let mut g = raw.guideway.unwrap_or_default();
+        let spans = self.spans(g.spans.take());
         let support = match g.support.as_deref() {
             Some(w) => w,
             None => self.word_default("guideway.support"),
@@ -286,6 +290,7 @@ impl Validator {
             }
         };
         let max_f = self.or_default("guideway.max_mode_frequency", g.max_mode_frequency);
+        let profile = self.surface(&mut g, base);
         let guideway = GuidewaySpec {
             spans,
             support,
@@ -293,7 +298,7 @@ impl Validator {
             damping_ratio,
             elements_per_span: epp,
             max_mode_frequency: max_f,
-            profile: Default::default(),
+            profile,
         };
         let vehicle = self.vehicle(raw.vehicle, raw.levitation);
         let m = raw.motion.unwrap_or_default();
