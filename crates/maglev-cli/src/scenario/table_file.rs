@@ -11,6 +11,7 @@ use maglev_core::guideway::profile::TableError;
 use std::path::Path;
 
 /// A table read from a file: the columns of the header layout it matched, by column.
+#[derive(Debug)]
 pub(super) struct Table {
     /// The file as messages name it.
     pub file: String,
@@ -70,22 +71,24 @@ pub(super) fn parse_table(
             .collect::<Vec<_>>()
             .join(" or ")
     };
+    let (kept, file_lines) = data_lines(text);
+    let line_of = |p: Option<&csv::Position>| {
+        p.and_then(|p| file_lines.get(p.line().saturating_sub(1) as usize))
+            .copied()
+            .unwrap_or(0)
+    };
     let mut reader = csv::ReaderBuilder::new()
-        .comment(Some(b'#'))
         .trim(csv::Trim::All)
         .flexible(true)
-        .from_reader(text.as_bytes());
-    let headers = reader
-        .headers()
-        .map_err(|e| anyhow!("{file}: {e}"))?
-        .clone();
+        .from_reader(kept.as_bytes());
+    let headers = reader.headers().map_err(|e| anyhow!("{file}: {e}"))?.clone();
     if headers.is_empty() || headers.iter().all(str::is_empty) {
         return Err(anyhow!(
             "{file}: empty file; expected the header {} and at least 2 rows",
             expected()
         ));
     }
-    let header_line = headers.position().map_or(1, |p| p.line());
+    let header_line = line_of(headers.position());
     let found: Vec<&str> = headers.iter().collect();
     let Some(columns) = layouts.iter().copied().find(|l| *l == found.as_slice()) else {
         return Err(anyhow!(
@@ -97,11 +100,8 @@ pub(super) fn parse_table(
     let mut values = vec![Vec::new(); columns.len()];
     let mut lines = Vec::new();
     for rec in reader.records() {
-        let rec = rec.map_err(|e| {
-            let line = e.position().map_or(0, |p| p.line());
-            anyhow!("{file}:{line}: {e}")
-        })?;
-        let line = rec.position().map_or(0, |p| p.line());
+        let rec = rec.map_err(|e| anyhow!("{file}: {e}"))?;
+        let line = line_of(rec.position());
         if rec.len() != columns.len() {
             return Err(anyhow!(
                 "{file}:{line}: {} fields, but the header `{}` has {}",
@@ -130,6 +130,23 @@ pub(super) fn parse_table(
     })
 }
 
+/// The data lines of `text` (neither blank nor a `#` comment), and the file line (1-based) of
+/// each: the `csv` crate's own positions count comment lines wrongly.
+fn data_lines(text: &str) -> (String, Vec<u64>) {
+    let mut kept = String::with_capacity(text.len());
+    let mut lines = Vec::new();
+    for (i, l) in text.lines().enumerate() {
+        let t = l.trim();
+        if t.is_empty() || t.starts_with('#') {
+            continue;
+        }
+        kept.push_str(l);
+        kept.push('\n');
+        lines.push(i as u64 + 1);
+    }
+    (kept, lines)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -150,7 +167,10 @@ mod tests {
             column: Some("position"),
             reason: "duplicates the row before".into(),
         };
-        assert_eq!(t.message(&e), "p.csv:6: column position: duplicates the row before");
+        assert_eq!(
+            t.message(&e),
+            "p.csv:6: column position: duplicates the row before"
+        );
         let whole = TableError {
             row: None,
             column: None,

@@ -70,6 +70,35 @@ fn every_documented_key_is_accepted_and_every_accepted_key_is_documented() {
             damping_ratio: Some(1.0),
             elements_per_span: Some(1),
             max_mode_frequency: Some(1.0),
+            irregularity: Some(RawIrregularity {
+                spectrum: Some("x".into()),
+                file: Some("x".into()),
+                reference_psd: Some(1.0),
+                reference_wavenumber: Some(1.0),
+                exponent: Some(1.0),
+                seed: Some(1),
+                wavelength_min: Some(1.0),
+                wavelength_max: Some(1.0),
+                scale: Some(1.0),
+                sides: Some("x".into()),
+            }),
+            profile_file: Some("x".into()),
+            camber: Some(1.0),
+            settlement: Some(vec![RawSupportOffset {
+                support: Some(1),
+                value: Some(1.0),
+            }]),
+            steps: Some(vec![RawSupportOffset {
+                support: Some(1),
+                value: Some(1.0),
+            }]),
+            features: Some(vec![RawFeature {
+                kind: Some("x".into()),
+                position: Some(1.0),
+                length: Some(1.0),
+                depth: Some(1.0),
+                height: Some(1.0),
+            }]),
         }),
         vehicle: Some(RawVehicle {
             kind: Some("x".into()),
@@ -505,7 +534,10 @@ fn defaults_come_from_the_key_table() {
         "magnet_rows = [{ bogie = 0, x = [-1.0, 1.0], mass = 50.0, stiffness = 1e7 }]",
     );
     assert_ne!(rows, MAGLEV_MIN);
-    let parsed: Vec<Loaded> = [MF, SPRUNG_MIN, MAGLEV_MIN, &rows]
+    // The irregularity's band, scale and sides take their defaults when only the required
+    // keys are given.
+    let irregular = format!("{MF}\n[guideway.irregularity]\nspectrum = \"german_low\"\nseed = 1\n");
+    let parsed: Vec<Loaded> = [MF, SPRUNG_MIN, MAGLEV_MIN, &rows, &irregular]
         .iter()
         .map(|t| parse(t, "t.toml", "t", &[]).unwrap())
         .collect();
@@ -567,6 +599,15 @@ fn defaults_come_from_the_key_table() {
     assert_eq!(
         KeyDefault::Bool(lev.spread_over_length),
         default_of("levitation.spread_over_length")
+    );
+    let irr = parsed[4].scenario.guideway.profile.irregularity.as_ref().unwrap();
+    assert_eq!(irr.wavelength_min, d("guideway.irregularity.wavelength_min"));
+    assert_eq!(irr.wavelength_max, d("guideway.irregularity.wavelength_max"));
+    assert_eq!(irr.scale, d("guideway.irregularity.scale"));
+    assert_eq!(irr.sides, maglev_core::guideway::profile::Sides::Identical);
+    assert_eq!(
+        default_of("guideway.irregularity.sides"),
+        KeyDefault::Word("identical")
     );
     // The ride options' defaults are the library's Welch defaults, which KEYS shows.
     let ride = &parsed[0].ride.options;

@@ -55,7 +55,10 @@ impl Validator {
                 .zip(given_power)
                 .filter(|(f, given)| *given && which.contains(f))
             {
-                s.bad(key(f), format!("does not apply to spectrum = \"{spectrum}\" ({why})"));
+                s.bad(
+                    key(f),
+                    format!("does not apply to spectrum = \"{spectrum}\" ({why})"),
+                );
             }
             if r.file.is_some() && which.contains(&"file") {
                 s.bad(
@@ -76,8 +79,7 @@ impl Validator {
                 stray(self, &["file"], "");
                 Some(Spectrum::PowerLaw(PowerLaw {
                     reference_psd: self.required(&key("reference_psd"), r.reference_psd),
-                    reference_wavenumber: self
-                        .required(&key("reference_wavenumber"), r.reference_wavenumber),
+                    reference_wavenumber: self.required(&key("reference_wavenumber"), r.reference_wavenumber),
                     exponent: self.required(&key("exponent"), r.exponent),
                 }))
             }
