@@ -9,7 +9,7 @@
 //! | [`ride`] | ride settings and limit curves, acceleration records, `maglev ride` |
 //! | [`scenario`] | scenario TOML to the library's input, and the key reference |
 //! | [`plots`], [`report`] | figures and `report.html` |
-//! | [`commands`], [`check`], [`sweep`] | `maglev run`, `modes`, `check`, `sweep` |
+//! | [`commands`], [`check`], [`sweep`], [`profile_cmd`] | `maglev run`, `modes`, `check`, `sweep`, `profile` |
 
 pub mod check;
 pub mod commands;
@@ -18,6 +18,7 @@ pub mod outcome;
 pub mod output;
 pub mod parquet_file;
 pub mod plots;
+pub mod profile_cmd;
 pub mod progress;
 pub mod report;
 pub mod ride;

@@ -6,7 +6,7 @@
 //! folder removed, see `output::Staging`).
 
 use maglev_cli::outcome::{Format, Outcome};
-use maglev_cli::{check, commands, ride, scenario, sweep, ScenarioArgs};
+use maglev_cli::{check, commands, profile_cmd, ride, scenario, sweep, ScenarioArgs};
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -16,6 +16,7 @@ const SWEEP_EXIT_CODES: &str = "Exit codes: 0 the table is complete (runs that f
 const RUN_EXIT_CODES: &str = "Exit codes: 0 success; 1 the simulation ran but failed physically (gap closed, levitation lost, current limit, divergence); 2 bad input or usage; 130 / 143 stopped by SIGINT / SIGTERM (the unfinished output removed).";
 const RIDE_EXIT_CODES: &str = "Exit codes: 0 success; 2 bad input or usage; 3 with --fail-on-criterion, the 0.05 g peak or a PSD criterion failed.";
 const INSPECT_EXIT_CODES: &str = "Exit codes: 0 success (the scenario is valid, even with warnings); 2 bad input or usage (an invalid scenario, or an unstable levitation loop without --allow-unstable for check).";
+const PROFILE_EXIT_CODES: &str = "Exit codes: 0 success; 2 bad input or usage; 130 / 143 stopped by SIGINT / SIGTERM (the unfinished output removed).";
 const EXIT_CODES: &str = "Exit codes: 0 success; 1 the simulation ran but failed physically (gap closed, levitation lost, current limit, divergence); 2 bad input or usage; 3 `maglev ride --fail-on-criterion` and the 0.05 g peak or a PSD criterion failed; 130 / 143 stopped by SIGINT / SIGTERM (the unfinished output removed).";
 
 #[derive(Parser)]
@@ -92,6 +93,11 @@ enum Command {
         #[arg(long)]
         allow_unstable: bool,
     },
+    /// Write the levitation surface a run would use into --out: profile.csv (position, left,
+    /// right, slopes), the profile figure with the supports, and for a random irregularity its
+    /// realised PSD against the target (profile_psd.csv and figure).
+    #[command(after_help = PROFILE_EXIT_CODES)]
+    Profile(profile_cmd::ProfileArgs),
     /// Print the scenario key reference (Markdown).
     Keys,
 }
@@ -129,6 +135,7 @@ fn main() -> ExitCode {
             json,
             allow_unstable,
         } => check::check(&scenario, json, allow_unstable),
+        Command::Profile(args) => profile_cmd::profile(&args),
         Command::Keys => {
             print!("{}", scenario::keys_markdown());
             Ok(Outcome::Ok)

@@ -77,8 +77,9 @@ pub fn write_run_extras(
             files.push(format!("{}.png", f.name));
         }
     }
+    let surface = crate::profile_cmd::report_section(&dir, &loaded.scenario, &mut files);
     files.push("report.html".to_string());
-    let html = render(&Report {
+    let mut html = render(&Report {
         loaded,
         summary,
         ride,
@@ -86,6 +87,9 @@ pub fn write_run_extras(
         modes,
         files: &files,
     });
+    if let (Some(section), Some(at)) = (surface, html.find("<h2>Figures</h2>")) {
+        html.insert_str(at, &section);
+    }
     let path = staging.path("report.html");
     std::fs::write(&path, html).with_context(|| format!("cannot write {}", path.display()))
 }
