@@ -107,6 +107,7 @@ fn report_json(l: &crate::scenario::Loaded, model: &Model, d: &Derived, warnings
         v["vehicle"]["verdict"] = json!(commands::stability_words(vm));
         v["levitation"] = json!(commands::levitation_json(&d.magnets));
     }
+    v["surface"] = crate::profile_cmd::check_json(&l.scenario);
     v
 }
 
@@ -215,6 +216,7 @@ fn print_report(l: &crate::scenario::Loaded, model: &Model, d: &Derived, warning
         model.output_rows(),
         run.duration
     );
+    crate::profile_cmd::print_check(&l.scenario);
     if l.defaults_used.is_empty() {
         println!("defaults filled in: none");
     } else {

@@ -441,3 +441,163 @@ fn a_flat_surface_changes_nothing() {
         assert!(x == y, "{f} differs");
     }
 }
+
+fn check_json(args: &[&str], dir: &Path) -> serde_json::Value {
+    let mut all = vec!["check", "--json"];
+    all.extend_from_slice(args);
+    let o = maglev(&all, dir);
+    assert!(o.status.success(), "{}", stderr(&o));
+    serde_json::from_slice(&o.stdout).unwrap()
+}
+
+/// The irregularity's shortest wavelength at 20 m/s (ODU): 0.1 m passes at 200 Hz, under the
+/// 250 Hz output Nyquist frequency but with 5 steps of 1 ms per period (a warning naming
+/// run.time_step); 0.05 m at 400 Hz is above the Nyquist frequency too (a second warning,
+/// naming run.output_interval); 1.5 m (13 Hz) and a zero scale give none.
+#[test]
+fn an_unresolved_band_warns_naming_the_keys() {
+    let d = tmp("surface", "warn");
+    let sc = scenario_path("odu_irregular.toml");
+    let ours = |v: &serde_json::Value| -> Vec<String> {
+        v["warnings"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|w| w["key"] == "guideway.irregularity.wavelength_min")
+            .map(|w| w["message"].as_str().unwrap().to_string())
+            .collect()
+    };
+    let w = ours(&check_json(
+        &[
+            "--scenario",
+            &sc,
+            "--set",
+            "guideway.irregularity.wavelength_min=0.1",
+        ],
+        &d,
+    ));
+    assert_eq!(w.len(), 1, "{w:?}");
+    assert!(
+        w[0].contains("200.0000 Hz") && w[0].contains("run.time_step") && w[0].contains("5.0 time steps"),
+        "{w:?}"
+    );
+    let w = ours(&check_json(
+        &[
+            "--scenario",
+            &sc,
+            "--set",
+            "guideway.irregularity.wavelength_min=0.05",
+        ],
+        &d,
+    ));
+    assert_eq!(w.len(), 2, "{w:?}");
+    assert!(
+        w.iter()
+            .any(|m| m.contains("run.output_interval") && m.contains("Nyquist")),
+        "{w:?}"
+    );
+    assert!(ours(&check_json(&["--scenario", &sc], &d)).is_empty());
+    let zero = [
+        "--scenario",
+        &sc,
+        "--set",
+        "guideway.irregularity.wavelength_min=0.05",
+        "--set",
+        "guideway.irregularity.scale=0.0",
+    ];
+    assert!(ours(&check_json(&zero, &d)).is_empty());
+    // The run prints it too, and still runs.
+    let o = maglev(
+        &[
+            "run",
+            "--scenario",
+            &sc,
+            "--set",
+            "guideway.irregularity.wavelength_min=0.1",
+            "--set",
+            "run.duration=0.2",
+            "--out",
+            "r",
+        ],
+        &d,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("warning: guideway.irregularity.wavelength_min:"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+/// `maglev check` shows the surface: the parts, the band, the target RMS (the German
+/// low-disturbance spectrum integrated over 1.5 to 80 m here, by the trapezoidal rule) and the
+/// realised RMS of the library's random part on the 0.05 m grid; a flat scenario says nothing
+/// in text and `"flat": true` in JSON.
+#[test]
+fn check_shows_the_surface() {
+    let d = tmp("surface", "check");
+    let sc = scenario_path("odu_irregular.toml");
+    let s = &check_json(&["--scenario", &sc], &d)["surface"];
+    assert_eq!(s["flat"], false);
+    let i = &s["irregularity"];
+    assert_eq!(i["spectrum"], "german_low");
+    assert_eq!(i["seed"], 1);
+    assert_eq!(i["sides"], "independent");
+    let pi2 = 2.0 * std::f64::consts::PI;
+    let (lo, hi) = (pi2 / 80.0, pi2 / 1.5);
+    assert!((i["band_rad_per_m"][0].as_f64().unwrap() - lo).abs() < 1e-12);
+    assert!((i["band_rad_per_m"][1].as_f64().unwrap() - hi).abs() < 1e-12);
+    let german =
+        |w: f64| 4.032e-7 * 0.8246f64.powi(2) / ((w * w + 0.0206f64.powi(2)) * (w * w + 0.8246f64.powi(2)));
+    let n = 20_000;
+    let ws: Vec<f64> = (0..=n)
+        .map(|k| lo * (hi / lo).powf(k as f64 / n as f64))
+        .collect();
+    let var: f64 = ws
+        .windows(2)
+        .map(|p| 0.5 * (german(p[0]) + german(p[1])) * (p[1] - p[0]))
+        .sum();
+    let target = i["target_rms"].as_f64().unwrap();
+    assert!(
+        (target - var.sqrt()).abs() < 1e-4 * var.sqrt(),
+        "{target} vs {}",
+        var.sqrt()
+    );
+    let loaded = maglev_cli::scenario::load(Some(Path::new(&sc)), &[]).unwrap();
+    let range = profile_range(&loaded.scenario);
+    let p = GuidewayProfile::build(
+        &loaded.scenario.guideway.profile,
+        &loaded.scenario.guideway.spans,
+        range,
+    )
+    .unwrap();
+    let e = maglev_core::guideway::profile::sample(
+        p.irregularity().unwrap(),
+        Rail::Right,
+        range.0,
+        range.1,
+        0.05,
+    )
+    .elevation;
+    let rms = (e.iter().map(|v| v * v).sum::<f64>() / e.len() as f64).sqrt();
+    assert!((i["realised_rms_right"].as_f64().unwrap() - rms).abs() < 1e-15);
+    assert!(s["parts"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .any(|p| p.as_str().unwrap().contains("camber 2 mm")));
+    let o = maglev(&["check", "--scenario", &sc], &d);
+    let text = common::stdout(&o);
+    assert!(
+        text.contains("surface: over x = ")
+            && text.contains(&format!("target RMS {:.3} mm", var.sqrt() * 1e3)),
+        "{text}"
+    );
+
+    let flat = scenario_path("odu.toml");
+    let s = &check_json(&["--scenario", &flat], &d)["surface"];
+    assert_eq!(s["flat"], true);
+    assert!(s["irregularity"].is_null());
+    let o = maglev(&["check", "--scenario", &flat], &d);
+    assert!(!common::stdout(&o).contains("surface:"));
+}

@@ -60,8 +60,9 @@ pub fn warnings(model: &Model) -> Vec<Warning> {
 /// Warnings about `model` (with figures `d` from [`Derived::of`]) for results that would be
 /// suspect: recording too coarse for the PSD or the vehicle's modes, a record too short for
 /// the PSD resolution, guideway modes cut off below the vehicle's frequencies, too few steps
-/// per period, a levitation that cannot hold statically within its current limit, or an
-/// unstable levitation loop.
+/// per period, a random surface irregularity too short to be resolved at the run's speed, a
+/// levitation that cannot hold statically within its current limit, or an unstable levitation
+/// loop.
 pub fn warnings_for(model: &Model, d: &Derived, psd: &PsdRequest) -> Vec<Warning> {
     let sc = &model.scenario;
     let mut w = Vec::new();
@@ -176,6 +177,9 @@ pub fn warnings_for(model: &Model, d: &Derived, psd: &PsdRequest) -> Vec<Warning
     for (key, message) in plausibility(sc) {
         warn(&key, message);
     }
+    for (key, message) in unresolved_irregularity(sc) {
+        warn(key, message);
+    }
     let cutoff = sc.guideway.max_mode_frequency;
     // (A guideway keeping no mode is refused when the model is built.)
     if cutoff < fv {
@@ -234,6 +238,58 @@ pub fn warnings_for(model: &Model, d: &Derived, psd: &PsdRequest) -> Vec<Warning
         }
     }
     w
+}
+
+/// The random irregularity's shortest wavelength at the run's speed: its temporal frequency
+/// `f = v / wavelength_min` (Hz) above the output's Nyquist frequency (the recorded surface
+/// and response alias it), or with fewer than [`MIN_STEPS_PER_PERIOD`] time steps per period
+/// (the integration smooths it away). Each names the keys that resolve it.
+fn unresolved_irregularity(sc: &Scenario) -> Vec<(&'static str, String)> {
+    let mut out = Vec::new();
+    let Some(irr) = sc
+        .guideway
+        .profile
+        .irregularity
+        .as_ref()
+        .filter(|i| i.scale != 0.0)
+    else {
+        return out;
+    };
+    let v = sc.motion.speed.abs();
+    let f = v / irr.wavelength_min;
+    if !(f.is_finite() && f > 0.0) {
+        return out;
+    }
+    let run = &sc.run;
+    let nyquist = 0.5 / run.output_interval;
+    let head = format!(
+        "the irregularity's shortest wavelength, {} m, passes at {f:.4} Hz at {v} m/s (motion.speed)",
+        irr.wavelength_min
+    );
+    if f > nyquist {
+        out.push((
+            "guideway.irregularity.wavelength_min",
+            format!(
+                "{head}, above the output's Nyquist frequency {nyquist:.4} Hz (run.output_interval = {} s): the recorded signals alias it; use run.output_interval <= {:.3e} s or guideway.irregularity.wavelength_min >= {:.4} m",
+                run.output_interval,
+                0.5 / f,
+                2.0 * v * run.output_interval
+            ),
+        ));
+    }
+    let steps = 1.0 / (f * run.time_step);
+    if steps < MIN_STEPS_PER_PERIOD {
+        out.push((
+            "guideway.irregularity.wavelength_min",
+            format!(
+                "{head}, with {steps:.1} time steps per period (run.time_step = {} s): accuracy wants at least {MIN_STEPS_PER_PERIOD:.0}; use run.time_step <= {:.3e} s or guideway.irregularity.wavelength_min >= {:.4} m",
+                run.time_step,
+                1.0 / (MIN_STEPS_PER_PERIOD * f),
+                MIN_STEPS_PER_PERIOD * v * run.time_step
+            ),
+        ));
+    }
+    out
 }
 
 /// Values that are valid but implausible for their unit, each with its key and a message naming

@@ -101,6 +101,24 @@ pub fn profile(args: &ProfileArgs) -> Result<Outcome> {
     Ok(Outcome::Ok)
 }
 
+/// The `surface` object of `maglev check --json` for `scenario`: flat or not, its parts, the
+/// route range, and the random part's band, target and realised RMS.
+pub fn check_json(scenario: &Scenario) -> serde_json::Value {
+    match SurfaceView::of(scenario) {
+        Ok(v) => v.json(),
+        Err(p) => json!({ "error": format!("{}: {}", p.key, p.reason) }),
+    }
+}
+
+/// The surface lines of `maglev check` (none for a flat surface).
+pub fn print_check(scenario: &Scenario) {
+    match SurfaceView::of(scenario) {
+        Ok(v) if v.is_flat() => {}
+        Ok(v) => v.lines().iter().for_each(|l| println!("{l}")),
+        Err(p) => println!("surface: {}: {}", p.key, p.reason),
+    }
+}
+
 /// The run report's surface section for `scenario` (`None` when its surface is flat): the
 /// figures are written into `dir` and their files added to `files`.
 pub fn report_section(dir: &std::path::Path, scenario: &Scenario, files: &mut Vec<String>) -> Option<String> {
