@@ -78,7 +78,7 @@ pub const KEYS: &[KeyDoc] = keys! {
     "guideway.irregularity.wavelength_min", "m", Number(DEFAULT_WAVELENGTH_MIN), "Shortest wavelength of the irregularity (the band's upper wavenumber 2 pi / wavelength_min).";
     "guideway.irregularity.wavelength_max", "m", Number(DEFAULT_WAVELENGTH_MAX), "Longest wavelength of the irregularity, above wavelength_min.";
     "guideway.irregularity.scale", "-", Number(1.0), "Amplitude factor: the PSD is multiplied by its square; 0 gives no irregularity.";
-    "guideway.irregularity.sides", "-", Word("identical"), "`\"identical\"` (both rails the same: no roll excitation) or `\"independent\"` (independent realisations of the spectrum: cross-level PSD 2 S, the most roll for a given rail roughness; see docs/surface.md).";
+    "guideway.irregularity.sides", "-", Word("identical"), "`\"identical\"` (both rails the same: no roll excitation) or `\"independent\"` (each rail a realisation of the spectrum, partly coherent: the same at long wavelengths, independent at short ones, coherence Omega_s^2 / (Omega^2 + Omega_s^2) with Omega_s = 0.438 rad/m; roll is excited; see docs/surface.md).";
     "guideway.profile_file", "-", Absent, "Measured surface profile, added to everything else: CSV `position,elevation` (both rails) or `position,left,right`, in m, positions in route coordinates strictly increasing and at most 1 m apart; natural cubic spline, the end values held beyond; relative to the scenario's folder.";
     "guideway.camber", "m", Absent, "Camber of every span at mid-span, positive upward: 4 c xi (1 - xi) with xi the position in the span (zero at the supports); none when absent.";
     "guideway.settlement[].support", "-", Required, "Support that has settled: 0 at x = 0, k at the end of span k.";
