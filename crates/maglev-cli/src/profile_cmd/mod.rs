@@ -138,7 +138,7 @@ pub fn report_section(dir: &std::path::Path, scenario: &Scenario, files: &mut Ve
             let (lo, hi) = r.irregularity.band();
             let _ = writeln!(
                 h,
-                "<li>Random part: band {lo:.4} to {hi:.4} rad/m; RMS per rail: target {:.3} mm, realised left {:.3} mm, right {:.3} mm.</li>",
+                "<li>Random part: band {lo:.4} to {hi:.4} rad/m; RMS per rail: target {:.3} mm, realised left {:.3} mm, right {:.3} mm over the route range (a record shorter than a few wavelength_max holds less of the longest waves).</li>",
                 r.target_rms * 1e3,
                 r.realised_rms[0] * 1e3,
                 r.realised_rms[1] * 1e3

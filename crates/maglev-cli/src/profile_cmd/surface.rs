@@ -204,7 +204,7 @@ impl SurfaceView {
             Some(Ok(r)) => {
                 let (lo, hi) = r.irregularity.band();
                 out.push(format!(
-                    "  band {lo:.4} to {hi:.4} rad/m: target RMS {:.3} mm per rail, realised RMS left {:.3} mm, right {:.3} mm",
+                    "  band {lo:.4} to {hi:.4} rad/m: target RMS {:.3} mm per rail, realised RMS left {:.3} mm, right {:.3} mm (over the route range: a record shorter than a few wavelength_max holds less of the longest waves)",
                     r.target_rms * 1e3,
                     r.realised_rms[0] * 1e3,
                     r.realised_rms[1] * 1e3
