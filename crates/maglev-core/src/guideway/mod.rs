@@ -22,6 +22,7 @@ pub mod profile;
 use crate::problem::{Checker, Problem};
 use nalgebra::{DMatrix, DVector};
 use std::f64::consts::PI;
+use std::sync::Arc;
 
 /// How the spans are supported.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -148,13 +149,36 @@ impl SpanInfo {
     }
 }
 
-/// Finite-element model of one independent beam, and its retained modes.
+/// One independent beam of the route: where it lies, and its finite-element model and modes,
+/// shared through an [`Arc`] by identical beams (a route of equal simply supported spans holds
+/// one model, not one per span). Reads as its [`BeamModel`].
 #[derive(Debug, Clone)]
 pub struct Structure {
     /// First node's global position (m).
     pub start: f64,
     /// Spans (global indices) of this structure.
     pub spans: std::ops::Range<usize>,
+    /// The finite-element model and modes, shared by identical beams.
+    model: Arc<BeamModel>,
+}
+
+impl std::ops::Deref for Structure {
+    type Target = BeamModel;
+    fn deref(&self) -> &BeamModel {
+        &self.model
+    }
+}
+
+impl Structure {
+    /// Whether `self` and `other` share one finite-element model (identical beams).
+    pub fn shares_model_with(&self, other: &Structure) -> bool {
+        Arc::ptr_eq(&self.model, &other.model)
+    }
+}
+
+/// Finite-element model of one independent beam, and its retained modes.
+#[derive(Debug)]
+pub struct BeamModel {
     /// Global stiffness matrix on the free DOFs (N/m, N, N m).
     pub stiffness: DMatrix<f64>,
     /// Consistent mass matrix on the free DOFs.
@@ -172,7 +196,7 @@ pub struct Structure {
     element_length: Vec<f64>,
 }
 
-impl Structure {
+impl BeamModel {
     /// Number of retained modes.
     pub fn n_modes(&self) -> usize {
         self.omega.len()
@@ -245,8 +269,8 @@ impl Guideway {
             Support::SimplySupported => (0..spec.spans.len()).map(|i| i..i + 1).collect(),
         };
         let mut structures = Vec::with_capacity(groups.len());
-        // Simply supported spans of equal length share their modes: compute them once.
-        let mut cache: Vec<(f64, Structure)> = Vec::new();
+        // Simply supported spans of equal length share their model: computed once.
+        let mut cache: std::collections::HashMap<u64, Arc<BeamModel>> = Default::default();
         for (s, group) in groups.into_iter().enumerate() {
             let start = x;
             let mut first_element = 0;
@@ -263,22 +287,23 @@ impl Guideway {
                 x += l;
             }
             let lengths = &spec.spans[group.clone()];
-            let reuse = (lengths.len() == 1)
-                .then(|| cache.iter().find(|(l, _)| *l == lengths[0]))
-                .flatten();
-            let mut st = match reuse {
-                Some((_, st)) => st.clone(),
+            // Keyed by the length's bits: lengths are positive, so equal bits is equal length.
+            let key = (lengths.len() == 1).then(|| lengths[0].to_bits());
+            let model = match key.and_then(|k| cache.get(&k)) {
+                Some(m) => Arc::clone(m),
                 None => {
-                    let st = build_structure(&spec, lengths)?;
-                    if lengths.len() == 1 {
-                        cache.push((lengths[0], st.clone()));
+                    let m = Arc::new(build_structure(&spec, lengths)?);
+                    if let Some(k) = key {
+                        cache.insert(k, Arc::clone(&m));
                     }
-                    st
+                    m
                 }
             };
-            st.start = start;
-            st.spans = group;
-            structures.push(st);
+            structures.push(Structure {
+                start,
+                spans: group,
+                model,
+            });
         }
         let span_starts = spans.iter().map(|s| s.start).collect();
         Ok(Self {
@@ -296,7 +321,7 @@ impl Guideway {
 
     /// Total number of retained modes over all structures.
     pub fn n_modes(&self) -> usize {
-        self.structures.iter().map(Structure::n_modes).sum()
+        self.structures.iter().map(|s| s.n_modes()).sum()
     }
 
     /// Natural frequencies of all retained modes (Hz), ascending.
@@ -469,7 +494,7 @@ impl Guideway {
         }
         order.sort_by(|a, b| a.0.total_cmp(&b.0));
         let mut vals = vec![vec![0.0; xs.len()]; order.len()];
-        let max_modes = self.structures.iter().map(Structure::n_modes).max().unwrap_or(0);
+        let max_modes = self.structures.iter().map(|s| s.n_modes()).max().unwrap_or(0);
         let mut buf = vec![0.0; max_modes];
         for (p, &x) in xs.iter().enumerate() {
             if let Some(loc) = self.locate(x) {
@@ -555,7 +580,7 @@ pub struct StaticSolution {
 
 /// Assemble one beam over consecutive spans `lengths`, pinned at every support, and compute
 /// its modes below the cutoff.
-fn build_structure(spec: &GuidewaySpec, lengths: &[f64]) -> Result<Structure> {
+fn build_structure(spec: &GuidewaySpec, lengths: &[f64]) -> Result<BeamModel> {
     let ne = spec.elements_per_span;
     let n_el = ne * lengths.len();
     let n_nodes = n_el + 1;
@@ -660,9 +685,7 @@ fn build_structure(spec: &GuidewaySpec, lengths: &[f64]) -> Result<Structure> {
         key: "guideway".into(),
         reason: "stiffness matrix is not positive definite".into(),
     })?;
-    Ok(Structure {
-        start: 0.0,
-        spans: 0..lengths.len(),
+    Ok(BeamModel {
         stiffness_factor,
         stiffness: k,
         mass: m,
@@ -709,6 +732,25 @@ mod tests {
         let end = g.locate(30.0).unwrap();
         assert_eq!((end.span, end.element), (1, 3));
         assert!((end.xi - 1.0).abs() < 1e-12);
+    }
+
+    /// Equal simply supported spans share one FE model (memory of a long route is that of its
+    /// distinct spans); the shared model is the one a span of that length builds on its own.
+    #[test]
+    fn equal_spans_share_one_model() {
+        let g = Guideway::new(spec(vec![27.0, 30.0, 27.0, 27.0], Support::SimplySupported, 6)).unwrap();
+        let s = &g.structures;
+        assert!(s[0].shares_model_with(&s[2]) && s[0].shares_model_with(&s[3]));
+        assert!(!s[0].shares_model_with(&s[1]));
+        assert_eq!((s[2].start, s[2].spans.clone()), (57.0, 2..3));
+        let alone = Guideway::new(spec(vec![27.0], Support::SimplySupported, 6)).unwrap();
+        let a = &alone.structures[0];
+        assert_eq!(s[3].omega, a.omega);
+        assert_eq!(s[3].element_modes, a.element_modes);
+        assert_eq!(s[3].stiffness, a.stiffness);
+        // Every span of a continuous beam is one structure: nothing to share.
+        let c = Guideway::new(spec(vec![27.0; 3], Support::Continuous, 6)).unwrap();
+        assert_eq!(c.structures.len(), 1);
     }
 
     /// Modes are mass-normalised: phi^T M phi = 1, phi^T K phi = omega^2.

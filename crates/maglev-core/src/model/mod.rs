@@ -6,10 +6,12 @@
 //! |---|---|
 //! | `assembly` | building the model from a [`Scenario`] |
 //! | [`derived`] | figures derived without running: masses, static loads, frequencies |
+//! | [`estimate`] | the memory and output size of a run, from the scenario alone |
 //! | [`signals`] | every channel the model can record, described once |
 
 mod assembly;
 pub mod derived;
+pub mod estimate;
 pub mod signals;
 
 use crate::guideway::{Guideway, Location};
@@ -21,6 +23,7 @@ use crate::solver::{CoupledSystem, StepError};
 use crate::vehicle::{PointForce, Vehicle, G};
 pub use assembly::{profile_range, static_shares, PROFILE_MARGIN};
 pub use derived::{Derived, Masses};
+pub use estimate::RunEstimate;
 pub use signals::{Channel, Quantity};
 
 /// A structure in free vibration is set to rest once its deflection bound falls below this (m):

@@ -101,7 +101,11 @@ impl Simulation {
     pub fn run_with(self, observer: impl FnMut(Progress)) -> RunOutput {
         let mut record = Record::default();
         let rows = self.model.output_rows() as usize + 1;
-        record.data.reserve(rows * self.model.channels().len());
+        // Reserved when it can be: a record too large for memory grows until it fails instead
+        // of aborting here (the CLI streams and refuses such runs before they start).
+        let _ = record
+            .data
+            .try_reserve_exact(rows.saturating_mul(self.model.channels().len()));
         let (summary, failure) = self.run_into(&mut record, observer);
         RunOutput {
             record,
