@@ -3,6 +3,8 @@
 //! them, the closed-loop verdict, every default filled in, and the warnings.
 
 use crate::commands;
+use crate::limits::{self, Keep};
+use crate::outcome::Format;
 use crate::outcome::Outcome;
 use crate::output::num;
 use crate::scenario::ScenarioErrors;
@@ -17,15 +19,17 @@ use serde_json::{json, Value};
 /// `maglev check`: exit 0 when the scenario is valid (whatever the warnings), 2 when not.
 pub fn check(args: &ScenarioArgs, as_json: bool, allow_unstable: bool) -> Result<Outcome> {
     let built = commands::load(args).and_then(|loaded| {
+        // Refused as `maglev run` refuses it, before the model is built.
+        let sizes = limits::guard_run(&loaded, Format::Csv, Keep::Streamed)?;
         let model = commands::build(&loaded)?;
         let unstable = commands::maglev_modes(&model)
             .and_then(|vm| commands::instability(vm, &loaded.source).filter(|_| !allow_unstable));
         match unstable {
             Some(e) => Err(e),
-            None => Ok((loaded, model)),
+            None => Ok((loaded, model, sizes)),
         }
     });
-    let (loaded, model) = match built {
+    let (loaded, model, sizes) = match built {
         Ok(x) => x,
         Err(e) => {
             if as_json {
@@ -37,10 +41,12 @@ pub fn check(args: &ScenarioArgs, as_json: bool, allow_unstable: bool) -> Result
     let d = model.derived();
     let warnings = maglev_core::diagnostics::warnings(&model);
     if as_json {
-        let v = report_json(&loaded, &model, d, &warnings);
+        let mut v = report_json(&loaded, &model, d, &warnings);
+        v["resources"] = sizes.json();
         println!("{}", serde_json::to_string_pretty(&v)?);
     } else {
         print_report(&loaded, &model, d, &warnings);
+        println!("resources (maglev run, CSV): {}", sizes.words());
     }
     Ok(Outcome::Ok)
 }

@@ -1,8 +1,8 @@
 //! The subcommands: thin wrappers that load a scenario, call the library and write results.
 
 use crate::outcome::{Format, Outcome};
-use crate::output::{num, write_csv, write_json, write_table, Staging};
-use crate::parquet_file::write_parquet;
+use crate::output::stream::RunFiles;
+use crate::output::{num, write_json, write_table, Staging};
 use crate::progress::RunProgress;
 use crate::ride::RunRide;
 use crate::scenario::{self, Loaded};
@@ -127,6 +127,8 @@ pub fn run(
     format: Format,
 ) -> Result<Outcome> {
     let loaded = load(args)?;
+    // Before the model is built: a run too large is refused before any of it is allocated.
+    crate::limits::guard_run(&loaded, format, crate::limits::Keep::Streamed)?;
     let model = build(&loaded)?;
     if let Some(e) = maglev_modes(&model).and_then(|vm| instability(vm, &loaded.source)) {
         if !allow_unstable {
@@ -142,23 +144,31 @@ pub fn run(
     let modes = modes_json(&loaded, &model);
     let started = std::time::Instant::now();
     let progress = RunProgress::new(loaded.scenario.run.duration, quiet);
-    let res = Simulation::new(model).run_with(|p| progress.update(p));
+    let rows = model.output_rows() as usize;
+    let channels = model.channels().to_vec();
+    let csv = (format != Format::Parquet).then(|| staging.path("timeseries.csv"));
+    let parquet = (format != Format::Csv).then(|| staging.path("timeseries.parquet"));
+    let mut files = RunFiles::create(
+        &channels,
+        rows,
+        csv.as_deref(),
+        parquet.as_deref(),
+        &[
+            ("scenario", &loaded.scenario.name),
+            ("software_version", env!("CARGO_PKG_VERSION")),
+        ],
+    )?;
+    let (summary, failure) = Simulation::new(model).run_into(&mut files, |p| progress.update(p));
     progress.finish();
     let wall = started.elapsed().as_secs_f64();
-    if format != Format::Parquet {
-        write_csv(&staging.path("timeseries.csv"), &res.record)?;
-    }
-    if format != Format::Csv {
-        write_parquet(
-            &staging.path("timeseries.parquet"),
-            &res.record,
-            &[
-                ("scenario", &loaded.scenario.name),
-                ("software_version", env!("CARGO_PKG_VERSION")),
-            ],
-        )?;
-    }
-    let ride = RunRide::of(&loaded.ride, &res.record);
+    let kept = files.finish()?;
+    // The figures draw the kept copy (every row of any shipped scenario, decimated beyond).
+    let res = RunOutput {
+        record: kept.figures,
+        summary,
+        failure,
+    };
+    let ride = RunRide::of(&loaded.ride, &kept.ride);
     if let RunRide::Error(why) = &ride {
         eprintln!("warning: ride quality not assessed: {why}");
     }

@@ -8,12 +8,14 @@
 //! | [`outcome`], [`input`], [`output`], [`parquet_file`], [`progress`] | how commands end; bounded reading; result folders and CSV/JSON; Parquet; progress bars |
 //! | [`ride`] | ride settings and limit curves, acceleration records, `maglev ride` |
 //! | [`scenario`] | scenario TOML to the library's input, and the key reference |
+//! | [`limits`] | the estimate of a run's memory and output, and the refusal of what exceeds the limits |
 //! | [`plots`], [`report`] | figures and `report.html` |
 //! | [`commands`], [`check`], [`sweep`] | `maglev run`, `modes`, `check`, `sweep` |
 
 pub mod check;
 pub mod commands;
 pub mod input;
+pub mod limits;
 pub mod outcome;
 pub mod output;
 pub mod parquet_file;

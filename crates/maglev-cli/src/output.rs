@@ -3,6 +3,7 @@
 
 pub mod manifest;
 mod staging;
+pub mod stream;
 
 pub use staging::Staging;
 
@@ -26,20 +27,26 @@ pub fn write_table(path: &Path, names: &[impl AsRef<str>], data: &[f64]) -> Resu
     let n = names.len();
     let mut line = String::new();
     for row in data.chunks_exact(n) {
-        line.clear();
-        for (i, v) in row.iter().enumerate() {
-            if i > 0 {
-                line.push(',');
-            }
-            use std::fmt::Write as _;
-            write!(line, "{v}").ok();
-        }
-        line.push('\n');
+        csv_line(&mut line, row);
         w.write_all(line.as_bytes())?;
     }
     w.flush()
         .with_context(|| format!("cannot write {}", path.display()))?;
     Ok(())
+}
+
+/// One CSV row into `line` (cleared first): the values' shortest round-trip decimals, comma
+/// separated, and the newline.
+pub(crate) fn csv_line(line: &mut String, row: &[f64]) {
+    use std::fmt::Write as _;
+    line.clear();
+    for (i, v) in row.iter().enumerate() {
+        if i > 0 {
+            line.push(',');
+        }
+        write!(line, "{v}").ok();
+    }
+    line.push('\n');
 }
 
 /// Write JSON, pretty-printed, with a trailing newline.

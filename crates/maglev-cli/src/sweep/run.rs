@@ -11,7 +11,8 @@ use super::table::{
     fixed_columns, flatten_summary, one_line, Columns, Status, TableRow, REASON, RUN, STATUS,
 };
 use crate::commands::{self, summary_json};
-use crate::outcome::Outcome;
+use crate::limits::{Keep, Sizes};
+use crate::outcome::{Format, Outcome};
 use crate::output::{write_csv, write_json, Staging};
 use crate::scenario::{self, ScenarioErrors};
 use anyhow::{anyhow, Context, Result};
@@ -104,6 +105,12 @@ fn run_point_inner(b: &Base, run: usize) -> Result<RunRow> {
         Ok(l) => l,
         Err(e) => return Ok(RunRow::bare(run, Status::Invalid, reason_of(&e))),
     };
+    // A point too large for the limits is an invalid row, refused before its model is built.
+    let format = b.series.is_some().then_some(Format::Csv);
+    let sized = Sizes::of(&loaded.scenario, format, Keep::Record).and_then(|s| s.check(b.source));
+    if let Err(e) = sized {
+        return Ok(RunRow::bare(run, Status::Invalid, reason_of(&e)));
+    }
     let model = match Model::new(loaded.scenario.clone()) {
         Ok(m) => m,
         Err(e @ ModelError::Invalid(_)) => {
