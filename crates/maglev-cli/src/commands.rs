@@ -176,7 +176,8 @@ pub fn run(
     write_json(&staging.path("summary.json"), &summary)?;
     crate::report::write_run_extras(&staging, &loaded, &res, &summary, &ride, &modes, format)?;
     let dir = staging.commit()?;
-    print_summary(&loaded, &res, wall, &dir);
+    let shown = crate::report::shown_spans(summary["spans"].as_array().map_or(&[], |v| v));
+    print_summary(&loaded, &res, wall, &dir, &shown);
     if let Some(f) = &res.failure {
         eprintln!("error: the simulation failed {f}");
     }
@@ -272,7 +273,9 @@ fn peak_words(p: &Peak) -> String {
     )
 }
 
-fn print_summary(l: &Loaded, res: &RunOutput, wall: f64, dir: &std::path::Path) {
+/// The run's figures on stdout; the span table lists the spans `shown` (all but on a long
+/// route, see [`crate::report::shown_spans`]).
+fn print_summary(l: &Loaded, res: &RunOutput, wall: f64, dir: &std::path::Path, shown: &[usize]) {
     let s = &res.summary;
     println!("scenario {} ({})", l.scenario.name, l.source);
     println!(
@@ -306,7 +309,7 @@ fn print_summary(l: &Loaded, res: &RunOutput, wall: f64, dir: &std::path::Path) 
         }
     }
     println!("span  mid-span deflection max / min (mm)   static (mm)   DAF");
-    for (k, sp) in s.spans.iter().enumerate() {
+    for (k, sp) in shown.iter().map(|&k| (k, &s.spans[k])) {
         let daf = if sp.dynamic_amplification.is_finite() {
             format!("{:.3}", sp.dynamic_amplification)
         } else {
@@ -318,6 +321,12 @@ fn print_summary(l: &Loaded, res: &RunOutput, wall: f64, dir: &std::path::Path) 
             sp.midspan_max_deflection * 1e3,
             sp.midspan_min_deflection * 1e3,
             sp.static_midspan_deflection * 1e3,
+        );
+    }
+    if shown.len() < s.spans.len() {
+        println!(
+            "  ({} spans: the first, the last and the worst by deflection and DAF shown; all in summary.json)",
+            s.spans.len()
         );
     }
     if s.spans.iter().any(|sp| !sp.crossed) {

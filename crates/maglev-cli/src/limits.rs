@@ -7,7 +7,7 @@
 //! unit: `8GiB`, `500MB`, `2T`), for a machine with more memory or disk.
 
 use crate::outcome::Format;
-use crate::output::stream::{DECIMATED_POINTS, FIGURE_ROWS};
+use crate::output::stream::figure_rows;
 use crate::parquet_file::ROWS_PER_GROUP;
 use crate::scenario::{Loaded, ScenarioErrors};
 use anyhow::{anyhow, Result};
@@ -62,6 +62,8 @@ pub struct Sizes {
     pub memory_limit: f64,
     /// Output limit (B).
     pub output_limit: f64,
+    /// What the run keeps in memory.
+    pub keep: Keep,
 }
 
 impl Sizes {
@@ -78,11 +80,7 @@ impl Sizes {
                     Vehicle::MovingForce(_) => 0.0,
                     _ => 16.0 * e.rows,
                 };
-                let figure_rows = if e.rows <= FIGURE_ROWS as f64 {
-                    e.rows
-                } else {
-                    DECIMATED_POINTS as f64
-                };
+                let figure_rows = figure_rows(e.rows.min(usize::MAX as f64) as usize, e.columns) as f64;
                 let group = match format {
                     Some(Format::Parquet | Format::Both) => e.rows.min(ROWS_PER_GROUP as f64) * row,
                     _ => 0.0,
@@ -104,6 +102,7 @@ impl Sizes {
             output: series + extras,
             memory_limit: limit(MEMORY_VAR, DEFAULT_MEMORY_LIMIT)?,
             output_limit: limit(OUTPUT_VAR, DEFAULT_OUTPUT_LIMIT)?,
+            keep,
         })
     }
 
@@ -124,13 +123,20 @@ impl Sizes {
                     e.largest_beam_dofs,
                     bytes(e.build_bytes)
                 )
-            } else {
+            } else if self.keep == Keep::Record {
                 format!(
                     "{} in memory ({} rows x {} columns x 8 bytes = {}, the model {})",
                     bytes(self.memory),
                     count(e.rows),
                     e.columns,
                     bytes(e.record_bytes),
+                    bytes(e.model_bytes)
+                )
+            } else {
+                format!(
+                    "{} in memory ({} rows x 16 bytes of time and body acceleration for the ride assessment, the figures' copy and the model {})",
+                    bytes(self.memory),
+                    count(e.rows),
                     bytes(e.model_bytes)
                 )
             };

@@ -68,7 +68,12 @@ pub fn write_run_extras(
         &loaded.scenario,
     );
     let dir = staging.path("");
-    let figures = plots::write_figures(&dir, plots);
+    let mut figures = plots::write_figures(&dir, plots);
+    if loaded.scenario.guideway.spans.len() > plots::MANY_SPANS {
+        for f in figures.iter_mut().filter(|f| f.name == plots::FIGURES[2].0) {
+            f.caption = plots::ENVELOPE_CAPTION.into();
+        }
+    }
     for f in &figures {
         if f.svg.is_ok() {
             files.push(format!("{}.svg", f.name));
@@ -352,7 +357,7 @@ fn key_figures(h: &mut String, sc: &Scenario, s: &Value) {
         &format!(
             "{} span(s) of {} m, {}; E = {:.4e} Pa, &rho; = {} kg/m<sup>3</sup>, A = {} m<sup>2</sup>, I = {} m<sup>4</sup>; modal damping ratio {}; {} elements per span; modes up to {} Hz",
             g.spans.len(),
-            g.spans.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(" / "),
+            span_lengths(&g.spans),
             match g.support {
                 Support::Continuous => "continuous over the supports",
                 Support::SimplySupported => "simply supported",
@@ -428,7 +433,10 @@ fn key_figures(h: &mut String, sc: &Scenario, s: &Value) {
         );
     }
     h.push_str("</table>\n<table>\n<tr><th>span</th><th>max mid-span deflection (mm)</th><th>min (mm)</th><th>static (mm)</th><th>dynamic amplification</th></tr>\n");
-    for sp in s["spans"].as_array().into_iter().flatten() {
+    let all: &[Value] = s["spans"].as_array().map_or(&[], |v| v);
+    let shown = shown_spans(all);
+    for &k in &shown {
+        let sp = &all[k];
         let mm = |k: &str| f(sp[k].as_f64().map(|x| x * 1e3), 3);
         let _ = writeln!(
             h,
@@ -441,6 +449,55 @@ fn key_figures(h: &mut String, sc: &Scenario, s: &Value) {
         );
     }
     h.push_str("</table>\n");
+    if shown.len() < all.len() {
+        let _ = writeln!(
+            h,
+            "<p class=\"note\">{} spans: shown are the first, the last and the {WORST_SPANS} with the largest deflection, smallest deflection and dynamic amplification; every span is in <code>summary.json</code>.</p>",
+            all.len()
+        );
+    }
+}
+
+/// How many of the worst spans, by each measure, a summarised span table lists.
+const WORST_SPANS: usize = 5;
+
+/// The rows of the span table (indices into the summary's `spans`): all of them up to
+/// [`plots::MANY_SPANS`]; beyond, the first, the last and the [`WORST_SPANS`] with the
+/// largest maximum, the smallest minimum and the largest dynamic amplification, in span order.
+pub(crate) fn shown_spans(spans: &[Value]) -> Vec<usize> {
+    if spans.len() <= plots::MANY_SPANS {
+        return (0..spans.len()).collect();
+    }
+    let mut keep = vec![0, spans.len() - 1];
+    let value = |k: usize, key: &str| spans[k][key].as_f64().filter(|v| v.is_finite());
+    for (key, sign) in [
+        ("midspan_max_deflection", 1.0),
+        ("midspan_min_deflection", -1.0),
+        ("dynamic_amplification", 1.0),
+    ] {
+        let mut order: Vec<(usize, f64)> = (0..spans.len())
+            .filter_map(|k| value(k, key).map(|v| (k, sign * v)))
+            .collect();
+        order.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
+        keep.extend(order.iter().take(WORST_SPANS).map(|p| p.0));
+    }
+    keep.sort_unstable();
+    keep.dedup();
+    keep
+}
+
+/// The span lengths in words: each one up to [`plots::MANY_SPANS`] spans, else a summary.
+fn span_lengths(spans: &[f64]) -> String {
+    if spans.len() <= plots::MANY_SPANS {
+        return spans.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(" / ");
+    }
+    let lo = spans.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = spans.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    if lo == hi {
+        format!("{lo} (all equal)")
+    } else {
+        format!("{lo} to {hi}")
+    }
 }
 
 fn assumptions(h: &mut String, defaults: &[String]) {
@@ -495,6 +552,10 @@ fn figures(h: &mut String, figs: &[FigureOutcome], no_curves: bool) {
     }
 }
 
+/// Guideway modes listed one a row up to this many; beyond, equal frequencies share a row
+/// (and at most this many rows are listed).
+const MAX_MODE_ROWS: usize = 1000;
+
 fn modal_tables(h: &mut String, m: &Value) {
     h.push_str("<h2 id=\"modes\">Modal tables (<code>maglev modes</code>)</h2>\n");
     let g = &m["guideway"];
@@ -511,8 +572,26 @@ fn modal_tables(h: &mut String, m: &Value) {
         freqs.len(),
         g["max_mode_frequency"]
     );
-    for (i, fr) in freqs.iter().enumerate() {
-        let _ = writeln!(h, "<tr><td>{}</td><td class=\"num\">{fr:.3}</td></tr>", i + 1);
+    if freqs.len() <= MAX_MODE_ROWS {
+        for (i, fr) in freqs.iter().enumerate() {
+            let _ = writeln!(h, "<tr><td>{}</td><td class=\"num\">{fr:.3}</td></tr>", i + 1);
+        }
+    } else {
+        // A long route of equal spans repeats each frequency once a span: one row per value.
+        let mut i = 0;
+        for run in freqs.chunk_by(|a, b| a == b).take(MAX_MODE_ROWS) {
+            let _ = writeln!(
+                h,
+                "<tr><td>{} &ndash; {}</td><td class=\"num\">{:.3}</td></tr>",
+                i + 1,
+                i + run.len(),
+                run[0]
+            );
+            i += run.len();
+        }
+        if i < freqs.len() {
+            let _ = writeln!(h, "<tr><td>{} &ndash; {}</td><td>not listed: see <code>maglev modes</code></td></tr>", i + 1, freqs.len());
+        }
     }
     h.push_str("</table>\n<table>\n<tr><th>mode</th><th>simply supported closed form, first span (Hz)</th><th>paper Table 2 Euler-Bernoulli</th><th>experiment</th><th>NASTRAN</th></tr>\n");
     let t2 = &g["paper_table2"];

@@ -18,11 +18,35 @@ pub const FIGURE_ROWS: usize = 100_000;
 /// Points per line of a decimated figure record: two (a minimum and a maximum) per bucket.
 pub const DECIMATED_POINTS: usize = 20_000;
 
+/// Values (rows x columns) the figures' copy holds at most: 200 MB. A route of many spans has
+/// its copy decimated further (the deflection envelope keeps every span's extremes exactly).
+pub const FIGURE_VALUES: usize = 25_000_000;
+
+/// Rows of a record that one bucket of the figures' copy takes, for a record of `rows` rows
+/// and `columns` columns: 1 (every row kept) up to [`FIGURE_ROWS`] rows and [`FIGURE_VALUES`]
+/// values.
+pub fn bucket_rows(rows: usize, columns: usize) -> usize {
+    if rows <= FIGURE_ROWS && rows.saturating_mul(columns) <= FIGURE_VALUES {
+        return 1;
+    }
+    let by_points = rows.div_ceil(DECIMATED_POINTS / 2);
+    let by_values = rows.saturating_mul(columns).div_ceil(FIGURE_VALUES / 2);
+    by_points.max(by_values).max(1)
+}
+
+/// Rows of the figures' copy of a record of `rows` rows and `columns` columns.
+pub fn figure_rows(rows: usize, columns: usize) -> usize {
+    match bucket_rows(rows, columns) {
+        1 => rows,
+        b => 2 * rows.div_ceil(b),
+    }
+}
+
 /// A copy of a record for drawing: every row while the record has at most [`FIGURE_ROWS`]
-/// rows, else per bucket of consecutive rows two rows, each column's minimum and then its
+/// rows and [`FIGURE_VALUES`] values, else per bucket ([`bucket_rows`]) of consecutive rows two rows, each column's minimum and then its
 /// maximum over the bucket (the time column's are the bucket's first and last instants).
 /// A line through them is the envelope of the signal: every peak is kept, at most
-/// [`DECIMATED_POINTS`] points per line.
+/// [`DECIMATED_POINTS`] points per line (fewer on a route of many spans).
 #[derive(Debug, Clone)]
 pub struct Decimated {
     record: Record,
@@ -35,11 +59,7 @@ pub struct Decimated {
 impl Decimated {
     /// A decimator for a record of `rows` rows of `channels`.
     pub fn new(channels: &[Channel], rows: usize) -> Self {
-        let bucket = if rows <= FIGURE_ROWS {
-            1
-        } else {
-            rows.div_ceil(DECIMATED_POINTS / 2)
-        };
+        let bucket = bucket_rows(rows, channels.len());
         let mut record = Record::default();
         record.start(channels);
         Self {
@@ -223,12 +243,31 @@ mod tests {
         let t = rec.column_of(Quantity::Time, 0).unwrap();
         let a = rec.column_of(Quantity::BodyAccel, 0).unwrap();
         assert!(a.len() <= DECIMATED_POINTS, "{}", a.len());
-        assert!(a.len() >= DECIMATED_POINTS - 2);
+        assert_eq!(a.len(), figure_rows(n, 2));
+        assert!(a.len() as f64 >= 0.95 * DECIMATED_POINTS as f64, "{}", a.len());
         assert_eq!(a.iter().copied().fold(f64::MIN, f64::max), 9.0);
         assert_eq!(a.iter().copied().fold(f64::MAX, f64::min), -7.0);
         assert_eq!((t[0], *t.last().unwrap()), (0.0, (n - 1) as f64 * 1e-3));
         assert!(t.windows(2).all(|w| w[1] >= w[0]));
         // The sine's envelope: its extremes per bucket reach +-1 within the bucket's resolution.
         assert!(a.iter().filter(|&&v| v > 0.999).count() > 10);
+    }
+
+    /// Many columns: the copy holds at most FIGURE_VALUES values, whatever the rows.
+    #[test]
+    fn wide_records_are_bounded_by_values() {
+        assert_eq!(bucket_rows(41_001, 63), 1);
+        assert_eq!(figure_rows(41_001, 63), 41_001);
+        for (rows, cols) in [(2_751, 100_052), (1_000_001, 1_003), (100_001, 300)] {
+            let kept = figure_rows(rows, cols);
+            assert!(kept * cols <= FIGURE_VALUES + 2 * cols, "{rows} x {cols}: {kept}");
+            assert!(kept <= DECIMATED_POINTS + 2, "{rows} x {cols}: {kept}");
+        }
+        // What Decimated keeps is what figure_rows says.
+        let ch: Vec<Channel> = (0..300).map(|i| Channel::new(Quantity::MidspanDeflection, i)).collect();
+        let mut d = Decimated::new(&ch, 100_001);
+        let row = vec![1.0; 300];
+        (0..100_001).for_each(|_| d.push(&row));
+        assert_eq!(d.finish().rows(), figure_rows(100_001, 300));
     }
 }

@@ -36,4 +36,4 @@ pub use draw::{decimate, Drawn};
 pub use files::{write_figures, FigureOutcome};
 pub use plot::{Highlight, Mark, Plot, Series};
 pub use render::{register_font, render_png, render_png_with, render_svg, PNG_SCALE, SIZE};
-pub use run::{run_plots, FIGURES};
+pub use run::{run_plots, ENVELOPE_CAPTION, FIGURES, MANY_SPANS};

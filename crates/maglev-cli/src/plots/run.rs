@@ -19,6 +19,16 @@ const GREY: (u8, u8, u8) = (110, 110, 110);
 /// Numbered channels beyond this many share one legend entry.
 const MAX_NUMBERED_LEGEND: usize = 10;
 
+/// With more spans than this, the deflection figure is the envelope of the mid-span
+/// deflections against the span's position ([`deflection_envelope`]), not one line a span,
+/// and the report's span table summarises. Above the 60 spans of the shipped `odu_route`,
+/// whose figures and report stay as they were.
+pub const MANY_SPANS: usize = 100;
+
+/// Caption of the deflection figure of a route of more than [`MANY_SPANS`] spans.
+pub const ENVELOPE_CAPTION: &str =
+    "Envelope of the mid-span deflections: the largest and smallest deflection of each span over the run against the position of its middle, positive downward (one line a span would not read).";
+
 /// Stems and captions of the figures, in report order.
 pub const FIGURES: [(&str, &str); 5] = [
     (
@@ -233,13 +243,22 @@ pub fn run_plots(
         }
     };
 
-    let deflection = numbered(
-        Quantity::MidspanDeflection,
-        "Mid-span deflections",
-        "deflection, positive downward (mm)",
-        "span",
-        "no deflection_mid_<k> channels",
-    );
+    let spans = rec
+        .channels
+        .iter()
+        .filter(|c| c.quantity == Quantity::MidspanDeflection)
+        .count();
+    let deflection = if spans > MANY_SPANS {
+        Ok(deflection_envelope(rec, &supports))
+    } else {
+        numbered(
+            Quantity::MidspanDeflection,
+            "Mid-span deflections",
+            "deflection, positive downward (mm)",
+            "span",
+            "no deflection_mid_<k> channels",
+        )
+    };
 
     let psd = match ride {
         None => Err(why_no_ride.to_string()),
@@ -281,7 +300,9 @@ pub fn run_plots(
         None => Err("no position channel".to_string()),
         Some(p) => {
             let mut series = vec![Series::data("vehicle reference point", xy(&p, 1.0))];
-            series.extend(supports.iter().enumerate().map(|(i, &x)| {
+            // A line a support, up to MANY_SPANS spans (beyond, they would fill the figure).
+            let drawn = if spans > MANY_SPANS { &[][..] } else { &supports[..] };
+            series.extend(drawn.iter().enumerate().map(|(i, &x)| {
                 let label = if i == 0 { "supports" } else { "" };
                 Series::reference(label, vec![(t0, x), (t1, x)], Some(GREY))
             }));
@@ -301,4 +322,28 @@ pub fn run_plots(
         (FIGURES[3].0, psd),
         (FIGURES[4].0, position),
     ]
+}
+
+/// The largest and smallest mid-span deflection of each span over the record (mm, positive
+/// downward) against the position of the span's middle (m): two lines, whatever the spans.
+fn deflection_envelope(rec: &Record, supports: &[f64]) -> Plot {
+    let (mut hi, mut lo) = (Vec::new(), Vec::new());
+    for (k, w) in supports.windows(2).enumerate() {
+        let Some(c) = rec.column_of(Quantity::MidspanDeflection, k) else {
+            break;
+        };
+        let x = 0.5 * (w[0] + w[1]);
+        hi.push((x, 1e3 * c.iter().copied().fold(f64::NEG_INFINITY, f64::max)));
+        lo.push((x, 1e3 * c.iter().copied().fold(f64::INFINITY, f64::min)));
+    }
+    Plot {
+        title: format!("Mid-span deflection envelope, {} spans", hi.len()),
+        x_label: format!("position of the mid-span ({})", Quantity::Position.unit()),
+        y_label: "deflection, positive downward (mm)".into(),
+        series: vec![
+            Series::data("largest over the run", hi),
+            Series::data("smallest over the run", lo),
+        ],
+        ..Plot::default()
+    }
 }
