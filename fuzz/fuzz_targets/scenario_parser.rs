@@ -5,7 +5,7 @@
 
 use libfuzzer_sys::fuzz_target;
 use maglev_cli::scenario::{self, ScenarioErrors};
-use maglev_core::diagnostics::{self, Derived};
+use maglev_core::diagnostics;
 use maglev_core::model::Model;
 use maglev_core::scenario::Scenario;
 use maglev_core::simulation::Simulation;
@@ -49,8 +49,7 @@ fuzz_target!(|data: &[u8]| {
     let Ok(model) = Model::new(sc) else {
         return;
     };
-    let d = Derived::of(&model);
-    let _ = diagnostics::warnings(&model, &d, &Default::default());
+    let _ = diagnostics::warnings(&model);
     let out = Simulation::new(model).run();
     assert!(out.record.data.iter().all(|v| v.is_finite()), "non-finite row");
 });
