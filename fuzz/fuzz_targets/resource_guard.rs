@@ -28,7 +28,11 @@ fuzz_target!(|data: &[u8]| {
     let started = std::time::Instant::now();
     let sizes = Sizes::of(&loaded.scenario, Some(Format::Both), Keep::Streamed).expect("default limits");
     let refusal = sizes.refusal();
-    assert!(started.elapsed().as_millis() < 500, "the guard took {:?}", started.elapsed());
+    assert!(
+        started.elapsed().as_millis() < 500,
+        "the guard took {:?}",
+        started.elapsed()
+    );
     assert!(!sizes.memory.is_nan() && !sizes.output.is_nan(), "{sizes:?}");
     if let Some((keys, reason)) = &refusal {
         assert!(!keys.is_empty() && reason.contains("limit"), "{keys}: {reason}");
@@ -45,5 +49,8 @@ fuzz_target!(|data: &[u8]| {
     assert_eq!(model.output_rows() as f64, sizes.estimate.rows, "rows");
     let mut rec = Record::default();
     let _ = Simulation::new(model).run_into(&mut rec, |_| {});
-    assert!(rec.rows() as f64 <= sizes.estimate.rows, "more rows than estimated");
+    assert!(
+        rec.rows() as f64 <= sizes.estimate.rows,
+        "more rows than estimated"
+    );
 });

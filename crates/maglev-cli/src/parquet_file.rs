@@ -80,7 +80,9 @@ impl ParquetRows {
 
     /// Write the buffered rows as one row group.
     fn flush(&mut self) -> Result<()> {
-        let write = |w: &mut SerializedFileWriter<File>, columns: &mut [Vec<f64>]| -> std::result::Result<(), ParquetError> {
+        let write = |w: &mut SerializedFileWriter<File>,
+                     columns: &mut [Vec<f64>]|
+         -> std::result::Result<(), ParquetError> {
             let mut group = w.next_row_group()?;
             let mut c = 0;
             while let Some(mut col) = group.next_column()? {
@@ -92,7 +94,8 @@ impl ParquetRows {
             group.close()?;
             Ok(())
         };
-        write(&mut self.writer, &mut self.columns).with_context(|| format!("cannot write {}", self.path.display()))
+        write(&mut self.writer, &mut self.columns)
+            .with_context(|| format!("cannot write {}", self.path.display()))
     }
 
     /// Write the last row group and the footer.

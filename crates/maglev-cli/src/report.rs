@@ -489,7 +489,11 @@ pub(crate) fn shown_spans(spans: &[Value]) -> Vec<usize> {
 /// The span lengths in words: each one up to [`plots::MANY_SPANS`] spans, else a summary.
 fn span_lengths(spans: &[f64]) -> String {
     if spans.len() <= plots::MANY_SPANS {
-        return spans.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(" / ");
+        return spans
+            .iter()
+            .map(|x| x.to_string())
+            .collect::<Vec<_>>()
+            .join(" / ");
     }
     let lo = spans.iter().copied().fold(f64::INFINITY, f64::min);
     let hi = spans.iter().copied().fold(f64::NEG_INFINITY, f64::max);
@@ -590,7 +594,12 @@ fn modal_tables(h: &mut String, m: &Value) {
             i += run.len();
         }
         if i < freqs.len() {
-            let _ = writeln!(h, "<tr><td>{} &ndash; {}</td><td>not listed: see <code>maglev modes</code></td></tr>", i + 1, freqs.len());
+            let _ = writeln!(
+                h,
+                "<tr><td>{} &ndash; {}</td><td>not listed: see <code>maglev modes</code></td></tr>",
+                i + 1,
+                freqs.len()
+            );
         }
     }
     h.push_str("</table>\n<table>\n<tr><th>mode</th><th>simply supported closed form, first span (Hz)</th><th>paper Table 2 Euler-Bernoulli</th><th>experiment</th><th>NASTRAN</th></tr>\n");

@@ -95,7 +95,10 @@ fn check_reports_the_estimates_and_refuses_the_same() {
     assert_eq!(v["valid"], false);
     let p = &v["problems"][0];
     assert!(p["key"].as_str().unwrap().contains("run.output_interval"), "{p}");
-    assert!(p["reason"].as_str().unwrap().contains("over the memory limit"), "{p}");
+    assert!(
+        p["reason"].as_str().unwrap().contains("over the memory limit"),
+        "{p}"
+    );
     // Text form: "invalid" on stderr with the figures.
     let mut args = vec!["check"];
     args.extend(HUGE);
@@ -107,7 +110,10 @@ fn check_reports_the_estimates_and_refuses_the_same() {
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let v: Value = serde_json::from_str(&stdout(&o)).unwrap();
     assert_eq!(v["resources"]["rows"], v["output"]["rows"].as_f64().unwrap());
-    assert!(v["resources"]["memory_bytes"].as_f64().unwrap() < v["resources"]["memory_limit_bytes"].as_f64().unwrap());
+    assert!(
+        v["resources"]["memory_bytes"].as_f64().unwrap()
+            < v["resources"]["memory_limit_bytes"].as_f64().unwrap()
+    );
 }
 
 /// The estimates against the real sizes of runs of shipped scenarios: the time series' bytes
@@ -121,14 +127,32 @@ fn estimates_match_the_sizes_of_real_runs() {
         assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
         let est: Value = serde_json::from_str(&stdout(&o)).unwrap();
         let r = &est["resources"];
-        let (o, _) = maglev(&["run", "--quiet", "--format", "both", "--scenario", &sc, "--out", name], &d);
+        let (o, _) = maglev(
+            &[
+                "run",
+                "--quiet",
+                "--format",
+                "both",
+                "--scenario",
+                &sc,
+                "--out",
+                name,
+            ],
+            &d,
+        );
         assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
         let size = |f: &str| std::fs::metadata(d.join(name).join(f)).unwrap().len() as f64;
         let csv = size("timeseries.csv");
         let ratio = r["csv_bytes"].as_f64().unwrap() / csv;
-        assert!((0.75..1.25).contains(&ratio), "{name}: csv estimate / real = {ratio}");
+        assert!(
+            (0.75..1.25).contains(&ratio),
+            "{name}: csv estimate / real = {ratio}"
+        );
         let ratio = r["parquet_bytes"].as_f64().unwrap() / size("timeseries.parquet");
-        assert!((0.5..2.0).contains(&ratio), "{name}: parquet estimate / real = {ratio}");
+        assert!(
+            (0.5..2.0).contains(&ratio),
+            "{name}: parquet estimate / real = {ratio}"
+        );
         let total: f64 = std::fs::read_dir(d.join(name))
             .unwrap()
             .map(|e| e.unwrap().metadata().unwrap().len() as f64)
@@ -148,11 +172,19 @@ fn limits_follow_the_environment() {
     let args = ["run", "--quiet", "--scenario", &sc, "--out", "mf"];
     let (o, _) = maglev_env(&args, &d, &[("MAGLEV_MAX_OUTPUT", "1MB")]);
     assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("output limit of 976.6 KiB (MAGLEV_MAX_OUTPUT)"), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("output limit of 976.6 KiB (MAGLEV_MAX_OUTPUT)"),
+        "{}",
+        stderr(&o)
+    );
     assert_nothing_written(&d, "mf");
     let (o, _) = maglev_env(&args, &d, &[("MAGLEV_MAX_MEMORY", "plenty")]);
     assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("MAGLEV_MAX_MEMORY=\"plenty\""), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("MAGLEV_MAX_MEMORY=\"plenty\""),
+        "{}",
+        stderr(&o)
+    );
     assert_nothing_written(&d, "mf");
     // Raised above the default, the same run goes ahead.
     let (o, _) = maglev_env(&args, &d, &[("MAGLEV_MAX_OUTPUT", "100GiB")]);
@@ -190,7 +222,10 @@ fn an_oversized_sweep_point_is_an_invalid_row() {
     assert_eq!(rows[0][col("status")], "ok");
     assert_eq!(rows[1][col("status")], "invalid");
     let reason = text.lines().nth(2).unwrap();
-    assert!(reason.contains("run.duration") && reason.contains("memory limit"), "{reason}");
+    assert!(
+        reason.contains("run.duration") && reason.contains("memory limit"),
+        "{reason}"
+    );
     assert!(read_json(&d.join("sw/sweep.json")).is_object());
 }
 
@@ -227,7 +262,10 @@ fn a_long_run_streams_its_rows_to_disk() {
         return;
     };
     let record_kb = 1_000_001 * 34 * 8 / 1024;
-    assert!(kb < record_kb / 3, "peak {kb} kB against a record of {record_kb} kB");
+    assert!(
+        kb < record_kb / 3,
+        "peak {kb} kB against a record of {record_kb} kB"
+    );
 }
 
 /// A 1000-span simply supported route: the deflection figure is an envelope (two lines, not
@@ -259,7 +297,10 @@ fn a_thousand_spans_give_a_summarising_report() {
     let report = std::fs::metadata(out.join("report.html")).unwrap().len();
     assert!(report < 2_000_000, "report.html {report} B");
     let html = std::fs::read_to_string(out.join("report.html")).unwrap();
-    assert!(html.contains("1000 spans: shown are the first, the last"), "no summary note");
+    assert!(
+        html.contains("1000 spans: shown are the first, the last"),
+        "no summary note"
+    );
     // The table: first, last and at most 3 x 5 worst spans, not 1000 rows.
     let rows = html.matches("<tr><td>").count();
     assert!(rows < 40, "{rows} table rows");

@@ -141,7 +141,8 @@ impl RunFiles {
                 let f = std::fs::File::create(p).with_context(|| format!("cannot create {}", p.display()))?;
                 let mut w = std::io::BufWriter::new(f);
                 let names: Vec<&str> = channels.iter().map(|c| c.name.as_str()).collect();
-                writeln!(w, "{}", names.join(",")).with_context(|| format!("cannot write {}", p.display()))?;
+                writeln!(w, "{}", names.join(","))
+                    .with_context(|| format!("cannot write {}", p.display()))?;
                 Some((p.to_path_buf(), w))
             }
             None => None,
@@ -185,7 +186,8 @@ impl RunFiles {
             return Err(e);
         }
         if let Some((path, mut w)) = self.csv {
-            w.flush().with_context(|| format!("cannot write {}", path.display()))?;
+            w.flush()
+                .with_context(|| format!("cannot write {}", path.display()))?;
         }
         if let Some(p) = self.parquet {
             p.finish()?;
@@ -216,7 +218,10 @@ mod tests {
     use super::*;
 
     fn channels() -> Vec<Channel> {
-        vec![Channel::new(Quantity::Time, 0), Channel::new(Quantity::BodyAccel, 0)]
+        vec![
+            Channel::new(Quantity::Time, 0),
+            Channel::new(Quantity::BodyAccel, 0),
+        ]
     }
 
     /// At or below the threshold every row is kept, unchanged.
@@ -236,7 +241,13 @@ mod tests {
         let n = 1_000_003;
         let mut d = Decimated::new(&channels(), n);
         for i in 0..n {
-            let v = if i == 777_777 { 9.0 } else if i == 12_345 { -7.0 } else { (i as f64 * 0.01).sin() };
+            let v = if i == 777_777 {
+                9.0
+            } else if i == 12_345 {
+                -7.0
+            } else {
+                (i as f64 * 0.01).sin()
+            };
             d.push(&[i as f64 * 1e-3, v]);
         }
         let rec = d.finish();
@@ -264,7 +275,9 @@ mod tests {
             assert!(kept <= DECIMATED_POINTS + 2, "{rows} x {cols}: {kept}");
         }
         // What Decimated keeps is what figure_rows says.
-        let ch: Vec<Channel> = (0..300).map(|i| Channel::new(Quantity::MidspanDeflection, i)).collect();
+        let ch: Vec<Channel> = (0..300)
+            .map(|i| Channel::new(Quantity::MidspanDeflection, i))
+            .collect();
         let mut d = Decimated::new(&ch, 100_001);
         let row = vec![1.0; 300];
         (0..100_001).for_each(|_| d.push(&row));

@@ -301,7 +301,11 @@ pub fn run_plots(
         Some(p) => {
             let mut series = vec![Series::data("vehicle reference point", xy(&p, 1.0))];
             // A line a support, up to MANY_SPANS spans (beyond, they would fill the figure).
-            let drawn = if spans > MANY_SPANS { &[][..] } else { &supports[..] };
+            let drawn = if spans > MANY_SPANS {
+                &[][..]
+            } else {
+                &supports[..]
+            };
             series.extend(drawn.iter().enumerate().map(|(i, &x)| {
                 let label = if i == 0 { "supports" } else { "" };
                 Series::reference(label, vec![(t0, x), (t1, x)], Some(GREY))

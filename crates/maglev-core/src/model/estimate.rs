@@ -159,7 +159,11 @@ impl RunEstimate {
             csv_bytes += moving * (CSV_DEFLECTION + 1.0) + still * 2.0;
             parquet_bytes += moving * PARQUET_VALUE + still * PARQUET_STILL;
         }
-        csv_bytes += header - vehicle_channels.iter().map(|c| c.name.len() as f64 + 1.0).sum::<f64>();
+        csv_bytes += header
+            - vehicle_channels
+                .iter()
+                .map(|c| c.name.len() as f64 + 1.0)
+                .sum::<f64>();
         let groups = (rows / rows_per_group.max(1) as f64).ceil();
         parquet_bytes += groups * columns as f64 * PARQUET_CHUNK + header * 4.0;
         Self {
@@ -243,7 +247,9 @@ fn moving_rows(s: &Scenario, beams: &[std::ops::Range<usize>], rows: f64) -> Vec
     let offsets = crate::interaction::load_offsets(&s.vehicle);
     let (rear, front) = offsets
         .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &o| (a.min(o), b.max(o)));
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &o| {
+            (a.min(o), b.max(o))
+        });
     let mut out = vec![0.0; g.spans.len()];
     if !(rear.is_finite() && front.is_finite()) {
         return out;
@@ -376,7 +382,11 @@ mod tests {
         let t = live[0] * 0.002;
         assert!((t - 34.4).abs() < 1.0, "{t}");
         // A span reached later moves later: span 45 from 43.2 s to the end of the run.
-        assert!(((live[44] - 1.0) * 0.002 - (60.0 - 43.2)).abs() < 0.01, "{}", live[44]);
+        assert!(
+            ((live[44] - 1.0) * 0.002 - (60.0 - 43.2)).abs() < 0.01,
+            "{}",
+            live[44]
+        );
         let mut s0 = s.clone();
         s0.guideway.damping_ratio = 0.0;
         let live0 = moving_rows(&s0, &beams(&s0.guideway), rows);
