@@ -20,7 +20,7 @@ const GREY: (u8, u8, u8) = (110, 110, 110);
 const MAX_NUMBERED_LEGEND: usize = 10;
 
 /// With more spans than this, the deflection figure is the envelope of the mid-span
-/// deflections against the span's position ([`deflection_envelope`]), not one line a span,
+/// deflections against the span's position, not one line a span,
 /// and the report's span table summarises. Above the 60 spans of the shipped `odu_route`,
 /// whose figures and report stay as they were.
 pub const MANY_SPANS: usize = 100;

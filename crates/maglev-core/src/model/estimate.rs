@@ -185,7 +185,7 @@ impl RunEstimate {
 /// The spans of each independent beam.
 fn beams(g: &GuidewaySpec) -> Vec<std::ops::Range<usize>> {
     match g.support {
-        Support::Continuous if !g.spans.is_empty() => vec![0..g.spans.len()],
+        Support::Continuous if !g.spans.is_empty() => std::iter::once(0..g.spans.len()).collect(),
         Support::Continuous => Vec::new(),
         Support::SimplySupported => (0..g.spans.len()).map(|i| i..i + 1).collect(),
     }
@@ -232,7 +232,7 @@ fn time_chars(s: &Scenario) -> f64 {
     } else {
         0.0
     };
-    digits(s.run.duration.max(1.0).min(1e300) as usize) + 1.0 + decimals + 3.0
+    digits(s.run.duration.max(1.0).clamp(1.0, 1e300) as usize) + 1.0 + decimals + 3.0
 }
 
 /// Decimal digits of `n` (at least 1).
