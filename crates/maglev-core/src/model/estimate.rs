@@ -381,12 +381,14 @@ mod tests {
         // 1.3 mm down to 1 nm at zeta omega_1 = 0.02 x 21.4 1/s, ln(1.3e6) / 0.43 = 33 s.
         let t = live[0] * 0.002;
         assert!((t - 34.4).abs() < 1.0, "{t}");
-        // A span reached later moves later: span 45 from 43.2 s to the end of the run.
+        // A span reached later moves later: span 45 (from 44 x 27 = 1188 m) from 59.4 s to
+        // the end of the run, 0.6 s; span 46 (from 1215 m) is not reached.
         assert!(
-            ((live[44] - 1.0) * 0.002 - (60.0 - 43.2)).abs() < 0.01,
+            ((live[44] - 1.0) * 0.002 - (60.0 - 59.4)).abs() < 0.01,
             "{}",
             live[44]
         );
+        assert_eq!(live[45], 0.0);
         let mut s0 = s.clone();
         s0.guideway.damping_ratio = 0.0;
         let live0 = moving_rows(&s0, &beams(&s0.guideway), rows);
