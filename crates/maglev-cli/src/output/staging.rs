@@ -277,9 +277,11 @@ fn list(way: &[String]) -> String {
     s
 }
 
-/// Remove a folder (tolerating entries that appear while it goes, and its absence).
+/// Remove a folder (tolerating entries that appear while it goes, and its absence). Worker
+/// threads of a sweep may still be writing runs into it when a signal arrives: enough
+/// attempts that their writes, which fail once its parent has gone, cannot keep it alive.
 fn remove_all(p: &Path) {
-    for _ in 0..5 {
+    for _ in 0..100 {
         match std::fs::remove_dir_all(p) {
             Err(e) if e.kind() != std::io::ErrorKind::NotFound => continue,
             _ => return,
