@@ -1,8 +1,8 @@
 //! The subcommands: thin wrappers that load a scenario, call the library and write results.
 
 use crate::outcome::{Format, Outcome};
-use crate::output::{num, write_csv, write_json, write_table, Staging};
-use crate::parquet_file::write_parquet;
+use crate::output::stream::RunFiles;
+use crate::output::{num, write_json, write_table, Staging};
 use crate::progress::RunProgress;
 use crate::ride::RunRide;
 use crate::scenario::{self, Loaded};
@@ -127,6 +127,8 @@ pub fn run(
     format: Format,
 ) -> Result<Outcome> {
     let loaded = load(args)?;
+    // Before the model is built: a run too large is refused before any of it is allocated.
+    crate::limits::guard_run(&loaded, format, crate::limits::Keep::Streamed)?;
     let model = build(&loaded)?;
     if let Some(e) = maglev_modes(&model).and_then(|vm| instability(vm, &loaded.source)) {
         if !allow_unstable {
@@ -142,23 +144,31 @@ pub fn run(
     let modes = modes_json(&loaded, &model);
     let started = std::time::Instant::now();
     let progress = RunProgress::new(loaded.scenario.run.duration, quiet);
-    let res = Simulation::new(model).run_with(|p| progress.update(p));
+    let rows = model.output_rows() as usize;
+    let channels = model.channels().to_vec();
+    let csv = (format != Format::Parquet).then(|| staging.path("timeseries.csv"));
+    let parquet = (format != Format::Csv).then(|| staging.path("timeseries.parquet"));
+    let mut files = RunFiles::create(
+        &channels,
+        rows,
+        csv.as_deref(),
+        parquet.as_deref(),
+        &[
+            ("scenario", &loaded.scenario.name),
+            ("software_version", env!("CARGO_PKG_VERSION")),
+        ],
+    )?;
+    let (summary, failure) = Simulation::new(model).run_into(&mut files, |p| progress.update(p));
     progress.finish();
     let wall = started.elapsed().as_secs_f64();
-    if format != Format::Parquet {
-        write_csv(&staging.path("timeseries.csv"), &res.record)?;
-    }
-    if format != Format::Csv {
-        write_parquet(
-            &staging.path("timeseries.parquet"),
-            &res.record,
-            &[
-                ("scenario", &loaded.scenario.name),
-                ("software_version", env!("CARGO_PKG_VERSION")),
-            ],
-        )?;
-    }
-    let ride = RunRide::of(&loaded.ride, &res.record);
+    let kept = files.finish()?;
+    // The figures draw the kept copy (every row of any shipped scenario, decimated beyond).
+    let res = RunOutput {
+        record: kept.figures,
+        summary,
+        failure,
+    };
+    let ride = RunRide::of(&loaded.ride, &kept.ride);
     if let RunRide::Error(why) = &ride {
         eprintln!("warning: ride quality not assessed: {why}");
     }
@@ -166,7 +176,8 @@ pub fn run(
     write_json(&staging.path("summary.json"), &summary)?;
     crate::report::write_run_extras(&staging, &loaded, &res, &summary, &ride, &modes, format)?;
     let dir = staging.commit()?;
-    print_summary(&loaded, &res, wall, &dir);
+    let shown = crate::report::shown_spans(summary["spans"].as_array().map_or(&[], |v| v));
+    print_summary(&loaded, &res, wall, &dir, &shown);
     if let Some(f) = &res.failure {
         eprintln!("error: the simulation failed {f}");
     }
@@ -267,7 +278,9 @@ fn peak_words(p: &Peak) -> String {
     )
 }
 
-fn print_summary(l: &Loaded, res: &RunOutput, wall: f64, dir: &std::path::Path) {
+/// The run's figures on stdout; the span table lists the spans `shown` (all but on a long
+/// route, see [`crate::report::shown_spans`]).
+fn print_summary(l: &Loaded, res: &RunOutput, wall: f64, dir: &std::path::Path, shown: &[usize]) {
     let s = &res.summary;
     println!("scenario {} ({})", l.scenario.name, l.source);
     println!(
@@ -301,7 +314,7 @@ fn print_summary(l: &Loaded, res: &RunOutput, wall: f64, dir: &std::path::Path) 
         }
     }
     println!("span  mid-span deflection max / min (mm)   static (mm)   DAF");
-    for (k, sp) in s.spans.iter().enumerate() {
+    for (k, sp) in shown.iter().map(|&k| (k, &s.spans[k])) {
         let daf = if sp.dynamic_amplification.is_finite() {
             format!("{:.3}", sp.dynamic_amplification)
         } else {
@@ -313,6 +326,12 @@ fn print_summary(l: &Loaded, res: &RunOutput, wall: f64, dir: &std::path::Path) 
             sp.midspan_max_deflection * 1e3,
             sp.midspan_min_deflection * 1e3,
             sp.static_midspan_deflection * 1e3,
+        );
+    }
+    if shown.len() < s.spans.len() {
+        println!(
+            "  ({} spans: the first, the last and the worst by deflection and DAF shown; all in summary.json)",
+            s.spans.len()
         );
     }
     if s.spans.iter().any(|sp| !sp.crossed) {
