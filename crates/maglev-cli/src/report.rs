@@ -426,14 +426,23 @@ fn key_figures(h: &mut String, sc: &Scenario, s: &Value) {
         row(
             h,
             "air gap range",
-            &format!("{:.3} &ndash; {:.3} mm", lo * 1e3, hi * 1e3),
+            &format!(
+                "{:.3} &ndash; {:.3} mm (smallest {}; largest {})",
+                lo * 1e3,
+                hi * 1e3,
+                peak_place(&s["min_gap_at"]),
+                peak_place(&s["max_gap_at"])
+            ),
         );
     }
     if let Some(a) = s["max_abs_body_accel"].as_f64() {
         row(
             h,
             "peak body vertical acceleration",
-            &format!("{a:.4} m/s<sup>2</sup>"),
+            &format!(
+                "{a:.4} m/s<sup>2</sup> ({})",
+                peak_place(&s["max_abs_body_accel_at"])
+            ),
         );
     }
     h.push_str("</table>\n<table>\n<tr><th>span</th><th>max mid-span deflection (mm)</th><th>min (mm)</th><th>static (mm)</th><th>dynamic amplification</th></tr>\n");
@@ -506,6 +515,19 @@ fn span_lengths(spans: &[f64]) -> String {
     } else {
         format!("{lo} to {hi}")
     }
+}
+
+/// Where a peak of `summary.json` happened (`*_at`): `at magnet 2, t = 4.904 s, x = 78.080 m,
+/// leaving the guideway`, or "place not recorded".
+fn peak_place(p: &Value) -> String {
+    let (Some(t), Some(x), Some(place)) = (p["time"].as_f64(), p["position"].as_f64(), p["place"].as_str())
+    else {
+        return "place not recorded".into();
+    };
+    let magnet = p["magnet"]
+        .as_u64()
+        .map_or(String::new(), |m| format!("magnet {m}, "));
+    format!("at {magnet}t = {t:.3} s, x = {x:.3} m, {}", esc(place))
 }
 
 fn assumptions(h: &mut String, defaults: &[String]) {

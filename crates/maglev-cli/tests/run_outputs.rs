@@ -149,6 +149,26 @@ fn odu_run_writes_ride_figures_and_report_deterministically() {
     ] {
         assert!(html.contains(needle), "report.html lacks `{needle}`");
     }
+    // Where the peaks happened, as summary.json has them (issue 16, item 10): the ODU peak
+    // body acceleration as the vehicle leaves the last span.
+    let s: Value = serde_json::from_slice(&out["summary.json"]).unwrap();
+    for key in ["max_abs_body_accel_at", "min_gap_at", "max_gap_at"] {
+        let p = &s[key];
+        let magnet = p["magnet"]
+            .as_u64()
+            .map_or(String::new(), |m| format!("magnet {m}, "));
+        let want = format!(
+            "at {magnet}t = {:.3} s, x = {:.3} m, {}",
+            p["time"].as_f64().unwrap(),
+            p["position"].as_f64().unwrap(),
+            p["place"].as_str().unwrap()
+        );
+        assert!(
+            html.contains(&want),
+            "report.html lacks the place of {key}: `{want}`"
+        );
+    }
+    assert_eq!(s["max_abs_body_accel_at"]["place"], "leaving the guideway");
     assert_eq!(html.matches("<img ").count(), FIGURES.len());
     assert_eq!(
         html.matches("src=\"data:image/svg+xml;base64,").count(),
