@@ -33,8 +33,10 @@ impl EigenPair {
     }
 }
 
-/// The eigenvalues of `a` from its real Schur form and an eigenvector of each by inverse
-/// iteration; `None` if the Schur form does not converge or a value is not finite.
+/// The eigenvalues of `a` with `Im >= 0` from its real Schur form (one of each conjugate pair,
+/// and the real ones: `a` is real, so the other of a pair is the conjugate value with the
+/// conjugate vector) and an eigenvector of each by inverse iteration; `None` if the Schur form
+/// does not converge or a value is not finite.
 pub fn eigen_pairs(a: &DMatrix<f64>) -> Option<Vec<EigenPair>> {
     let n = a.nrows();
     if n == 0 || !a.iter().all(|x| x.is_finite()) {
@@ -45,7 +47,10 @@ pub fn eigen_pairs(a: &DMatrix<f64>) -> Option<Vec<EigenPair>> {
     let scale = a.iter().fold(0.0f64, |m, x| m.max(x.abs())).max(1e-300);
     let ac: DMatrix<Complex<f64>> = a.map(|x| Complex::new(x, 0.0));
     let mut out = Vec::with_capacity(n);
-    for &value in values.iter() {
+    if !values.iter().all(|v| v.re.is_finite() && v.im.is_finite()) {
+        return None;
+    }
+    for &value in values.iter().filter(|v| v.im >= 0.0) {
         // Shifted a hair off the eigenvalue so that the solve is not exactly singular; a few
         // steps of inverse iteration then converge to the eigenvector.
         let shift = value + Complex::new(1e-10 * scale, 1e-10 * scale);
@@ -65,9 +70,6 @@ pub fn eigen_pairs(a: &DMatrix<f64>) -> Option<Vec<EigenPair>> {
             }
             v = w.unscale(norm);
         }
-        if !(value.re.is_finite() && value.im.is_finite()) {
-            return None;
-        }
         out.push(EigenPair { value, vector: v });
     }
     Some(out)
@@ -84,7 +86,9 @@ mod tests {
         let (w, zeta): (f64, f64) = (12.0, 0.1);
         let a = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -w * w, -2.0 * zeta * w]);
         let pairs = eigen_pairs(&a).unwrap();
-        assert_eq!(pairs.len(), 2);
+        // One of the conjugate pair: the root with Im > 0.
+        assert_eq!(pairs.len(), 1);
+        assert!(pairs[0].value.im > 0.0);
         for p in &pairs {
             assert!(
                 (p.frequency_hz() - w * (1.0 - zeta * zeta).sqrt() / (2.0 * std::f64::consts::PI)).abs()

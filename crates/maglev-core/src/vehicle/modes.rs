@@ -167,7 +167,6 @@ fn pair_damped(out: &mut [VehicleMode], undamped: &[(f64, Vec<f64>, Vec<f64>)], 
     // One of each conjugate pair (and the real roots), with the displacement part weighted.
     let candidates: Vec<(f64, f64, Vec<nalgebra::Complex<f64>>)> = pairs
         .iter()
-        .filter(|p| p.value.im >= 0.0)
         .map(|p| {
             let y: Vec<_> = (0..n).map(|i| p.vector[i] / s[i]).collect();
             (p.frequency_hz(), p.damping_ratio(), y)
