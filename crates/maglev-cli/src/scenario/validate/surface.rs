@@ -224,29 +224,13 @@ impl Validator {
             let (own, other) = match kind {
                 Some("dip") => ("depth", "height"),
                 Some("bump" | "ramp") => ("height", "depth"),
-                Some(k) => {
-                    self.bad(
-                        key("kind"),
-                        format!(
-                            "`{k}` is not a feature kind; choose {}",
-                            Feature::KINDS.map(|n| format!("\"{n}\"")).join(", ")
-                        ),
-                    );
-                    out.push(Feature::Dip {
-                        position,
-                        length,
-                        depth: 1.0,
-                    });
-                    continue;
-                }
-                None => {
-                    self.bad(
-                        key("kind"),
-                        format!(
-                            "is required: {}",
-                            Feature::KINDS.map(|n| format!("\"{n}\"")).join(", ")
-                        ),
-                    );
+                other => {
+                    let choose = Feature::KINDS.map(|n| format!("\"{n}\"")).join(", ");
+                    let why = match other {
+                        Some(k) => format!("`{k}` is not a feature kind; choose {choose}"),
+                        None => format!("is required: {choose}"),
+                    };
+                    self.bad(key("kind"), why);
                     out.push(Feature::Dip {
                         position,
                         length,
