@@ -64,6 +64,9 @@ pub fn render_png_with(
         let mut enc = png::Encoder::new(&mut out, w, h);
         enc.set_color(png::ColorType::Rgb);
         enc.set_depth(png::BitDepth::Eight);
+        // fdeflate's PNG-tuned mode: the default (Balanced) spent half of `maglev run` in
+        // deflate for 2x figures; flat-coloured plots compress about as well either way.
+        enc.set_compression(png::Compression::Fast);
         let mut writer = enc
             .write_header()
             .map_err(|e| format!("PNG encoding failed: {e}"))?;
