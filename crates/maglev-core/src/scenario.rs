@@ -76,9 +76,7 @@ impl Scenario {
     /// or `None` if the vehicle never gets there (speed 0, or the guideway is never left).
     pub fn exit_time(&self) -> Option<f64> {
         let end: f64 = self.guideway.spans.iter().sum();
-        let rear = crate::interaction::load_offsets(&self.vehicle)
-            .into_iter()
-            .fold(f64::INFINITY, f64::min);
+        let (rear, _) = crate::interaction::load_offset_range(&self.vehicle);
         if !rear.is_finite() {
             return None;
         }

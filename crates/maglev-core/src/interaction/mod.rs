@@ -91,6 +91,21 @@ pub fn load_offsets(vehicle: &Vehicle) -> Vec<f64> {
     }
 }
 
+/// The rear-most and front-most of `vehicle`'s [`load_offsets`] (m); `(inf, -inf)` when it
+/// has no load point.
+pub fn load_offset_range(vehicle: &Vehicle) -> (f64, f64) {
+    range_of(&load_offsets(vehicle))
+}
+
+/// The smallest and largest of `offsets` (`(inf, -inf)` for none).
+fn range_of(offsets: &[f64]) -> (f64, f64) {
+    offsets
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &o| {
+            (a.min(o), b.max(o))
+        })
+}
+
 /// How the vehicle acts on the guideway.
 #[derive(Debug, Clone)]
 pub enum Coupling {
@@ -229,11 +244,7 @@ impl Interaction {
 
     /// The rear-most and front-most offsets of the load points from the reference point (m).
     pub fn offset_range(&self) -> (f64, f64) {
-        self.offsets
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &o| {
-                (a.min(o), b.max(o))
-            })
+        range_of(&self.offsets)
     }
 
     /// The levitation surface's elevation (m, up) and slope (-) on `rail` at `x` (m).

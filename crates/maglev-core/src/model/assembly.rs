@@ -31,6 +31,11 @@ impl Model {
         }
         let run = scenario.run;
         let guideway = Guideway::new(scenario.guideway.clone())?;
+        let surface = match given {
+            Some(s) => s,
+            None => surface(&scenario, &guideway)?,
+        };
+        let has_surface = !surface.is_flat();
         let mode_peaks = guideway.structures.iter().map(|st| st.mode_peaks()).collect();
         let mut blocks: Vec<BlockSpec> = guideway
             .structures
@@ -75,7 +80,8 @@ impl Model {
                     magnets.push(MagnetPoints::of(v, j, lev));
                 }
                 gravity = mats.gravity.clone();
-                vehicle_k = Some(mats.k.clone());
+                // The static iteration's start over a surface (`follow_surface`) needs it.
+                vehicle_k = has_surface.then(|| mats.k.clone());
                 blocks.push(BlockSpec::Dense {
                     m: mats.m,
                     c: mats.c,
@@ -98,11 +104,6 @@ impl Model {
         let structure_offsets = (0..guideway.structures.len())
             .map(|s| system.block_offset(s))
             .collect();
-        let surface = match given {
-            Some(s) => s,
-            None => surface(&scenario, &guideway)?,
-        };
-        let has_surface = !surface.is_flat();
         let interaction = Interaction::new(coupling, surface, structure_offsets);
         let max_modes = guideway.structures.iter().map(|s| s.n_modes()).max().unwrap_or(0);
         let midspan = guideway
@@ -139,7 +140,7 @@ impl Model {
         model
             .interaction
             .prepare(0.0, &motion, &model.guideway, &mut model.system);
-        if let Some(k) = vehicle_k.filter(|_| !model.interaction.surface().is_flat()) {
+        if let Some(k) = vehicle_k {
             let x0 = motion.position(0.0);
             let h: Vec<f64> = (0..model.interaction.magnets().len())
                 .map(|j| model.interaction.surface_under_magnet(j, x0))
@@ -183,10 +184,9 @@ pub const PROFILE_MARGIN: f64 = 10.0;
 /// takes during the run, with [`PROFILE_MARGIN`] either side (m).
 pub fn profile_range(scenario: &Scenario) -> (f64, f64) {
     let end: f64 = scenario.guideway.spans.iter().sum();
-    let offsets = crate::interaction::load_offsets(&scenario.vehicle);
-    let (rear, front) = offsets
-        .iter()
-        .fold((0.0f64, 0.0f64), |(a, b), &o| (a.min(o), b.max(o)));
+    // The reference point itself is covered too (no load point: the range is empty).
+    let (rear, front) = crate::interaction::load_offset_range(&scenario.vehicle);
+    let (rear, front) = (rear.min(0.0), front.max(0.0));
     let m = &scenario.motion;
     let (x0, x1) = (m.position(0.0), m.position(scenario.run.duration));
     (

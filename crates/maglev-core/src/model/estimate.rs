@@ -244,12 +244,7 @@ fn digits(n: usize) -> f64 {
 /// point reaching its beam until the beam has come to rest after the last one left it.
 fn moving_rows(s: &Scenario, beams: &[std::ops::Range<usize>], rows: f64) -> Vec<f64> {
     let g = &s.guideway;
-    let offsets = crate::interaction::load_offsets(&s.vehicle);
-    let (rear, front) = offsets
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &o| {
-            (a.min(o), b.max(o))
-        });
+    let (rear, front) = crate::interaction::load_offset_range(&s.vehicle);
     let mut out = vec![0.0; g.spans.len()];
     if !(rear.is_finite() && front.is_finite()) {
         return out;
