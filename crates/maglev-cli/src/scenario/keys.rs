@@ -138,6 +138,17 @@ pub const KEYS: &[KeyDoc] = keys! {
     "levitation.spread_over_length", "-", Bool(false), "Spread each magnet's force and sensed gap over its length instead of its centre.";
     "levitation.max_gap", "m", Number(0.02), "A gap above this means levitation is lost: the run fails.";
     "levitation.max_current", "A", Number(100.0), "A current above this fails the run.";
+    "levitation.coil", "-", Word("ideal_current"), "The magnet's electrical model: `\"ideal_current\"` (the current follows the command at once, the paper's model) or `\"voltage\"`: a coil of inductance L(gap) = leakage_inductance + 2 C / gap and resistance R with back-EMF, driven by the current loop V = R I + k_I (I_ref - I), |V| <= max_voltage, I >= 0 (docs/electrics.md).";
+    "levitation.leakage_inductance", "H", Number(0.0), "voltage coil: inductance in series that does not depend on the gap.";
+    "levitation.resistance", "ohm", Number(1.0), "voltage coil: coil resistance R, fed forward by the current loop.";
+    "levitation.current_gain", "V/A", Number(360.0), "voltage coil: current-loop gain k_I; the loop's time constant is L(g0) / k_I (0.57 H / 360 V/A = 1.6 ms, about 100 Hz, with the defaults).";
+    "levitation.max_voltage", "V", Number(300.0), "voltage coil: supply limit |V| <= max_voltage; it must exceed R I0 of every magnet.";
+    "levitation.integral_gain", "A/(m s)", Number(0.0), "Controller: ki on the integral of the gap error (held while the current is at 0 or at max_current).";
+    "levitation.velocity_gain", "A s/m", Number(0.0), "Controller: kv on the magnet's absolute vertical velocity, positive downward (away from the guideway); sensed at the last step.";
+    "levitation.acceleration_gain", "A s2/m", Number(0.0), "Controller: ka on the magnet's absolute vertical acceleration, positive downward; sensed at the last step.";
+    "levitation.rate_filter", "s", Number(0.0), "Controller: time constant of the first-order low-pass filter on the gap rate (0: none).";
+    "levitation.delay", "s", Number(0.0), "Controller: pure delay of the current command (sensing and computation).";
+    "vehicle.magnets[].levitation", "-", Absent, "maglev: a table of this magnet's own levitation, for mixed designs: any of magnet_constant, proportional_gain, derivative_gain, coil, leakage_inductance, resistance, current_gain, max_voltage, integral_gain, velocity_gain, acceleration_gain, rate_filter, delay; the others from levitation.*.";
     "motion.start", "m", Number(0.0), "Position of the vehicle's reference point at t = 0 (0 = start of the first span; negative = on the approach).";
     "motion.speed", "m/s", Required, "Cruise speed.";
     "motion.hold_time", "s", Number(0.0), "Time at rest before the ramp.";

@@ -159,6 +159,7 @@ pub(super) struct RawMagnet {
     pub(super) stiffness: Option<f64>,
     pub(super) damping: Option<f64>,
     pub(super) length: Option<f64>,
+    pub(super) levitation: Option<RawMagnetLevitation>,
 }
 
 #[derive(Debug, Default, Deserialize, Serialize)]
@@ -263,6 +264,35 @@ pub(super) struct RawLevitation {
     pub(super) spread_over_length: Option<bool>,
     pub(super) max_gap: Option<f64>,
     pub(super) max_current: Option<f64>,
+    pub(super) coil: Option<String>,
+    pub(super) leakage_inductance: Option<f64>,
+    pub(super) resistance: Option<f64>,
+    pub(super) current_gain: Option<f64>,
+    pub(super) max_voltage: Option<f64>,
+    pub(super) integral_gain: Option<f64>,
+    pub(super) velocity_gain: Option<f64>,
+    pub(super) acceleration_gain: Option<f64>,
+    pub(super) rate_filter: Option<f64>,
+    pub(super) delay: Option<f64>,
+}
+
+/// `vehicle.magnets[j].levitation`: what one magnet sets differently from `[levitation]`.
+#[derive(Debug, Default, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawMagnetLevitation {
+    pub(super) magnet_constant: Option<f64>,
+    pub(super) proportional_gain: Option<f64>,
+    pub(super) derivative_gain: Option<f64>,
+    pub(super) coil: Option<String>,
+    pub(super) leakage_inductance: Option<f64>,
+    pub(super) resistance: Option<f64>,
+    pub(super) current_gain: Option<f64>,
+    pub(super) max_voltage: Option<f64>,
+    pub(super) integral_gain: Option<f64>,
+    pub(super) velocity_gain: Option<f64>,
+    pub(super) acceleration_gain: Option<f64>,
+    pub(super) rate_filter: Option<f64>,
+    pub(super) delay: Option<f64>,
 }
 
 #[derive(Debug, Default, Deserialize, Serialize)]

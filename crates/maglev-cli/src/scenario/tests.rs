@@ -351,6 +351,7 @@ fn rows_take_lists_and_shared_numbers_and_defaults_only_fill_gaps() {
         stiffness,
         damping: 2692.0,
         length: 1.1,
+        levitation: None,
     };
     assert_eq!(m[0], want(0, -1.5, 0.9, 80.0, 3.23e7));
     assert_eq!(m[2], want(0, 1.5, 0.9, 90.0, 3.23e7));

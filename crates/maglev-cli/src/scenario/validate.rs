@@ -17,6 +17,7 @@ use maglev_core::vehicle::{
 };
 use std::collections::HashMap;
 
+mod levitation;
 mod surface;
 
 /// The fields of a magnet, in the order of [`MagnetInput::keys`].
@@ -166,6 +167,7 @@ impl Validator {
                     stiffness: pick("stiffness"),
                     damping: pick("damping"),
                     length: pick("length"),
+                    levitation: None,
                 };
                 let mut input = MagnetInput { magnet, keys };
                 fill(&mut input);
@@ -573,7 +575,7 @@ impl Validator {
         }
     }
 
-    fn maglev(&mut self, mut v: RawVehicle, l: RawLevitation) -> Option<Vehicle> {
+    fn maglev(&mut self, mut v: RawVehicle, mut l: RawLevitation) -> Option<Vehicle> {
         let b = v.body.unwrap_or_default();
         let body = CarBody {
             mass: self.required("vehicle.body.mass", b.mass),
@@ -605,11 +607,13 @@ impl Validator {
                 }),
             }
         };
-        let magnets: Vec<Magnet> = self
+        let mut own_levitation = Vec::new();
+        let mut magnets: Vec<Magnet> = self
             .magnet_inputs(v.magnets.take(), v.magnet_rows.take(), v.magnet_defaults.take())
             .into_iter()
             .enumerate()
-            .map(|(j, MagnetInput { magnet: m, keys })| {
+            .map(|(j, MagnetInput { magnet: mut m, keys })| {
+                own_levitation.push(m.levitation.take());
                 for (field, key) in MAGNET_FIELDS.iter().zip(&keys) {
                     let expanded = format!("vehicle.magnets[{j}].{field}");
                     if *key != expanded {
@@ -629,6 +633,7 @@ impl Validator {
                     ),
                     damping: self.or_default(&k("damping"), m.damping),
                     length: self.or_default(&k("length"), m.length),
+                    levitation: None,
                 }
             })
             .collect();
@@ -706,6 +711,7 @@ impl Validator {
             }
         };
         let g0 = self.or_default("levitation.nominal_gap", l.nominal_gap);
+        let (coil, controller) = self.electrics(levitation::ElectricsInput::of_vehicle(&mut l));
         let lev = Levitation {
             force_law,
             nominal_gap: g0,
@@ -721,7 +727,14 @@ impl Validator {
             }),
             max_gap: self.or_default("levitation.max_gap", l.max_gap),
             max_current: self.or_default("levitation.max_current", l.max_current),
+            coil,
+            controller,
         };
+        for (j, (m, raw)) in magnets.iter_mut().zip(own_levitation).enumerate() {
+            if let Some(raw) = raw {
+                m.levitation = Some(self.magnet_levitation(j, raw, &lev));
+            }
+        }
         let veh = MaglevVehicle {
             body,
             bogies,

@@ -36,7 +36,77 @@ pub enum ForceLaw {
     Paper,
 }
 
-/// Levitation parameters shared by every magnet.
+/// The electrical model of a magnet's coil.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CoilModel {
+    /// The coil current follows the controller's command at once (the paper's model).
+    IdealCurrent,
+    /// A coil of inductance `L(gap) = L_s + 2 C / gap` and resistance `R`, driven through a
+    /// proportional current loop by a supply limited to `|V| <= V_max`; the current cannot
+    /// reverse.
+    Voltage,
+}
+
+/// Coil, current loop and supply of a magnet (used by [`CoilModel::Voltage`]).
+///
+/// `V = R I + d(L I)/dt`, `V = R I + k_I (I_ref - I)` saturated at `+-V_max`, `I >= 0`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Coil {
+    /// Electrical model.
+    pub model: CoilModel,
+    /// Leakage inductance `L_s` in series, not gap dependent (H).
+    pub leakage_inductance: f64,
+    /// Coil resistance `R` (ohm), fed forward by the current loop.
+    pub resistance: f64,
+    /// Current-loop gain `k_I` (V/A).
+    pub current_gain: f64,
+    /// Supply limit `V_max` (V).
+    pub max_voltage: f64,
+}
+
+impl Coil {
+    /// The ideal current source (the paper's model), with the other figures at their defaults.
+    pub const IDEAL: Coil = Coil {
+        model: CoilModel::IdealCurrent,
+        leakage_inductance: 0.0,
+        resistance: 1.0,
+        current_gain: 360.0,
+        max_voltage: 300.0,
+    };
+
+    /// Inductance `L_s + 2 C / gap` (H) of a magnet of constant `c` (N m^2/A^2) at `gap` (m).
+    pub fn inductance(&self, c: f64, gap: f64) -> f64 {
+        self.leakage_inductance + 2.0 * c / gap
+    }
+}
+
+/// The terms of the gap controller beyond PD:
+/// `I_ref(t) = [I0 + kp e + kd e_f' + ki int(e) + kv v_abs + ka a_abs](t - delay)`, with
+/// `e = gap - g0`, `e_f'` the gap rate through a first-order low-pass filter of time constant
+/// `rate_filter`, and `v_abs`, `a_abs` the magnet's absolute vertical velocity and acceleration,
+/// positive downward (away from the guideway). All zero is the PD law.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Controller {
+    /// Integral gain `ki` (A/(m s)); the integrator holds while the current is at a limit.
+    pub integral_gain: f64,
+    /// Absolute-velocity gain `kv` (A s/m).
+    pub velocity_gain: f64,
+    /// Absolute-acceleration gain `ka` (A s^2/m).
+    pub acceleration_gain: f64,
+    /// Time constant of the gap-rate filter (s); 0: no filter.
+    pub rate_filter: f64,
+    /// Pure delay of the command (s).
+    pub delay: f64,
+}
+
+impl Controller {
+    /// Whether every term beyond PD is zero.
+    pub fn is_pd(&self) -> bool {
+        *self == Controller::default()
+    }
+}
+
+/// Levitation parameters of a vehicle's magnets (each magnet may override them).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Levitation {
     /// Force law.
@@ -55,11 +125,22 @@ pub struct Levitation {
     pub max_gap: f64,
     /// Current above which the run fails (A).
     pub max_current: f64,
+    /// The coil's electrical model.
+    pub coil: Coil,
+    /// The controller's terms beyond PD.
+    pub controller: Controller,
 }
 
 impl Levitation {
+    /// Whether the magnet is the paper's: an ideal current source under PD control, a law
+    /// without internal state.
+    pub fn is_pd_current_source(&self) -> bool {
+        self.coil.model == CoilModel::IdealCurrent && self.controller.is_pd()
+    }
+
     /// Check parameters, adding each problem to `c`.
     pub fn validate(&self, c: &mut Checker) {
+        self.validate_electrics("levitation", c);
         c.positive("levitation.nominal_gap", self.nominal_gap);
         c.positive("levitation.magnet_constant", self.magnet_constant);
         c.non_negative("levitation.proportional_gain", self.proportional_gain);
@@ -72,6 +153,47 @@ impl Levitation {
                 format!("must exceed levitation.nominal_gap ({} m)", self.nominal_gap),
             );
         }
+    }
+
+    /// Check the coil and controller figures, naming each key under `prefix`
+    /// (`levitation` or `vehicle.magnets[j].levitation`).
+    pub fn validate_electrics(&self, prefix: &str, c: &mut Checker) {
+        let k = |f: &str| format!("{prefix}.{f}");
+        let ctl = &self.controller;
+        for (f, v) in [
+            ("integral_gain", ctl.integral_gain),
+            ("velocity_gain", ctl.velocity_gain),
+            ("acceleration_gain", ctl.acceleration_gain),
+            ("rate_filter", ctl.rate_filter),
+            ("delay", ctl.delay),
+        ] {
+            c.non_negative(k(f), v);
+        }
+        if self.coil.model == CoilModel::Voltage {
+            c.non_negative(k("leakage_inductance"), self.coil.leakage_inductance);
+            c.non_negative(k("resistance"), self.coil.resistance);
+            c.positive(k("current_gain"), self.coil.current_gain);
+            c.positive(k("max_voltage"), self.coil.max_voltage);
+        }
+        if !self.is_pd_current_source() && self.force_law != ForceLaw::Nonlinear {
+            let what = if self.coil.model == CoilModel::Voltage {
+                format!("{prefix}.coil = \"voltage\"")
+            } else {
+                "the controller terms beyond PD".to_string()
+            };
+            c.push(
+                "levitation.force_law",
+                format!("must be \"nonlinear\" with {what} (the coil carries a current)"),
+            );
+        }
+    }
+
+    /// The supply voltage a magnet carrying `f0` (N) needs to hold its static current, when it
+    /// exceeds `max_voltage`: `(R I0, V_max)` (V).
+    pub fn supply_shortfall(&self, f0: f64) -> Option<(f64, f64)> {
+        let need = self.coil.resistance * self.operating_point(f0).bias_current;
+        (self.coil.model == CoilModel::Voltage && need > self.coil.max_voltage)
+            .then_some((need, self.coil.max_voltage))
     }
 
     /// Operating point of a magnet carrying the static force `f0` (N) at the nominal gap.
@@ -137,6 +259,8 @@ mod tests {
             spread_over_length: false,
             max_gap: 0.02,
             max_current: 200.0,
+            coil: Coil::IDEAL,
+            controller: Controller::default(),
         }
     }
 

@@ -78,6 +78,9 @@ pub struct Magnet {
     pub damping: f64,
     /// Pole length along the guideway (m), used when forces are spread over the magnet.
     pub length: f64,
+    /// This magnet's own levitation (coil, controller, gains), when it differs from the
+    /// vehicle's (`vehicle.magnets[j].levitation.*`).
+    pub levitation: Option<crate::levitation::Levitation>,
 }
 
 /// Damping of a secondary spring.
@@ -137,6 +140,14 @@ pub struct VehicleMatrices {
 }
 
 impl MaglevVehicle {
+    /// The levitation of magnet `j`: its own, or the vehicle's `lev`.
+    pub fn levitation_of<'a>(
+        &'a self,
+        j: usize,
+        lev: &'a crate::levitation::Levitation,
+    ) -> &'a crate::levitation::Levitation {
+        self.magnets[j].levitation.as_ref().unwrap_or(lev)
+    }
     /// Number of degrees of freedom: one per magnet, three per bogie, three for the body.
     pub fn n_dofs(&self) -> usize {
         self.magnets.len() + 3 * self.bogies.len() + 3
@@ -316,6 +327,11 @@ impl Vehicle {
             Vehicle::Maglev(v, lev) => {
                 v.validate(c);
                 lev.validate(c);
+                for (j, m) in v.magnets.iter().enumerate() {
+                    if let Some(own) = &m.levitation {
+                        own.validate_electrics(&format!("vehicle.magnets[{j}].levitation"), c);
+                    }
+                }
             }
         }
     }

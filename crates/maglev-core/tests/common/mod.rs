@@ -167,6 +167,8 @@ pub fn odu_levitation(law: ForceLaw) -> Levitation {
         spread_over_length: false,
         max_gap: 0.02,
         max_current: 100.0,
+        coil: maglev_core::levitation::Coil::IDEAL,
+        controller: maglev_core::levitation::Controller::default(),
     }
 }
 
@@ -197,6 +199,7 @@ pub fn odu_vehicle() -> MaglevVehicle {
                     stiffness: 3.23e7,
                     damping: 2692.0,
                     length: 1.2,
+                    levitation: None,
                 });
             }
         }
