@@ -24,7 +24,7 @@
 pub mod surface;
 
 use crate::guideway::{Guideway, Location};
-use crate::levitation::{Levitation, MagnetBank};
+use crate::levitation::{CoilBank, Levitation, MagnetBank};
 use crate::motion::SpeedProfile;
 use crate::solver::{ConnectorLaw, ConnectorLaws, CoupledSystem, Force, SpringDamper};
 use crate::vehicle::{MaglevVehicle, PointForce, Vehicle};
@@ -133,8 +133,10 @@ pub enum Coupling {
 pub enum Laws {
     /// Spring-damper contacts.
     Springs(Vec<SpringDamper>),
-    /// The magnets' levitation laws.
+    /// The magnets' levitation laws (ideal current sources under PD control: no state).
     Magnets(MagnetBank),
+    /// The magnets' laws with coil and controller state.
+    Coils(CoilBank),
 }
 
 impl ConnectorLaws for Laws {
@@ -142,6 +144,37 @@ impl ConnectorLaws for Laws {
         match self {
             Laws::Springs(s) => s[k].force(r, rdot),
             Laws::Magnets(b) => b.force(k, r, rdot),
+            Laws::Coils(b) => b.force(k, r, rdot),
+        }
+    }
+    fn steady(&self, k: usize, r: f64, rdot: f64) -> Force {
+        match self {
+            Laws::Coils(b) => b.steady(k, r, rdot),
+            _ => self.force(k, r, rdot),
+        }
+    }
+    fn trial(&self, k: usize, r: f64, rdot: f64, dt: f64) -> Force {
+        match self {
+            Laws::Coils(b) => b.trial(k, r, rdot, dt),
+            _ => self.force(k, r, rdot),
+        }
+    }
+    fn has_state(&self) -> bool {
+        matches!(self, Laws::Coils(_))
+    }
+    fn commit(&mut self, law: &[usize], r: &[f64], rdot: &[f64], dt: f64) {
+        if let Laws::Coils(b) = self {
+            b.commit(law, r, rdot, dt)
+        }
+    }
+    fn settle(&mut self, law: &[usize], r: &[f64], rdot: &[f64]) {
+        if let Laws::Coils(b) = self {
+            b.settle(law, r, rdot)
+        }
+    }
+    fn sense(&mut self, x: &[f64], v: &[f64], a: &[f64]) {
+        if let Laws::Coils(b) = self {
+            b.sense(x, v, a)
         }
     }
     #[inline(always)]
@@ -156,6 +189,7 @@ impl ConnectorLaws for Laws {
         match self {
             Laws::Springs(s) => s.trials(law, r, rdot, dt, out),
             Laws::Magnets(b) => b.trials(law, r, rdot, dt, out),
+            Laws::Coils(b) => b.trials(law, r, rdot, dt, out),
         }
     }
 }

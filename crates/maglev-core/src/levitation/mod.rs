@@ -19,10 +19,12 @@
 use crate::problem::Checker;
 
 mod bank;
+mod coil;
 mod lanes;
 mod law;
 
 pub use bank::MagnetBank;
+pub use coil::{CoilBank, CoilLaw, CoilState};
 pub use law::MagnetLaw;
 
 /// Which magnet force law to use.

@@ -5,7 +5,7 @@ use super::{signals, Model, ModelError};
 use crate::guideway::profile::GuidewayProfile;
 use crate::guideway::Guideway;
 use crate::interaction::{Coupling, Interaction, Laws, MagnetPoints, Surface};
-use crate::levitation::MagnetBank;
+use crate::levitation::{CoilBank, CoilLaw, MagnetBank};
 use crate::problem::Problem;
 use crate::scenario::Scenario;
 use crate::solver::{BlockSpec, CoupledSystem, SpringDamper, StepError};
@@ -71,14 +71,36 @@ impl Model {
             Vehicle::Maglev(v, lev) => {
                 let mats = v.matrices()?;
                 let shares = static_shares(v, &mats)?;
-                let mut magnet_laws = Vec::new();
                 let mut magnets = Vec::new();
                 for (j, &f0) in shares.iter().enumerate() {
-                    let op = lev.operating_point(f0);
-                    magnet_laws.push(lev.magnet_law(&op));
-                    operating_points.push(op);
+                    let own = v.levitation_of(j, lev);
+                    if let Some((need, max)) = own.supply_shortfall(f0) {
+                        let key = match v.magnets[j].levitation {
+                            Some(_) => format!("vehicle.magnets[{j}].levitation.max_voltage"),
+                            None => "levitation.max_voltage".into(),
+                        };
+                        return Err(ModelError::Invalid(Problem {
+                            key,
+                            reason: format!("{max} V cannot hold magnet {}'s static current: R I0 = {} ohm x {:.3} A = {need:.1} V; raise it or lower the resistance", j + 1, own.coil.resistance, own.operating_point(f0).bias_current),
+                        }));
+                    }
+                    operating_points.push(own.operating_point(f0));
                     magnets.push(MagnetPoints::of(v, j, lev));
                 }
+                let laws = if (0..v.magnets.len()).all(|j| v.levitation_of(j, lev).is_pd_current_source()) {
+                    let laws = operating_points.iter().enumerate();
+                    Laws::Magnets(MagnetBank::new(
+                        laws.map(|(j, op)| v.levitation_of(j, lev).magnet_law(op))
+                            .collect(),
+                    ))
+                } else {
+                    let laws = operating_points.iter().enumerate();
+                    Laws::Coils(CoilBank::new(
+                        laws.map(|(j, op)| CoilLaw::new(v.levitation_of(j, lev), op))
+                            .collect(),
+                        (0..v.magnets.len()).map(|j| vehicle_offset + j).collect(),
+                    ))
+                };
                 gravity = mats.gravity.clone();
                 // The static iteration's start over a surface (`follow_surface`) needs it.
                 vehicle_k = has_surface.then(|| mats.k.clone());
@@ -88,7 +110,7 @@ impl Model {
                     k: mats.k,
                 });
                 (
-                    Laws::Magnets(MagnetBank::new(magnet_laws)),
+                    laws,
                     Coupling::Magnets {
                         magnets,
                         dof: vehicle_offset,

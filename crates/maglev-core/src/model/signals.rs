@@ -5,6 +5,7 @@
 use super::Model;
 use super::REST_DEFLECTION;
 use crate::interaction::Laws;
+use crate::levitation::CoilModel;
 use crate::scenario::Scenario;
 use crate::solver::kernels::dot;
 use crate::vehicle::Vehicle;
@@ -25,6 +26,9 @@ pub enum Quantity {
     Gap,
     /// Coil current of a magnet (A).
     Current,
+    /// Supply voltage of a magnet's coil, mean over the last step (V); recorded when a coil is
+    /// voltage-driven.
+    Voltage,
     /// Attractive force of a magnet (N).
     Force,
     /// Elevation of the levitation surface under a magnet (mean over its points), or under a
@@ -59,6 +63,7 @@ impl Quantity {
             Position | MidspanDeflection | Gap | Surface | BodyDisplacement | BodyHeave | BogieHeave => "m",
             Speed => "m/s",
             Current => "A",
+            Voltage => "V",
             Force | ContactForce => "N",
             BodyAccel => "m/s2",
             BodyPitch | BodyRoll | BogiePitch | BogieRoll => "rad",
@@ -76,6 +81,7 @@ impl Quantity {
             MidspanDeflection => format!("deflection_mid_{n}"),
             Gap => format!("gap_{n}"),
             Current => format!("current_{n}"),
+            Voltage => format!("voltage_{n}"),
             Force => format!("force_{n}"),
             Surface => format!("surface_{n}"),
             BodyAccel => "body_accel".into(),
@@ -101,6 +107,7 @@ impl Quantity {
             MidspanDeflection => format!("deflection at mid-span of span {n}, positive downward"),
             Gap => format!("air gap of magnet {n}"),
             Current => format!("coil current of magnet {n}"),
+            Voltage => format!("supply voltage of magnet {n}'s coil (mean over the last time step)"),
             Force => format!("attractive force of magnet {n} (up on the magnet, down on the guideway)"),
             Surface => format!("elevation of the levitation surface under load point {n} (magnet {n}, or the contact), positive upward"),
             BodyAccel => "vertical acceleration of the car body, upward, gravity excluded".into(),
@@ -181,10 +188,14 @@ pub fn catalog(scenario: &Scenario, spans: usize, surface: bool) -> Vec<Channel>
                 group(Surface, 1);
             }
         }
-        Vehicle::Maglev(v, _) => {
+        Vehicle::Maglev(v, lev) => {
             let n = v.magnets.len();
             group(Gap, n);
             group(Current, n);
+            let voltage = |j| v.levitation_of(j, lev).coil.model == CoilModel::Voltage;
+            if (0..n).any(voltage) {
+                group(Voltage, n);
+            }
             group(Force, n);
             if surface {
                 group(Surface, n);
@@ -242,9 +253,20 @@ impl Model {
                     }
                 }
                 Gap => out.copy_from_slice(&sys.r()[..len]),
-                Current => {
-                    if let Laws::Magnets(bank) = sys.laws() {
-                        bank.currents(&sys.r()[..len], sys.rdot(), out);
+                Current => match sys.laws() {
+                    Laws::Magnets(bank) => bank.currents(&sys.r()[..len], sys.rdot(), out),
+                    Laws::Coils(bank) => {
+                        for (o, s) in out.iter_mut().zip(bank.states()) {
+                            *o = s.current;
+                        }
+                    }
+                    Laws::Springs(_) => {}
+                },
+                Voltage => {
+                    if let Laws::Coils(bank) = sys.laws() {
+                        for (o, s) in out.iter_mut().zip(bank.states()) {
+                            *o = s.voltage;
+                        }
                     }
                 }
                 Force => out.copy_from_slice(&sys.lambda()[..len]),

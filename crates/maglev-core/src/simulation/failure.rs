@@ -3,7 +3,6 @@
 //! Each names the magnet, where it is on the guideway, the quantity and its value.
 
 use crate::interaction::Laws;
-use crate::levitation::MagnetBank;
 use crate::model::Model;
 use crate::solver::StepError;
 use crate::vehicle::Vehicle;
@@ -36,11 +35,22 @@ impl std::fmt::Display for Failure {
     }
 }
 
-/// The magnets' laws of a model (an empty bank for other vehicles).
-fn bank(model: &Model) -> Option<&MagnetBank> {
+/// Number of magnets and their nominal gap (m); `(0, 0)` for other vehicles.
+fn magnets(model: &Model) -> (usize, f64) {
     match model.system().laws() {
-        Laws::Magnets(b) => Some(b),
-        Laws::Springs(_) => None,
+        Laws::Magnets(b) => (b.len(), b.nominal_gap()),
+        Laws::Coils(b) => (b.len(), b.nominal_gap()),
+        Laws::Springs(_) => (0, 0.0),
+    }
+}
+
+/// Coil current (A) of magnet `j` at the last step, whose gap and rate were `gap` (m), `rate`
+/// (m/s).
+pub(crate) fn current(laws: &Laws, j: usize, gap: f64, rate: f64) -> f64 {
+    match laws {
+        Laws::Magnets(b) => b.laws()[j].current(gap, rate),
+        Laws::Coils(b) => b.states()[j].current,
+        Laws::Springs(_) => 0.0,
     }
 }
 
@@ -76,8 +86,7 @@ pub(crate) fn step_failure(model: &Model, e: &StepError, t: f64) -> Failure {
     // or force, else the one farthest from the nominal gap.
     let sys = model.system();
     let (r, rdot, lambda) = (sys.r(), sys.rdot(), sys.lambda());
-    let n = bank(model).map_or(0, |b| b.len());
-    let g0 = bank(model).map_or(0.0, |b| b.nominal_gap());
+    let (n, g0) = magnets(model);
     let bad = |j: usize| !(r[j].is_finite() && rdot[j].is_finite() && lambda[j].is_finite());
     let j = match e {
         StepError::NotConverged { connector, .. } => *connector,
@@ -156,11 +165,14 @@ pub(crate) fn check_failure(model: &Model) -> Option<Failure> {
         })
     };
     let sys = model.system();
-    let bank = bank(model)?;
-    if bank.all_within_limits(sys.r(), sys.rdot(), lev.max_gap, lev.max_current) {
-        return None;
+    match sys.laws() {
+        Laws::Magnets(b) if b.all_within_limits(sys.r(), sys.rdot(), lev.max_gap, lev.max_current) => {
+            return None
+        }
+        Laws::Springs(_) => return None,
+        _ => {}
     }
-    for (j, law) in bank.laws().iter().enumerate() {
+    for j in 0..magnets(model).0 {
         let (gap, rate) = (sys.r()[j], sys.rdot()[j]);
         if !(gap.is_finite() && rate.is_finite()) {
             return fail(
@@ -193,7 +205,7 @@ pub(crate) fn check_failure(model: &Model) -> Option<Failure> {
                 ),
             );
         }
-        let i = law.current(gap, rate);
+        let i = current(sys.laws(), j, gap, rate);
         if i.is_nan() || i > lev.max_current {
             return fail(
                 j,

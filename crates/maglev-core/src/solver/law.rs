@@ -87,6 +87,12 @@ pub trait ConnectorLaws {
     fn settle(&mut self, law: &[usize], r: &[f64], rdot: &[f64]) {
         let _ = (law, r, rdot);
     }
+
+    /// After each commit: the system's displacements, velocities and accelerations at the
+    /// step's end, for laws that sense more than their connector (a magnet's own motion).
+    fn sense(&mut self, x: &[f64], v: &[f64], a: &[f64]) {
+        let _ = (x, v, a);
+    }
 }
 
 impl<L: ConnectorLaw> ConnectorLaws for Vec<L> {

@@ -245,6 +245,8 @@ impl<L: ConnectorLaws> CoupledSystem<L> {
             let acc = &self.accepted;
             self.laws
                 .commit(self.newton.law_of(), &acc.r, &acc.rdot, self.nm.dt);
+            let st = &self.state;
+            self.laws.sense(&st.x, &st.v, &st.a);
         }
         Ok(())
     }

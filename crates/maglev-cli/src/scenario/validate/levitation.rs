@@ -107,9 +107,24 @@ impl Validator {
                 *to = v;
             }
         };
-        given(self, "magnet_constant", raw.magnet_constant, &mut own.magnet_constant);
-        given(self, "proportional_gain", raw.proportional_gain, &mut own.proportional_gain);
-        given(self, "derivative_gain", raw.derivative_gain, &mut own.derivative_gain);
+        given(
+            self,
+            "magnet_constant",
+            raw.magnet_constant,
+            &mut own.magnet_constant,
+        );
+        given(
+            self,
+            "proportional_gain",
+            raw.proportional_gain,
+            &mut own.proportional_gain,
+        );
+        given(
+            self,
+            "derivative_gain",
+            raw.derivative_gain,
+            &mut own.derivative_gain,
+        );
         let e = ElectricsInput::of_magnet(&mut raw);
         if let Some(w) = e.coil.as_deref() {
             own.coil.model = self.coil_model(&format!("{prefix}.coil"), w);
