@@ -255,6 +255,19 @@ pub(crate) fn summary_with_ride(
             .map(|(j, op)| json!({"magnet": j + 1, "static_force": num(op.static_force), "bias_current": num(op.bias_current)}))
             .collect();
     }
+    if s.gap_range.is_some() {
+        // The gaps' oscillation over the last half of the record: growth without plots.
+        v["oscillation"] = match maglev_core::simulation::gap_oscillation(&res.record) {
+            Some(o) => json!({
+                "magnet": o.magnet,
+                "frequency_hz": num(o.frequency_hz),
+                "growth_rate": num(o.growth_rate),
+                "amplitude": num(o.amplitude),
+                "over": "the last half of the record",
+            }),
+            None => Value::Null,
+        };
+    }
     v["ride"] = ride.json(&l.ride);
     v
 }

@@ -86,6 +86,36 @@ pub fn warnings_for(model: &Model, d: &Derived, psd: &PsdRequest) -> Vec<Warning
             ),
         );
     }
+    if let Vehicle::Maglev(v, lev) = &sc.vehicle {
+        // Each controller time constant once: the vehicle's, then the magnets' own.
+        let own = v.magnets.iter().enumerate().filter_map(|(j, m)| {
+            m.levitation
+                .as_ref()
+                .map(|l| (format!("vehicle.magnets[{j}].levitation"), l))
+        });
+        for (prefix, l) in std::iter::once(("levitation".to_string(), lev)).chain(own) {
+            let ctl = &l.controller;
+            for (key, value, what) in [
+                (
+                    "rate_filter",
+                    ctl.rate_filter,
+                    "the gap-rate filter's time constant",
+                ),
+                ("delay", ctl.delay, "the command's delay"),
+            ] {
+                if value > 0.0 && value < 2.0 * run.time_step {
+                    warn(
+                        &format!("{prefix}.{key}"),
+                        format!(
+                            "{what} ({value} s) is shorter than two time steps (run.time_step = {} s): the step does not resolve it; use run.time_step <= {} s",
+                            run.time_step,
+                            0.5 * value
+                        ),
+                    );
+                }
+            }
+        }
+    }
     let fv = d.vehicle_max_hz();
     if nyquist < fv {
         warn(

@@ -14,10 +14,12 @@
 //! | `failure` | physical failures, naming the magnet and where it is |
 
 mod failure;
+pub mod oscillation;
 pub mod recorder;
 pub mod summary;
 
 pub use failure::Failure;
+pub use oscillation::{gap_oscillation, Oscillation};
 pub use recorder::{Record, Recorder};
 pub use summary::{place, static_midspan_deflections, Peak, SpanSummary, Summary};
 
