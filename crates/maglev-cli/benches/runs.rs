@@ -22,9 +22,10 @@ fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("runs");
     g.sample_size(10);
     // (name, scenario file, overrides): the ODU vehicle's weight as 12 moving forces at 20 m/s on
-    // the ODU three-span continuous guideway, the same on the 60-span route, and the full ODU
-    // maglev run (21 vehicle DOFs, nonlinear levitation).
-    let cases: [(&str, Option<&str>, &[&str]); 3] = [
+    // the ODU three-span continuous guideway, the same on the 60-span route, the full ODU
+    // maglev run (21 vehicle DOFs, nonlinear levitation), and the same with voltage-driven
+    // coils (issue 15: at least 300 times real time).
+    let cases: [(&str, Option<&str>, &[&str]); 4] = [
         (
             "moving_force_3_spans_4.5s",
             Some("odu_route.toml"),
@@ -36,6 +37,7 @@ fn bench(c: &mut Criterion) {
         ),
         ("moving_force_60_spans_82s", Some("odu_route.toml"), &[]),
         ("odu_maglev_5.5s", None, &[]),
+        ("odu_voltage_5.5s", Some("odu_voltage.toml"), &[]),
     ];
     // The model as `maglev run` has it when its time loop starts: built, its derived figures
     // (vehicle modes, the stability verdict) computed.

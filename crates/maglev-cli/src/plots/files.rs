@@ -2,7 +2,7 @@
 
 use super::plot::Plot;
 use super::render::{render_png, render_svg};
-use super::run::FIGURES;
+use super::run::{COIL_FIGURES, FIGURES};
 use std::path::Path;
 
 /// What became of one figure.
@@ -26,6 +26,7 @@ pub fn write_figures(dir: &Path, plots: Vec<(&'static str, Result<Plot, String>)
         .map(|(name, plot)| {
             let caption = FIGURES
                 .iter()
+                .chain(&COIL_FIGURES)
                 .find(|f| f.0 == name)
                 .map_or(String::new(), |f| f.1.to_string());
             let Ok(plot) = plot else {

@@ -50,6 +50,15 @@ pub const FIGURES: [(&str, &str); 5] = [
     ("position", "Position of the vehicle's reference point on the guideway against time, with the supports."),
 ];
 
+/// The figures of a vehicle with voltage-driven coils, after [`FIGURES`] (only then).
+pub const COIL_FIGURES: [(&str, &str); 2] = [
+    ("currents", "Coil current of every magnet against time."),
+    (
+        "voltages",
+        "Supply voltage of every magnet's coil against time (mean over each time step), with the supply limits.",
+    ),
+];
+
 /// Side of a magnet from its lateral offset (positive left).
 fn side(y: f64) -> &'static str {
     if y > 0.0 {
@@ -319,12 +328,65 @@ pub fn run_plots(
             })
         }
     };
-    vec![
+    let mut plots = vec![
         (FIGURES[0].0, gaps),
         (FIGURES[1].0, accel),
         (FIGURES[2].0, deflection),
         (FIGURES[3].0, psd),
         (FIGURES[4].0, position),
+    ];
+    if rec.find(Quantity::Voltage, 0).is_some() {
+        plots.extend(coil_plots(rec, &time, scenario));
+    }
+    plots
+}
+
+/// The coil currents (A) and supply voltages (V) of every magnet against time, the voltages
+/// with the supply limits of the vehicle's levitation.
+fn coil_plots(rec: &Record, time: &[f64], scenario: &Scenario) -> Vec<(&'static str, Result<Plot, String>)> {
+    let lines = |quantity: Quantity| -> Vec<Series> {
+        let cols: Vec<Vec<f64>> = (0..).map_while(|i| rec.column_of(quantity, i)).collect();
+        let n = cols.len();
+        cols.iter()
+            .enumerate()
+            .map(|(i, c)| {
+                let label = match (n > MAX_NUMBERED_LEGEND, i) {
+                    (false, _) => format!("magnet {}", i + 1),
+                    (true, 0) => format!("magnets 1 to {n}, one line each"),
+                    (true, _) => String::new(),
+                };
+                Series::data(label, time.iter().copied().zip(c.iter().copied()).collect())
+            })
+            .collect()
+    };
+    let time_axis = format!("time ({})", Quantity::Time.unit());
+    let currents = Plot {
+        title: "Coil currents".into(),
+        x_label: time_axis.clone(),
+        y_label: format!("current ({})", Quantity::Current.unit()),
+        series: lines(Quantity::Current),
+        ..Plot::default()
+    };
+    let mut series = lines(Quantity::Voltage);
+    if let (Vehicle::Maglev(_, lev), Some(&t0), Some(&t1)) = (&scenario.vehicle, time.first(), time.last()) {
+        let v = lev.coil.max_voltage;
+        series.push(Series::reference(
+            format!("supply limits +-{v} V"),
+            vec![(t0, v), (t1, v)],
+            Some(LIMIT_RED),
+        ));
+        series.push(Series::reference("", vec![(t0, -v), (t1, -v)], Some(LIMIT_RED)));
+    }
+    let voltages = Plot {
+        title: "Coil supply voltages".into(),
+        x_label: time_axis,
+        y_label: format!("voltage ({})", Quantity::Voltage.unit()),
+        series,
+        ..Plot::default()
+    };
+    vec![
+        (COIL_FIGURES[0].0, Ok(currents)),
+        (COIL_FIGURES[1].0, Ok(voltages)),
     ]
 }
 

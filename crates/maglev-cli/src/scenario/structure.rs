@@ -118,7 +118,10 @@ pub(super) fn check_keys(v: &toml::Value, prefix: &str, problems: &mut Vec<(Stri
                     };
                     for kk in tt.keys() {
                         let p = format!("{path}[].{kk}");
-                        if !KEYS.iter().any(|d| d.key == p) {
+                        // A table within the entry (a magnet's own levitation): its fields
+                        // are checked when it is read.
+                        let table = KEYS.iter().any(|d| d.key.starts_with(&format!("{p}.")));
+                        if !table && !KEYS.iter().any(|d| d.key == p) {
                             let s = closest(&p)
                                 .map(|s| format!(" (did you mean `{}`?)", s.replace("[]", &format!("[{i}]"))))
                                 .unwrap_or_default();

@@ -47,9 +47,11 @@ fn every_documented_key_is_accepted_and_every_accepted_key_is_documented() {
     for k in KEYS {
         let text = match k.key.rsplit_once('.') {
             None => format!("{} = 0", k.key),
-            Some((table, leaf)) => match table.strip_suffix("[]") {
-                Some(arr) => format!("[[{arr}]]\n{leaf} = 0\n"),
-                None => format!("[{table}]\n{leaf} = 0\n"),
+            Some((table, leaf)) => match (table.strip_suffix("[]"), table.split_once("[].")) {
+                (Some(arr), _) => format!("[[{arr}]]\n{leaf} = 0\n"),
+                // A table within an array's entry (`vehicle.magnets[].levitation`).
+                (None, Some((arr, sub))) => format!("[[{arr}]]\n{sub}.{leaf} = 0\n"),
+                (None, None) => format!("[{table}]\n{leaf} = 0\n"),
             },
         };
         let v: toml::Value = toml::from_str(&text).unwrap();
@@ -128,6 +130,21 @@ fn every_documented_key_is_accepted_and_every_accepted_key_is_documented() {
                 stiffness: Some(1.0),
                 damping: Some(1.0),
                 length: Some(1.0),
+                levitation: Some(RawMagnetLevitation {
+                    magnet_constant: Some(1.0),
+                    proportional_gain: Some(1.0),
+                    derivative_gain: Some(1.0),
+                    coil: Some("x".into()),
+                    leakage_inductance: Some(1.0),
+                    resistance: Some(1.0),
+                    current_gain: Some(1.0),
+                    max_voltage: Some(1.0),
+                    integral_gain: Some(1.0),
+                    velocity_gain: Some(1.0),
+                    acceleration_gain: Some(1.0),
+                    rate_filter: Some(1.0),
+                    delay: Some(1.0),
+                }),
             }]),
             magnet_rows: Some(vec![RawMagnetRow {
                 bogie: Some(0),
@@ -167,6 +184,16 @@ fn every_documented_key_is_accepted_and_every_accepted_key_is_documented() {
             spread_over_length: Some(true),
             max_gap: Some(1.0),
             max_current: Some(1.0),
+            coil: Some("x".into()),
+            leakage_inductance: Some(1.0),
+            resistance: Some(1.0),
+            current_gain: Some(1.0),
+            max_voltage: Some(1.0),
+            integral_gain: Some(1.0),
+            velocity_gain: Some(1.0),
+            acceleration_gain: Some(1.0),
+            rate_filter: Some(1.0),
+            delay: Some(1.0),
         }),
         motion: Some(RawMotion {
             start: Some(0.0),
@@ -538,7 +565,9 @@ fn defaults_come_from_the_key_table() {
     // The irregularity's band, scale and sides take their defaults when only the required
     // keys are given.
     let irregular = format!("{MF}\n[guideway.irregularity]\nspectrum = \"german_low\"\nseed = 1\n");
-    let parsed: Vec<Loaded> = [MF, SPRUNG_MIN, MAGLEV_MIN, &rows, &irregular]
+    // A voltage coil takes the coil's figures from the table.
+    let voltage = MAGLEV_MIN.replace("[motion]", "[levitation]\ncoil = \"voltage\"\n[motion]");
+    let parsed: Vec<Loaded> = [MF, SPRUNG_MIN, MAGLEV_MIN, &rows, &irregular, &voltage]
         .iter()
         .map(|t| parse(t, "t.toml", "t", &[]).unwrap())
         .collect();
@@ -601,6 +630,16 @@ fn defaults_come_from_the_key_table() {
         KeyDefault::Bool(lev.spread_over_length),
         default_of("levitation.spread_over_length")
     );
+    assert_eq!(lev.coil.model, maglev_core::levitation::CoilModel::IdealCurrent);
+    assert!(lev.controller.is_pd(), "no controller term unless given");
+    let Vehicle::Maglev(_, vl) = &parsed[5].scenario.vehicle else {
+        panic!()
+    };
+    assert_eq!(vl.coil.model, maglev_core::levitation::CoilModel::Voltage);
+    assert_eq!(vl.coil.resistance, d("levitation.resistance"));
+    assert_eq!(vl.coil.leakage_inductance, d("levitation.leakage_inductance"));
+    assert_eq!(vl.coil.current_gain, d("levitation.current_gain"));
+    assert_eq!(vl.coil.max_voltage, d("levitation.max_voltage"));
     let irr = parsed[4].scenario.guideway.profile.irregularity.as_ref().unwrap();
     assert_eq!(irr.wavelength_min, d("guideway.irregularity.wavelength_min"));
     assert_eq!(irr.wavelength_max, d("guideway.irregularity.wavelength_max"));

@@ -3,7 +3,8 @@
 //! [`Controller`]. The values themselves are checked by [`Levitation::validate`].
 //!
 //! Defaults are recorded as used only where they matter: the coil's figures for a voltage
-//! coil; the controller's terms are off unless given.
+//! coil. Without `coil` the magnet is the paper's ideal current source, and the controller's
+//! terms are off unless given (their keys have no default value).
 
 use super::super::raw::{RawLevitation, RawMagnetLevitation};
 use super::Validator;
@@ -67,10 +68,12 @@ impl Validator {
         let mut n = [0.0; 9];
         for (i, key) in NUMBERS.iter().enumerate() {
             let key = format!("levitation.{key}");
-            // The coil's figures (the first four) are assumptions only for a voltage coil.
+            // The coil's figures (the first four) are assumptions only for a voltage coil (their
+            // defaults recorded then); the controller's terms are off unless given.
             n[i] = match e.numbers[i] {
                 Some(v) => self.or_default(&key, Some(v)),
-                None if i < 4 && voltage => self.or_default(&key, None),
+                None if i >= 4 => 0.0,
+                None if voltage => self.or_default(&key, None),
                 None => super::number_default(&key),
             };
         }
