@@ -310,6 +310,21 @@ fn print_summary(l: &Loaded, res: &RunOutput, wall: f64, dir: &std::path::Path, 
                 println!("  {what} at {}", peak_words(p));
             }
         }
+        // At rest at the end: whether the levitation settles or vibrates by itself.
+        let at_rest = l.scenario.motion.speed_at(s.simulated_time) == 0.0;
+        if let Some(o) = maglev_core::simulation::gap_oscillation(&res.record).filter(|_| at_rest) {
+            println!(
+                "  oscillation over the last half: {:.3} Hz, growth rate {:+.4} 1/s ({}), magnet {}",
+                o.frequency_hz,
+                o.growth_rate,
+                if o.growth_rate > 0.0 {
+                    "GROWING: self-excited"
+                } else {
+                    "decaying"
+                },
+                o.magnet
+            );
+        }
     }
     if let Some(a) = s.max_abs_body_accel {
         println!(

@@ -405,6 +405,31 @@ fn key_figures(h: &mut String, sc: &Scenario, s: &Value) {
         ),
     };
     row(h, "vehicle", &vehicle);
+    if let Vehicle::Maglev(v, lev) = &sc.vehicle {
+        let own = v.magnets.iter().filter(|m| m.levitation.is_some()).count();
+        if !lev.is_pd_current_source() || own > 0 {
+            let mut text = electrics_words(lev);
+            if own > 0 {
+                let _ = write!(
+                    text,
+                    "; {own} magnet(s) with levitation of their own (see the scenario)"
+                );
+            }
+            row(h, "magnet electrics", &text);
+            let o = &s["oscillation"];
+            if let (Some(f), Some(g)) = (o["frequency_hz"].as_f64(), o["growth_rate"].as_f64()) {
+                row(
+                    h,
+                    "gap oscillation, last half of the record",
+                    &format!(
+                        "{f:.3} Hz, growth rate {g:+.4} 1/s ({}), magnet {}",
+                        if g > 0.0 { "growing" } else { "decaying" },
+                        o["magnet"]
+                    ),
+                );
+            }
+        }
+    }
     let m = &sc.motion;
     row(
         h,
@@ -469,6 +494,32 @@ fn key_figures(h: &mut String, sc: &Scenario, s: &Value) {
             all.len()
         );
     }
+}
+
+/// The coil and controller of `lev` in words.
+fn electrics_words(lev: &maglev_core::levitation::Levitation) -> String {
+    use maglev_core::levitation::CoilModel;
+    let c = &lev.coil;
+    let mut text = match c.model {
+        CoilModel::IdealCurrent => "ideal current source".to_string(),
+        CoilModel::Voltage => format!(
+            "voltage-driven coil: R = {} ohm, L<sub>s</sub> = {} H, current-loop gain k<sub>I</sub> = {} V/A, supply &plusmn;{} V",
+            c.resistance, c.leakage_inductance, c.current_gain, c.max_voltage
+        ),
+    };
+    let k = &lev.controller;
+    for (name, v, unit) in [
+        ("k<sub>i</sub>", k.integral_gain, "A/(m s)"),
+        ("k<sub>v</sub>", k.velocity_gain, "A s/m"),
+        ("k<sub>a</sub>", k.acceleration_gain, "A s<sup>2</sup>/m"),
+        ("rate filter", k.rate_filter, "s"),
+        ("delay", k.delay, "s"),
+    ] {
+        if v != 0.0 {
+            let _ = write!(text, "; {name} = {v} {unit}");
+        }
+    }
+    text
 }
 
 /// How many of the worst spans, by each measure, a summarised span table lists.

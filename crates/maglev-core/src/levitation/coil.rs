@@ -242,7 +242,7 @@ impl CoilLaw {
             (di_dr, di_dv) = (-i1 * dl1 / den, 0.0);
             v = vs;
         }
-        if !(i1 > 0.0) {
+        if i1.is_nan() || i1 <= 0.0 {
             // The current cannot reverse: the supply holds it at zero.
             i1 = 0.0;
             (di_dr, di_dv) = (0.0, 0.0);

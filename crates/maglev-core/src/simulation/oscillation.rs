@@ -35,7 +35,7 @@ pub fn gap_oscillation(record: &Record) -> Option<Oscillation> {
         return None;
     }
     let dt = (time[n - 1] - time[first]) / (n - 1 - first) as f64;
-    if !(dt > 0.0) {
+    if dt.is_nan() || dt <= 0.0 {
         return None;
     }
     let detrended: Vec<Vec<f64>> = gaps
@@ -47,7 +47,7 @@ pub fn gap_oscillation(record: &Record) -> Option<Oscillation> {
         .iter()
         .enumerate()
         .max_by(|a, b| rms(a.1).total_cmp(&rms(b.1)))?;
-    if !(rms(x) > 0.0) {
+    if rms(x).is_nan() || rms(x) <= 0.0 {
         return None;
     }
     let f = dominant_frequency(x, dt)?;
