@@ -99,6 +99,7 @@ pub const KEYS: &[KeyDoc] = keys! {
     "vehicle.body.mass", "kg", Required, "maglev: car body mass.";
     "vehicle.body.pitch_inertia", "kg m2", Required, "maglev: body moment of inertia about the lateral axis.";
     "vehicle.body.roll_inertia", "kg m2", Required, "maglev: body moment of inertia about the longitudinal axis.";
+    "vehicle.body.initial_heave", "m", Absent, "maglev: heave of the body above its static equilibrium at t = 0, everything else static (absent: none): a disturbance, to see whether the levitation at rest settles or vibrates by itself (`summary.json` `oscillation`).";
     "vehicle.bogies[].mass", "kg", Required, "maglev: bogie mass.";
     "vehicle.bogies[].pitch_inertia", "kg m2", Required, "maglev: bogie pitch inertia.";
     "vehicle.bogies[].roll_inertia", "kg m2", Required, "maglev: bogie roll inertia.";

@@ -138,6 +138,7 @@ pub(super) struct RawBody {
     pub(super) mass: Option<f64>,
     pub(super) pitch_inertia: Option<f64>,
     pub(super) roll_inertia: Option<f64>,
+    pub(super) initial_heave: Option<f64>,
 }
 
 #[derive(Debug, Default, Deserialize, Serialize)]

@@ -115,6 +115,7 @@ fn every_documented_key_is_accepted_and_every_accepted_key_is_documented() {
                 mass: Some(1.0),
                 pitch_inertia: Some(1.0),
                 roll_inertia: Some(1.0),
+                initial_heave: Some(1.0),
             }),
             bogies: Some(vec![RawBogie {
                 mass: Some(1.0),

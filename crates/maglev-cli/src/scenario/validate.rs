@@ -581,6 +581,10 @@ impl Validator {
             mass: self.required("vehicle.body.mass", b.mass),
             pitch_inertia: self.required("vehicle.body.pitch_inertia", b.pitch_inertia),
             roll_inertia: self.required("vehicle.body.roll_inertia", b.roll_inertia),
+            initial_heave: b.initial_heave.map_or(0.0, |h| {
+                self.given.push(("vehicle.body.initial_heave".into(), h));
+                h
+            }),
         };
         let bogies: Vec<Bogie> = v
             .bogies

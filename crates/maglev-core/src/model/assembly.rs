@@ -173,6 +173,13 @@ impl Model {
             }
         }
         model.system.solve_static().map_err(ModelError::Equilibrium)?;
+        if let Vehicle::Maglev(v, _) = &model.scenario.vehicle {
+            if v.body.initial_heave != 0.0 {
+                let dof = model.vehicle_offset + model.body_dof;
+                model.system.state.x[dof] += v.body.initial_heave;
+                model.system.set_accelerations_from_equilibrium();
+            }
+        }
         // Extreme values (a mass of 1e-300 kg) can leave round-off accelerations that overflow:
         // the first recorded row must be finite like every other.
         let mut row = vec![0.0; model.channels.len()];

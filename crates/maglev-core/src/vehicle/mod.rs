@@ -46,6 +46,9 @@ pub struct CarBody {
     pub pitch_inertia: f64,
     /// Moment of inertia about the longitudinal axis (kg m^2).
     pub roll_inertia: f64,
+    /// Heave above the static equilibrium at t = 0 (m), the rest of the system static: a
+    /// disturbance, to see whether the levitation settles or vibrates by itself; 0: none.
+    pub initial_heave: f64,
 }
 
 /// Rigid bogie (magnet carrier).
@@ -177,6 +180,7 @@ impl MaglevVehicle {
         c.positive("vehicle.body.mass", self.body.mass);
         c.positive("vehicle.body.pitch_inertia", self.body.pitch_inertia);
         c.positive("vehicle.body.roll_inertia", self.body.roll_inertia);
+        c.finite("vehicle.body.initial_heave", self.body.initial_heave);
         let nb = self.bogies.len();
         if nb == 0 {
             c.push("vehicle.bogies", "must list at least one bogie");

@@ -209,6 +209,7 @@ pub fn odu_vehicle() -> MaglevVehicle {
             mass: 8212.4,
             pitch_inertia: 105000.0,
             roll_inertia: 10800.0,
+            initial_heave: 0.0,
         },
         bogies: vec![bogie(3.03), bogie(-4.37)],
         magnets,
