@@ -187,23 +187,10 @@ pub fn run_plots(
     // One line per item 1, 2, ... of `quantity` (mm), labelled `<word> <j>`, or one entry for
     // them all when there are many.
     let numbered = |quantity: Quantity, title: &str, y_label: &str, word: &str, missing: &str| {
-        let cols: Vec<Vec<f64>> = (0..).map_while(|i| rec.column_of(quantity, i)).collect();
-        if cols.is_empty() {
+        let lines = numbered_lines(rec, &time, quantity, word, 1e3);
+        if lines.is_empty() {
             return Err(missing.to_string());
         }
-        let n = cols.len();
-        let lines = cols
-            .iter()
-            .enumerate()
-            .map(|(i, c)| {
-                let label = match (n > MAX_NUMBERED_LEGEND, i) {
-                    (false, _) => format!("{word} {}", i + 1),
-                    (true, 0) => format!("{word}s 1 to {n}, one line each"),
-                    (true, _) => String::new(),
-                };
-                Series::data(label, xy(c, 1e3))
-            })
-            .collect();
         Ok(Plot {
             title: title.into(),
             x_label: time_axis.clone(),
@@ -341,24 +328,28 @@ pub fn run_plots(
     plots
 }
 
+/// One line per item 1, 2, ... of `quantity` against time, scaled by `scale`, labelled
+/// `<word> <j>`, or one legend entry for them all when there are many.
+fn numbered_lines(rec: &Record, time: &[f64], quantity: Quantity, word: &str, scale: f64) -> Vec<Series> {
+    let cols: Vec<Vec<f64>> = (0..).map_while(|i| rec.column_of(quantity, i)).collect();
+    let n = cols.len();
+    cols.iter()
+        .enumerate()
+        .map(|(i, c)| {
+            let label = match (n > MAX_NUMBERED_LEGEND, i) {
+                (false, _) => format!("{word} {}", i + 1),
+                (true, 0) => format!("{word}s 1 to {n}, one line each"),
+                (true, _) => String::new(),
+            };
+            Series::data(label, time.iter().zip(c).map(|(&t, &y)| (t, y * scale)).collect())
+        })
+        .collect()
+}
+
 /// The coil currents (A) and supply voltages (V) of every magnet against time, the voltages
 /// with the supply limits of the vehicle's levitation.
 fn coil_plots(rec: &Record, time: &[f64], scenario: &Scenario) -> Vec<(&'static str, Result<Plot, String>)> {
-    let lines = |quantity: Quantity| -> Vec<Series> {
-        let cols: Vec<Vec<f64>> = (0..).map_while(|i| rec.column_of(quantity, i)).collect();
-        let n = cols.len();
-        cols.iter()
-            .enumerate()
-            .map(|(i, c)| {
-                let label = match (n > MAX_NUMBERED_LEGEND, i) {
-                    (false, _) => format!("magnet {}", i + 1),
-                    (true, 0) => format!("magnets 1 to {n}, one line each"),
-                    (true, _) => String::new(),
-                };
-                Series::data(label, time.iter().copied().zip(c.iter().copied()).collect())
-            })
-            .collect()
-    };
+    let lines = |quantity| numbered_lines(rec, time, quantity, "magnet", 1.0);
     let time_axis = format!("time ({})", Quantity::Time.unit());
     let currents = Plot {
         title: "Coil currents".into(),
