@@ -82,16 +82,8 @@ struct Stepped {
 impl CoilLaw {
     /// The law of a magnet of `lev` at operating point `op`.
     pub fn new(lev: &Levitation, op: &OperatingPoint) -> Self {
-        let g0 = lev.nominal_gap;
         Self {
-            pd: Pd {
-                c: lev.magnet_constant,
-                g0,
-                g_min: 1e-6 * g0,
-                i0: op.bias_current,
-                kp: lev.proportional_gain,
-                kd: lev.derivative_gain,
-            },
+            pd: Pd::of(lev, op),
             coil: lev.coil,
             ctl: lev.controller,
             f0: op.static_force,
@@ -409,26 +401,20 @@ impl ConnectorLaws for CoilBank {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::levitation::{ForceLaw, Levitation};
+    use crate::levitation::ForceLaw;
 
-    fn lev(model: CoilModel, ctl: Controller, max_voltage: f64) -> Levitation {
+    fn lev(model: CoilModel, controller: Controller, max_voltage: f64) -> Levitation {
+        let coil = Coil {
+            model,
+            leakage_inductance: 0.03,
+            resistance: 1.1,
+            current_gain: 300.0,
+            max_voltage,
+        };
         Levitation {
-            force_law: ForceLaw::Nonlinear,
-            nominal_gap: 0.00762,
-            magnet_constant: 0.002168,
-            proportional_gain: 110.0 / 0.0254,
-            derivative_gain: 1.5 / 0.0254,
-            spread_over_length: false,
-            max_gap: 0.02,
-            max_current: 200.0,
-            coil: Coil {
-                model,
-                leakage_inductance: 0.03,
-                resistance: 1.1,
-                current_gain: 300.0,
-                max_voltage,
-            },
-            controller: ctl,
+            coil,
+            controller,
+            ..crate::levitation::tests::odu(ForceLaw::Nonlinear)
         }
     }
 

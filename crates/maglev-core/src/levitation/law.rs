@@ -24,6 +24,21 @@ pub(crate) struct Pd<T> {
     pub kd: T,
 }
 
+impl Pd<f64> {
+    /// The PD law of a magnet of `lev` at operating point `op`.
+    pub fn of(lev: &Levitation, op: &OperatingPoint) -> Self {
+        let g0 = lev.nominal_gap;
+        Pd {
+            c: lev.magnet_constant,
+            g0,
+            g_min: 1e-6 * g0,
+            i0: op.bias_current,
+            kp: lev.proportional_gain,
+            kd: lev.derivative_gain,
+        }
+    }
+}
+
 impl<T: Lanes> Pd<T> {
     /// The current the controller commands at gap `g` (m) and gap rate `rate` (m/s), before the
     /// cut at zero: `I0 + kp (g - g0) + kd g'` (A).
@@ -71,17 +86,9 @@ pub struct MagnetLaw {
 impl MagnetLaw {
     /// The law of a magnet of `lev` at operating point `op`.
     pub fn new(lev: &Levitation, op: &OperatingPoint) -> Self {
-        let g0 = lev.nominal_gap;
         Self {
             law: lev.force_law,
-            pd: Pd {
-                c: lev.magnet_constant,
-                g0,
-                g_min: 1e-6 * g0,
-                i0: op.bias_current,
-                kp: lev.proportional_gain,
-                kd: lev.derivative_gain,
-            },
+            pd: Pd::of(lev, op),
             f0: op.static_force,
             k_lin: op.stiffness,
             c_lin: op.damping,

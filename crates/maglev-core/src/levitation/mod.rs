@@ -251,7 +251,8 @@ mod tests {
     use crate::solver::kernels::Simd;
     use crate::solver::{ConnectorLaw, ConnectorLaws};
 
-    fn odu(law: ForceLaw) -> Levitation {
+    /// The ODU levitation (scenarios/odu.toml) with force law `law`, for the unit tests.
+    pub(crate) fn odu(law: ForceLaw) -> Levitation {
         Levitation {
             force_law: law,
             nominal_gap: 0.00762,
