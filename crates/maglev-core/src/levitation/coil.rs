@@ -28,6 +28,7 @@
 use super::law::{cut, Pd};
 use super::{Coil, CoilModel, Controller, Levitation, OperatingPoint};
 use crate::solver::{ConnectorLaws, Force};
+use std::cell::Cell;
 use std::collections::VecDeque;
 
 /// Penalty stiffness of the static solution of a magnet with an integrator, relative to its
@@ -71,6 +72,21 @@ pub struct CoilState {
     pub v_abs: f64,
     /// See `v_abs`.
     pub a_abs: f64,
+}
+
+impl CoilState {
+    const ZERO: CoilState = CoilState {
+        gap: 0.0,
+        rate: 0.0,
+        current: 0.0,
+        voltage: 0.0,
+        filtered_rate: 0.0,
+        integral: 0.0,
+        command: 0.0,
+        reference: 0.0,
+        v_abs: 0.0,
+        a_abs: 0.0,
+    };
 }
 
 /// One step of a law from a committed state: the new state, the force and its derivatives.
@@ -300,7 +316,17 @@ pub struct CoilBank {
     past: Vec<VecDeque<f64>>,
     /// System DOF of each magnet's upward heave.
     dofs: Vec<usize>,
+    /// Each magnet's last trial since the last commit: `(r, r', dt)` and the state it reached,
+    /// which a commit at the same values takes instead of stepping again (Newton's last trial
+    /// is at the accepted values).
+    last: Vec<Cell<Trial>>,
 }
+
+/// A trial's end values and step, and the state it reached.
+type Trial = ([f64; 3], CoilState);
+
+/// No trial since the last commit.
+const NO_TRIAL: Trial = ([f64::NAN; 3], CoilState::ZERO);
 
 impl CoilBank {
     /// The bank of `laws`, law `k` at index `k`, magnet `k`'s heave at system DOF `dofs[k]`.
@@ -311,6 +337,7 @@ impl CoilBank {
             state: vec![CoilState::default(); n],
             past: vec![VecDeque::new(); n],
             dofs,
+            last: vec![Cell::new(NO_TRIAL); n],
         }
     }
 
@@ -359,9 +386,9 @@ impl ConnectorLaws for CoilBank {
     }
 
     fn trial(&self, k: usize, r: f64, rdot: f64, dt: f64) -> Force {
-        self.laws[k]
-            .step(&self.state[k], &self.past[k], r, rdot, dt)
-            .force
+        let s = self.laws[k].step(&self.state[k], &self.past[k], r, rdot, dt);
+        self.last[k].set(([r, rdot, dt], s.state));
+        s.force
     }
 
     fn has_state(&self) -> bool {
@@ -371,7 +398,12 @@ impl ConnectorLaws for CoilBank {
     fn commit(&mut self, law: &[usize], r: &[f64], rdot: &[f64], dt: f64) {
         for (j, &k) in law.iter().enumerate() {
             let l = &self.laws[k];
-            let s = l.step(&self.state[k], &self.past[k], r[j], rdot[j], dt).state;
+            let (at, tried) = self.last[k].replace(NO_TRIAL);
+            let s = if at.map(f64::to_bits) == [r[j], rdot[j], dt].map(f64::to_bits) {
+                tried
+            } else {
+                l.step(&self.state[k], &self.past[k], r[j], rdot[j], dt).state
+            };
             let keep = l.history_len(dt);
             let past = &mut self.past[k];
             if keep > 0 {
@@ -386,6 +418,7 @@ impl ConnectorLaws for CoilBank {
         for (j, &k) in law.iter().enumerate() {
             let s = self.laws[k].steady(r[j], rdot[j]).0;
             self.past[k].clear();
+            self.last[k].set(NO_TRIAL);
             self.state[k] = s;
         }
     }
