@@ -20,6 +20,7 @@
 //! | [`scenario`] | everything a run needs |
 //! | [`model`] | the assembled model and its recorded channels |
 //! | [`simulation`] | the time loop, recorders, summary, failures |
+//! | [`stability`] | the levitated vehicle (and guideway) linearised at rest: coils, controllers, eigenvalues |
 //! | [`diagnostics`] | warnings about settings that make results suspect |
 //! | [`ride`] | ride quality: Welch PSD, ISO 2631-1, Sperling, limit curves |
 //! | [`motion`], [`problem`], [`paper`], [`linear`] | speed profile; input problems; the paper's numbers; eigenpairs of non-symmetric matrices |
@@ -43,4 +44,5 @@ pub mod ride;
 pub mod scenario;
 pub mod simulation;
 pub mod solver;
+pub mod stability;
 pub mod vehicle;

@@ -197,7 +197,7 @@ impl Model {
 /// the static equilibrium's Newton iteration starts on a surface that is not flat, so that it
 /// begins at the nominal gaps however high or low the surface is there. `None` when `K_rr` is
 /// singular (then the iteration starts at rest, as on a flat surface).
-fn follow_surface(k: &DMatrix<f64>, h: &[f64]) -> Option<Vec<f64>> {
+pub(crate) fn follow_surface(k: &DMatrix<f64>, h: &[f64]) -> Option<Vec<f64>> {
     let (nm, n) = (h.len(), k.nrows());
     let hm = nalgebra::DVector::from_column_slice(h);
     let rhs = -(k.view((nm, 0), (n - nm, nm)) * &hm);

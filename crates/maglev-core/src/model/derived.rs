@@ -3,7 +3,8 @@
 
 use super::Model;
 use crate::levitation::OperatingPoint;
-use crate::vehicle::modes::{vehicle_modes, VehicleModes};
+use crate::stability::{rigid_vehicle, DEFAULT_PADE_ORDER};
+use crate::vehicle::modes::{vehicle_modes, vehicle_modes_closed_loop, VehicleModes};
 use crate::vehicle::{Vehicle, G};
 use std::f64::consts::PI;
 
@@ -35,7 +36,10 @@ pub struct Derived {
     /// with each magnet on its closed-loop levitation stiffness, for a sprung mass its
     /// spring-mass frequency; empty for moving forces.
     pub vehicle_hz: Vec<f64>,
-    /// Maglev: modes, labels and the closed-loop stability verdict.
+    /// Maglev: modes, labels and the closed-loop stability verdict; for magnets with a voltage
+    /// coil or controller terms beyond PD, the damped modes and the verdict of the full
+    /// electrical model on rigid ground (`crate::stability::rigid_vehicle`, delays to Padé
+    /// order [`DEFAULT_PADE_ORDER`]).
     pub vehicle_modes: Option<VehicleModes>,
     /// Integration time step (s).
     pub time_step: f64,
@@ -71,10 +75,20 @@ impl Derived {
                     magnets: 0.0,
                 }
             }
-            Vehicle::Maglev(v, _) => {
+            Vehicle::Maglev(v, lev) => {
                 static_loads = model.operating_points.iter().map(|op| op.static_force).collect();
                 if let Ok(mats) = v.matrices() {
-                    let vm = vehicle_modes(v, &mats, &model.operating_points);
+                    let ops = &model.operating_points;
+                    let electrical =
+                        (0..v.magnets.len()).any(|j| !v.levitation_of(j, lev).is_pd_current_source());
+                    // Coils and controllers with states: the verdict of the full linear model
+                    // on rigid ground (the paper's magnets: their stiffness and damping).
+                    let vm = if electrical {
+                        let plant = rigid_vehicle(v, &mats, lev, ops, DEFAULT_PADE_ORDER).ok();
+                        vehicle_modes_closed_loop(v, &mats, ops, plant.as_ref().map(|p| p.state_matrix()))
+                    } else {
+                        vehicle_modes(v, &mats, ops)
+                    };
                     vehicle_hz = vm.modes.iter().map(|m| m.frequency_hz).collect();
                     vehicle_modes_ = Some(vm);
                 }

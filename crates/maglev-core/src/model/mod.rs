@@ -21,6 +21,7 @@ use crate::problem::Problem;
 use crate::scenario::Scenario;
 use crate::solver::{CoupledSystem, StepError};
 use crate::vehicle::{PointForce, Vehicle, G};
+pub(crate) use assembly::follow_surface;
 pub use assembly::{profile_range, static_shares, PROFILE_MARGIN};
 pub use derived::{Derived, Masses};
 pub use estimate::RunEstimate;

@@ -25,7 +25,7 @@ pub struct VehicleMode {
     pub body_energy: [f64; 3],
 }
 
-use crate::linear::{eigen_pairs, MAX_EIGEN_ITERATIONS};
+use crate::linear::{eigen_pairs, EigenPair, MAX_EIGEN_ITERATIONS};
 
 /// Vehicle modes and the closed-loop stability verdict.
 #[derive(Debug, Clone, PartialEq)]
@@ -38,6 +38,10 @@ pub struct VehicleModes {
     pub max_real_part: f64,
     /// True when every closed-loop eigenvalue has a negative real part.
     pub stable: bool,
+    /// Whether the damped modes and the verdict come from the full electrical model (coil
+    /// and controller states, [`vehicle_modes_closed_loop`]) rather than from the magnets'
+    /// levitation stiffness and damping alone.
+    pub electrical: bool,
 }
 
 impl VehicleModes {
@@ -50,6 +54,126 @@ impl VehicleModes {
 
 /// Linearised modes of `v` with levitation stiffness and damping `ops` at each magnet.
 pub fn vehicle_modes(v: &MaglevVehicle, mats: &VehicleMatrices, ops: &[OperatingPoint]) -> VehicleModes {
+    let Some(mut u) = undamped(v, mats, ops) else {
+        return VehicleModes::unknown(Vec::new());
+    };
+    let n = v.n_dofs();
+    // Closed-loop state matrix.
+    let minv: Vec<f64> = (0..n).map(|i| 1.0 / mats.m[(i, i)]).collect();
+    let mut a = DMatrix::zeros(2 * n, 2 * n);
+    for i in 0..n {
+        a[(i, n + i)] = 1.0;
+        for j in 0..n {
+            a[(n + i, j)] = -minv[i] * u.k[(i, j)];
+            a[(n + i, n + j)] = -minv[i] * u.c[(i, j)];
+        }
+    }
+    let Some(schur) = nalgebra::Schur::try_new(a.clone(), f64::EPSILON, MAX_EIGEN_ITERATIONS) else {
+        return VehicleModes::unknown(u.out);
+    };
+    let ev = schur.complex_eigenvalues();
+    if let Some(pairs) = eigen_pairs(&a) {
+        pair_damped(&mut u.out, &u.modes, &pairs, &u.s);
+    }
+    let max_re = ev.iter().map(|z| z.re).fold(f64::NEG_INFINITY, f64::max);
+    let scale = ev.iter().map(|z| z.norm()).fold(0.0f64, f64::max);
+    VehicleModes {
+        modes: u.out,
+        max_real_part: max_re,
+        stable: max_re < -1e-9 * scale.max(1.0),
+        electrical: false,
+    }
+}
+
+/// [`vehicle_modes`] with the damped modes and the verdict from the closed loop `a` instead of
+/// the levitation stiffness and damping: a state matrix whose first `n` states are the vehicle's
+/// displacements in the DOF order of `mats`, the next `n` their velocities, and any further
+/// states the coils' and controllers' (`crate::stability::rigid_vehicle`). `None` (no state
+/// form) gives an unknown verdict. The undamped modes are those of [`vehicle_modes`].
+pub fn vehicle_modes_closed_loop(
+    v: &MaglevVehicle,
+    mats: &VehicleMatrices,
+    ops: &[OperatingPoint],
+    a: Option<&DMatrix<f64>>,
+) -> VehicleModes {
+    let Some(mut u) = undamped(v, mats, ops) else {
+        return VehicleModes::unknown(Vec::new()).electrical();
+    };
+    let Some((a, values)) = a.and_then(|a| Some((a, crate::linear::eigenvalues(a)?))) else {
+        return VehicleModes::unknown(u.out).electrical();
+    };
+    // The candidates are the modes that live mostly in the vehicle's displacements and
+    // velocities (participation above one half): a coil's fast pole has a displacement part
+    // too, of any shape.
+    // Eigenvectors of the balanced matrix `D^-1 A D` (better conditioned), scaled back by `D`.
+    let n2 = 2 * v.n_dofs();
+    let mut b = a.clone();
+    let d = nalgebra::linalg::balancing::balance_parlett_reinsch(&mut b);
+    let pairs: Option<Vec<EigenPair>> = values
+        .iter()
+        .filter(|z| z.im >= 0.0)
+        .filter_map(|&value| {
+            let p = crate::linear::participation(&b, value);
+            match p {
+                Some(p) if p[..n2.min(p.len())].iter().sum::<f64>() <= 0.5 => None,
+                Some(_) => Some(crate::linear::eigenvector(&b, value).map(|y| {
+                    let x = y.zip_map(&d, |yi, di| yi * di);
+                    let norm = x.norm();
+                    EigenPair {
+                        value,
+                        vector: x.unscale(norm),
+                    }
+                })),
+                None => Some(None),
+            }
+        })
+        .collect();
+    if let Some(pairs) = pairs {
+        pair_damped(&mut u.out, &u.modes, &pairs, &u.s);
+    }
+    let max_re = values.iter().map(|z| z.re).fold(f64::NEG_INFINITY, f64::max);
+    let scale = values.iter().map(|z| z.norm()).fold(0.0f64, f64::max);
+    VehicleModes {
+        modes: u.out,
+        max_real_part: max_re,
+        stable: max_re < -1e-9 * scale.max(1.0),
+        electrical: true,
+    }
+}
+
+impl VehicleModes {
+    /// Of unknown stability (the eigenvalues could not be computed), with the `modes` found.
+    fn unknown(modes: Vec<VehicleMode>) -> Self {
+        VehicleModes {
+            modes,
+            max_real_part: f64::NAN,
+            stable: false,
+            electrical: false,
+        }
+    }
+    fn electrical(self) -> Self {
+        Self {
+            electrical: true,
+            ..self
+        }
+    }
+}
+
+/// The undamped modes with their labels, before the damped eigenvalues are paired with them.
+struct Undamped {
+    out: Vec<VehicleMode>,
+    /// `(frequency, kinetic-energy shares, mass-weighted shape)`, ascending in frequency.
+    modes: Vec<(f64, Vec<f64>, Vec<f64>)>,
+    /// `M^-1/2` (diagonal).
+    s: Vec<f64>,
+    /// Stiffness and damping with the levitation's.
+    k: DMatrix<f64>,
+    c: DMatrix<f64>,
+}
+
+/// The undamped modes of `v` on its levitation stiffness `ops`; `None` for non-finite matrices
+/// or when the symmetric eigenproblem does not converge.
+fn undamped(v: &MaglevVehicle, mats: &VehicleMatrices, ops: &[OperatingPoint]) -> Option<Undamped> {
     let n = v.n_dofs();
     let mut k = mats.k.clone();
     let mut c = mats.c.clone();
@@ -60,18 +184,11 @@ pub fn vehicle_modes(v: &MaglevVehicle, mats: &VehicleMatrices, ops: &[Operating
     // Mass is diagonal: symmetric form M^-1/2 K M^-1/2.
     let s: Vec<f64> = (0..n).map(|i| 1.0 / mats.m[(i, i)].sqrt()).collect();
     let ks = DMatrix::from_fn(n, n, |i, j| k[(i, j)] * s[i] * s[j]);
-    let unknown = VehicleModes {
-        modes: Vec::new(),
-        max_real_part: f64::NAN,
-        stable: false,
-    };
     let finite = |m: &DMatrix<f64>| m.iter().all(|x| x.is_finite());
     if !(finite(&ks) && finite(&c)) {
-        return unknown;
+        return None;
     }
-    let Some(eig) = nalgebra::SymmetricEigen::try_new(ks, f64::EPSILON, MAX_EIGEN_ITERATIONS) else {
-        return unknown;
-    };
+    let eig = nalgebra::SymmetricEigen::try_new(ks, f64::EPSILON, MAX_EIGEN_ITERATIONS)?;
     let mut modes: Vec<(f64, Vec<f64>, Vec<f64>)> = (0..n)
         .map(|i| {
             let w2 = eig.eigenvalues[i];
@@ -98,7 +215,7 @@ pub fn vehicle_modes(v: &MaglevVehicle, mats: &VehicleMatrices, ops: &[Operating
             }
         }
     }
-    let mut out: Vec<VehicleMode> = modes
+    let out: Vec<VehicleMode> = modes
         .iter()
         .zip(labels)
         .map(|((f, e, _), label)| VehicleMode {
@@ -109,31 +226,7 @@ pub fn vehicle_modes(v: &MaglevVehicle, mats: &VehicleMatrices, ops: &[Operating
             body_energy: [e[bd], e[bd + 1], e[bd + 2]],
         })
         .collect();
-    // Closed-loop state matrix.
-    let minv: Vec<f64> = (0..n).map(|i| 1.0 / mats.m[(i, i)]).collect();
-    let mut a = DMatrix::zeros(2 * n, 2 * n);
-    for i in 0..n {
-        a[(i, n + i)] = 1.0;
-        for j in 0..n {
-            a[(n + i, j)] = -minv[i] * k[(i, j)];
-            a[(n + i, n + j)] = -minv[i] * c[(i, j)];
-        }
-    }
-    let Some(schur) = nalgebra::Schur::try_new(a.clone(), f64::EPSILON, MAX_EIGEN_ITERATIONS) else {
-        return VehicleModes {
-            modes: out,
-            ..unknown
-        };
-    };
-    let ev = schur.complex_eigenvalues();
-    pair_damped(&mut out, &modes, &a, &s);
-    let max_re = ev.iter().map(|z| z.re).fold(f64::NEG_INFINITY, f64::max);
-    let scale = ev.iter().map(|z| z.norm()).fold(0.0f64, f64::max);
-    VehicleModes {
-        modes: out,
-        max_real_part: max_re,
-        stable: max_re < -1e-9 * scale.max(1.0),
-    }
+    Some(Undamped { out, modes, s, k, c })
 }
 
 fn dominant(v: &MaglevVehicle, e: &[f64]) -> String {
@@ -158,12 +251,17 @@ fn dominant(v: &MaglevVehicle, e: &[f64]) -> String {
     best.0
 }
 
-/// Give each undamped mode the damped closed-loop eigenvalue whose shape matches it best (the
-/// modal assurance criterion in mass-weighted coordinates `y = M^1/2 u`), each eigenvalue used
-/// once, modes taken in ascending frequency.
-fn pair_damped(out: &mut [VehicleMode], undamped: &[(f64, Vec<f64>, Vec<f64>)], a: &DMatrix<f64>, s: &[f64]) {
+/// Give each undamped mode the damped closed-loop eigenvalue (of `pairs`) whose shape matches it
+/// best (the modal assurance criterion in mass-weighted coordinates `y = M^1/2 u`, over the
+/// displacement part of the eigenvectors), each eigenvalue used once, modes taken in ascending
+/// frequency.
+fn pair_damped(
+    out: &mut [VehicleMode],
+    undamped: &[(f64, Vec<f64>, Vec<f64>)],
+    pairs: &[EigenPair],
+    s: &[f64],
+) {
     let n = undamped.len();
-    let Some(pairs) = eigen_pairs(a) else { return };
     // One of each conjugate pair (and the real roots), with the displacement part weighted.
     let candidates: Vec<(f64, f64, Vec<nalgebra::Complex<f64>>)> = pairs
         .iter()
