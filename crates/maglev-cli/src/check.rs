@@ -111,6 +111,9 @@ fn report_json(l: &crate::scenario::Loaded, model: &Model, d: &Derived, warnings
         v["vehicle"]["stable"] = json!(vm.stable);
         v["vehicle"]["max_real_part"] = num(vm.max_real_part);
         v["vehicle"]["verdict"] = json!(commands::stability_words(vm));
+        if vm.electrical {
+            v["vehicle"]["closed_loop"] = json!("electrical");
+        }
         v["levitation"] = json!(commands::levitation_json(&d.magnets));
     }
     v["surface"] = crate::profile_cmd::check_json(&l.scenario);
@@ -156,9 +159,10 @@ fn print_report(l: &crate::scenario::Loaded, model: &Model, d: &Derived, warning
     }
     if let Some(vm) = &d.vehicle_modes {
         println!(
-            "closed loop: {} (largest eigenvalue real part {:+.4} 1/s)",
+            "closed loop: {} (largest eigenvalue real part {:+.4} 1/s){}",
             commands::stability_words(vm),
-            vm.max_real_part
+            vm.max_real_part,
+            commands::electrical_words(vm)
         );
     }
     let gw = &d.guideway_hz;

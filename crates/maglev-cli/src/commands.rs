@@ -52,16 +52,20 @@ pub(crate) fn instability(vm: &VehicleModes, source: &str) -> Option<anyhow::Err
     };
     let reason = if vm.max_real_part.is_nan() {
         "the stability of the linearised levitation loop could not be determined (eigenvalues did not converge): look for extreme values among the vehicle.* and levitation.* keys, or pass --allow-unstable".to_string()
+    } else if vm.electrical {
+        format!("the linearised levitation loop with its coils and controllers is unstable on rigid ground (largest eigenvalue real part {re} 1/s); check the current loop and the controller terms (`maglev stability --rigid-guideway` lists the eigenvalues), or pass --allow-unstable to study the instability")
     } else {
         format!("the linearised levitation loop is unstable (largest eigenvalue real part {re} 1/s); check the gains against the open-loop negative stiffness (`maglev modes`), or pass --allow-unstable to study the instability")
+    };
+    let key = if vm.electrical {
+        "levitation.current_gain / levitation.proportional_gain / levitation.derivative_gain / levitation.* controller terms"
+    } else {
+        "levitation.proportional_gain / levitation.derivative_gain"
     };
     Some(
         scenario::ScenarioErrors {
             source: source.into(),
-            problems: vec![(
-                "levitation.proportional_gain / levitation.derivative_gain".into(),
-                reason,
-            )],
+            problems: vec![(key.into(), reason)],
         }
         .into(),
     )
@@ -77,6 +81,15 @@ pub(crate) fn stability_words(vm: &VehicleModes) -> &'static str {
         "unknown (eigenvalues did not converge)"
     } else {
         "marginally stable (zero linear stiffness or damping)"
+    }
+}
+
+/// How the verdict was reached, when by the full electrical model (empty otherwise).
+pub(crate) fn electrical_words(vm: &VehicleModes) -> &'static str {
+    if vm.electrical {
+        " by the full electrical model: coils and controllers, rigid guideway"
+    } else {
+        ""
     }
 }
 
@@ -440,7 +453,11 @@ pub fn modes(args: &ScenarioArgs, as_json: bool, shapes: Option<PathBuf>) -> Res
                 m.frequency_hz, m.damped_frequency_hz, m.damping_ratio, m.label
             );
         }
-        println!("  (undamped: K phi = w^2 M phi with the levitation stiffness; damped: the closed-loop eigenvalue of the same mode shape, with the magnets' control damping and the suspension dampers)");
+        if vm.electrical {
+            println!("  (undamped: K phi = w^2 M phi with the levitation stiffness; damped: the eigenvalue of the same mode shape of the full electrical model on rigid ground, coils and controllers included; the magnet modes mix with the coil currents and pair by shape only loosely: `maglev stability --rigid-guideway` lists every eigenvalue)");
+        } else {
+            println!("  (undamped: K phi = w^2 M phi with the levitation stiffness; damped: the closed-loop eigenvalue of the same mode shape, with the magnets' control damping and the suspension dampers)");
+        }
         println!("body modes, undamped (Hz)   ours     MADYMO   NASTRAN (paper)   ours damped");
         for (q, name) in ["heave", "pitch", "roll"].iter().enumerate() {
             let ours = vm.modes.iter().find(|m| m.label == *name).map_or(
@@ -462,9 +479,10 @@ pub fn modes(args: &ScenarioArgs, as_json: bool, shapes: Option<PathBuf>) -> Res
         }
         print_levitation(ops);
         println!(
-            "closed loop: {} (largest eigenvalue real part {:+.4} 1/s)",
+            "closed loop: {} (largest eigenvalue real part {:+.4} 1/s){}",
             stability_words(vm),
-            vm.max_real_part
+            vm.max_real_part,
+            electrical_words(vm)
         );
     }
     Ok(Outcome::Ok)
@@ -505,6 +523,9 @@ pub fn modes_json(loaded: &Loaded, model: &Model) -> Value {
             "paper_nastran_hz": {"heave": paper::NASTRAN_BODY_HZ[0], "pitch": paper::NASTRAN_BODY_HZ[1], "roll": paper::NASTRAN_BODY_HZ[2]},
             "levitation": levitation_json(ops),
         });
+        if vm.electrical {
+            v["vehicle"]["closed_loop"] = json!("electrical");
+        }
     }
     v
 }

@@ -10,7 +10,7 @@
 //! | [`scenario`] | scenario TOML to the library's input, and the key reference |
 //! | [`limits`] | the estimate of a run's memory and output, and the refusal of what exceeds the limits |
 //! | [`plots`], [`report`] | figures and `report.html` |
-//! | [`commands`], [`check`], [`sweep`], [`profile_cmd`] | `maglev run`, `modes`, `check`, `sweep`, `profile` |
+//! | [`commands`], [`check`], [`sweep`], [`profile_cmd`], [`stability_cmd`] | `maglev run`, `modes`, `check`, `sweep`, `profile`, `stability` |
 
 pub mod check;
 pub mod commands;
@@ -25,6 +25,7 @@ pub mod progress;
 pub mod report;
 pub mod ride;
 pub mod scenario;
+pub mod stability_cmd;
 pub mod sweep;
 
 use std::path::PathBuf;

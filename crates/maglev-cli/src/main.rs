@@ -6,7 +6,7 @@
 //! folder removed, see `output::Staging`).
 
 use maglev_cli::outcome::{Format, Outcome};
-use maglev_cli::{check, commands, profile_cmd, ride, scenario, sweep, ScenarioArgs};
+use maglev_cli::{check, commands, profile_cmd, ride, scenario, stability_cmd, sweep, ScenarioArgs};
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -16,6 +16,7 @@ const SWEEP_EXIT_CODES: &str = "Exit codes: 0 the table is complete (runs that f
 const RUN_EXIT_CODES: &str = "Exit codes: 0 success; 1 the simulation ran but failed physically (gap closed, levitation lost, current limit, divergence); 2 bad input or usage; 130 / 143 stopped by SIGINT / SIGTERM (the unfinished output removed).";
 const RIDE_EXIT_CODES: &str = "Exit codes: 0 success; 2 bad input or usage; 3 with --fail-on-criterion, the 0.05 g peak or a PSD criterion failed.";
 const INSPECT_EXIT_CODES: &str = "Exit codes: 0 success (the scenario is valid, even with warnings); 2 bad input or usage (an invalid scenario, or an unstable levitation loop without --allow-unstable for check).";
+const STABILITY_EXIT_CODES: &str = "Exit codes: 0 the analysis is complete, whatever its verdict (stable, marginal or unstable: see the output); 2 bad input or usage (nothing written); 130 / 143 stopped by SIGINT / SIGTERM (the unfinished output removed).";
 const PROFILE_EXIT_CODES: &str = "Exit codes: 0 success; 2 bad input or usage; 130 / 143 stopped by SIGINT / SIGTERM (the unfinished output removed).";
 const EXIT_CODES: &str = "Exit codes: 0 success; 1 the simulation ran but failed physically (gap closed, levitation lost, current limit, divergence); 2 bad input or usage; 3 `maglev ride --fail-on-criterion` and the 0.05 g peak or a PSD criterion failed; 130 / 143 stopped by SIGINT / SIGTERM (the unfinished output removed).";
 
@@ -98,6 +99,13 @@ enum Command {
     /// realised PSD against the target (profile_psd.csv and figure).
     #[command(after_help = PROFILE_EXIT_CODES)]
     Profile(profile_cmd::ProfileArgs),
+    /// Linear stability of the vehicle levitated at rest: vehicle, coils, controllers (delays as
+    /// Padé approximants) and the guideway modes linearised about the static equilibrium at a
+    /// position; the least stable eigenvalues (growth rate, frequency, damping ratio, shares of
+    /// vehicle, guideway and electrical states) and the verdict. Over --positions a map (CSV and
+    /// figures) naming the worst position; with --vary a root locus.
+    #[command(after_help = STABILITY_EXIT_CODES)]
+    Stability(stability_cmd::StabilityArgs),
     /// Print the scenario key reference (Markdown).
     Keys,
 }
@@ -136,6 +144,7 @@ fn main() -> ExitCode {
             allow_unstable,
         } => check::check(&scenario, json, allow_unstable),
         Command::Profile(args) => profile_cmd::profile(&args),
+        Command::Stability(args) => stability_cmd::stability(&args),
         Command::Keys => {
             print!("{}", scenario::keys_markdown());
             Ok(Outcome::Ok)

@@ -32,6 +32,9 @@ mod study;
 mod table;
 
 pub use args::{Format, MergeArgs, SweepAction, SweepArgs};
+/// A `--vary KEY=SPEC` axis and its values, as `maglev stability --vary` reads them too.
+pub use grid::{Axis, Value as AxisValue};
 pub use merge::merge;
 pub(crate) use meta::FORMAT;
 pub use run::sweep;
+pub(crate) use table::csv_line;
