@@ -506,6 +506,78 @@ fn flexible_span_self_excitation_of_the_odu_vehicle_at_rest() {
     }
 }
 
+/// The time domain agrees with the analysis: the same vehicle at rest over x = 13.5 m, its body
+/// lifted 0.1 mm at t = 0, run for 16 s at a 0.1 mm step (the one-step lag of the sensed absolute
+/// velocity is then 0.06 rad at the magnet modes): the gaps' fitted oscillation over the last
+/// half of the record (`summary.json` `oscillation`) grows at the least stable eigenvalue's rate
+/// within 5 % and its frequency within 1 %; with the stiffer current loop (k_I = 20 V/A) both
+/// decay, at rates within 10 % of each other.
+#[test]
+fn self_excitation_in_the_time_domain_matches_the_least_stable_eigenvalue() {
+    let case = |ki: f64| {
+        let mut lev = voltage(ki);
+        lev.controller.velocity_gain = 150.0;
+        let mut vehicle = odu_vehicle();
+        vehicle.body.initial_heave = 1e-4;
+        let scenario = Scenario {
+            name: "self-excitation".into(),
+            guideway: guideway(
+                vec![ODU_L; 3],
+                Support::Continuous,
+                odu_section(),
+                12,
+                300.0,
+                0.02,
+            ),
+            vehicle: Vehicle::Maglev(Box::new(vehicle), lev),
+            motion: constant_speed(13.5, 0.0),
+            run: RunSettings {
+                duration: 16.0,
+                time_step: 1e-4,
+                output_interval: 2e-3,
+            },
+        };
+        let rest = Standstill::new(scenario.clone())
+            .unwrap()
+            .at(13.5, false, 4)
+            .unwrap();
+        let m = rest.plant.spectrum().unwrap().least_stable();
+        let out =
+            maglev_core::simulation::Simulation::new(maglev_core::model::Model::new(scenario).unwrap()).run();
+        assert!(out.failure.is_none(), "k_I {ki}: {:?}", out.failure);
+        let o = maglev_core::simulation::gap_oscillation(&out.record).expect("an oscillation");
+        println!(
+            "k_I {ki}: eigenvalue {:+.4} 1/s at {:.4} Hz; time domain {:+.4} 1/s at {:.4} Hz (magnet {})",
+            m.growth_rate(),
+            m.frequency_hz(),
+            o.growth_rate,
+            o.frequency_hz,
+            o.magnet
+        );
+        (m, o)
+    };
+    let (m, o) = case(10.0);
+    assert!(m.growth_rate() > 0.0 && o.growth_rate > 0.0, "both grow");
+    assert!(
+        (o.growth_rate - m.growth_rate()).abs() < 0.05 * m.growth_rate(),
+        "growth rate"
+    );
+    assert!(
+        (o.frequency_hz - m.frequency_hz()).abs() < 0.01 * m.frequency_hz(),
+        "frequency"
+    );
+    let (m, o) = case(20.0);
+    assert!(m.growth_rate() < 0.0 && o.growth_rate < 0.0, "both decay");
+    assert!(
+        (o.growth_rate - m.growth_rate()).abs() < 0.1 * m.growth_rate().abs(),
+        "decay rate"
+    );
+    assert!(
+        (o.frequency_hz - m.frequency_hz()).abs() < 0.01 * m.frequency_hz(),
+        "frequency"
+    );
+}
+
 /// `Model::derived` (behind `maglev modes` and `maglev check`) judges voltage coils by the full
 /// electrical model on rigid ground: a stiff current loop (k_I = 1e7 V/A: L / k_I = 57 ns)
 /// gives the ideal source's verdict and damped modes within 1e-4, a slow one (k_I = 10 V/A) is unstable (the
