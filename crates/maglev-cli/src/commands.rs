@@ -185,7 +185,10 @@ pub fn run(
     if let RunRide::Error(why) = &ride {
         eprintln!("warning: ride quality not assessed: {why}");
     }
-    let summary = summary_with_ride(&loaded, &res, &ops, &ride);
+    let mut summary = summary_with_ride(&loaded, &res, &ops, &ride);
+    if let Some(s) = standstill_at_start(&loaded) {
+        summary["standstill_stability"] = s;
+    }
     write_json(&staging.path("summary.json"), &summary)?;
     crate::report::write_run_extras(&staging, &loaded, &res, &summary, &ride, &modes, format)?;
     let dir = staging.commit()?;
@@ -199,6 +202,41 @@ pub fn run(
     } else {
         Outcome::Ok
     })
+}
+
+/// For a vehicle with voltage-driven coils: the standstill stability analysis (`maglev
+/// stability`) with the reference point at the run's start (held within the guideway), as
+/// `{"position", "verdict", "least_stable": {growth_rate, frequency_hz, damping_ratio,
+/// participation}}`, or `{"position", "error"}` when it cannot be made.
+fn standstill_at_start(l: &Loaded) -> Option<Value> {
+    use maglev_core::levitation::CoilModel;
+    use maglev_core::stability::{standstill::Standstill, DEFAULT_PADE_ORDER};
+    use maglev_core::vehicle::Vehicle;
+    let Vehicle::Maglev(v, lev) = &l.scenario.vehicle else {
+        return None;
+    };
+    (0..v.magnets.len()).find(|&j| v.levitation_of(j, lev).coil.model == CoilModel::Voltage)?;
+    let length: f64 = l.scenario.guideway.spans.iter().sum();
+    let x = l.scenario.motion.start.clamp(0.0, length);
+    let analysed = Standstill::new(l.scenario.clone())
+        .and_then(|mut s| s.at(x, false, DEFAULT_PADE_ORDER))
+        .map_err(|e| e.to_string())
+        .and_then(|rest| {
+            let sp = rest.plant.spectrum().map_err(|e| e.to_string())?;
+            let m = sp.least_stable();
+            let p = rest.plant.participation(m.value);
+            Ok(json!({
+                "position": num(x),
+                "verdict": sp.verdict().as_str(),
+                "least_stable": {
+                    "growth_rate": num(m.growth_rate()),
+                    "frequency_hz": num(m.frequency_hz()),
+                    "damping_ratio": num(m.damping_ratio()),
+                    "participation": p.map(|p| json!({"vehicle": num(p.vehicle), "guideway": num(p.guideway), "electrical": num(p.electrical)})),
+                },
+            }))
+        });
+    Some(analysed.unwrap_or_else(|e| json!({"position": num(x), "error": e})))
 }
 
 /// The `summary.json` object of a run (also the source of every scalar a sweep tabulates).

@@ -416,6 +416,22 @@ fn key_figures(h: &mut String, sc: &Scenario, s: &Value) {
                 );
             }
             row(h, "magnet electrics", &text);
+            let st = &s["standstill_stability"];
+            if let Some(x) = st["position"].as_f64() {
+                let m = &st["least_stable"];
+                let text = match (st["verdict"].as_str(), m["growth_rate"].as_f64(), m["frequency_hz"].as_f64()) {
+                    (Some(v), Some(g), Some(f)) => format!(
+                        "{v}: least stable eigenvalue {g:+.4} 1/s at {f:.3} Hz, damping ratio {:.4} (<code>maglev stability --at {x}</code>)",
+                        m["damping_ratio"].as_f64().unwrap_or(f64::NAN)
+                    ),
+                    _ => format!("not analysed: {}", esc(st["error"].as_str().unwrap_or("?"))),
+                };
+                row(
+                    h,
+                    &format!("standstill stability at x = {x} m, flexible guideway"),
+                    &text,
+                );
+            }
             let o = &s["oscillation"];
             if let (Some(f), Some(g)) = (o["frequency_hz"].as_f64(), o["growth_rate"].as_f64()) {
                 row(

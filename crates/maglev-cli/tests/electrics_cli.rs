@@ -65,10 +65,22 @@ fn voltage_scenario_records_voltages_and_the_gap_oscillation() {
         osc["growth_rate"].as_f64().is_some() && osc["magnet"].as_u64().is_some(),
         "{osc}"
     );
+    // The standstill analysis at the start (x = 0, the first pier): stable, its least stable
+    // eigenvalue the body roll, which the guideway does not take part in.
+    let st = &s["standstill_stability"];
+    assert_eq!(st["verdict"], "stable", "{st}");
+    let least = &st["least_stable"];
+    assert!(least["growth_rate"].as_f64().unwrap() < 0.0, "{st}");
+    assert!(least["participation"]["vehicle"].as_f64().unwrap() > 0.9, "{st}");
+    let html = std::fs::read_to_string(d.join("v/report.html")).unwrap();
+    assert!(html.contains("standstill stability at x = 0 m") && html.contains("magnet electrics"));
     let o = run(&d, "odu.toml", &[], "i");
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let (header, _) = csv_rows(&d.join("i/timeseries.csv"));
     assert!(!header.iter().any(|h| h.starts_with("voltage_")), "{header:?}");
+    assert!(read_json(&d.join("i/summary.json"))
+        .get("standstill_stability")
+        .is_none());
 }
 
 /// Each bad coil or controller value is refused with its key and reason, exit 2, nothing
