@@ -1,8 +1,9 @@
 //! The timed part of `cargo bench --bench runs` (`odu_maglev_5.5s`) as a program: the ODU
 //! model built and checked, then `timed_run` alone, for instruction counts that do not depend on
 //! the machine's load: `valgrind --tool=callgrind --toggle-collect='*timed_run*'
-//! target/release/examples/timeloop [irregular]` (see BENCHMARKS.md). With `irregular`, the same
-//! run over a `german_low` guideway (independent rails, seed 1).
+//! target/release/examples/timeloop [irregular] [KEY=VALUE ...]` (see BENCHMARKS.md). With
+//! `irregular`, the same run over a `german_low` guideway (independent rails, seed 1); each
+//! `KEY=VALUE` is a `--set` (`levitation.coil="voltage"`: the voltage-driven coils).
 
 use maglev_cli::scenario;
 use maglev_core::guideway::profile::{Irregularity, Sides, Spectrum};
@@ -15,7 +16,8 @@ fn timed_run(m: Model) -> usize {
 }
 
 fn main() {
-    let mut l = scenario::load(None, &[]).unwrap();
+    let sets: Vec<String> = std::env::args().skip(1).filter(|a| a.contains('=')).collect();
+    let mut l = scenario::load(None, &sets).unwrap();
     if std::env::args().any(|a| a == "irregular") {
         let mut irr = Irregularity::new(Spectrum::GermanLow, 1);
         irr.sides = Sides::Independent;
