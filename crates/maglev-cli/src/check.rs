@@ -3,11 +3,11 @@
 //! them, the closed-loop verdict, every default filled in, and the warnings.
 
 use crate::commands;
-use crate::limits::{self, Keep};
+use crate::limits::{self, Keep, Sizes};
 use crate::outcome::Format;
 use crate::outcome::Outcome;
 use crate::output::num;
-use crate::scenario::ScenarioErrors;
+use crate::scenario::{Loaded, ScenarioErrors};
 use crate::ScenarioArgs;
 use anyhow::Result;
 use maglev_core::diagnostics::{Warning, MIN_STEPS_PER_PERIOD};
@@ -18,17 +18,7 @@ use serde_json::{json, Value};
 
 /// `maglev check`: exit 0 when the scenario is valid (whatever the warnings), 2 when not.
 pub fn check(args: &ScenarioArgs, as_json: bool, allow_unstable: bool) -> Result<Outcome> {
-    let built = commands::load(args).and_then(|loaded| {
-        // Refused as `maglev run` refuses it, before the model is built.
-        let sizes = limits::guard_run(&loaded, Format::Csv, Keep::Streamed)?;
-        let model = commands::build(&loaded)?;
-        let unstable = commands::maglev_modes(&model)
-            .and_then(|vm| commands::instability(vm, &loaded.source).filter(|_| !allow_unstable));
-        match unstable {
-            Some(e) => Err(e),
-            None => Ok((loaded, model, sizes)),
-        }
-    });
+    let built = commands::load(args).and_then(|loaded| accepted(loaded, allow_unstable));
     let (loaded, model, sizes) = match built {
         Ok(x) => x,
         Err(e) => {
@@ -38,17 +28,46 @@ pub fn check(args: &ScenarioArgs, as_json: bool, allow_unstable: bool) -> Result
             return Err(e);
         }
     };
-    let d = model.derived();
-    let warnings = maglev_core::diagnostics::warnings(&model);
     if as_json {
-        let mut v = report_json(&loaded, &model, d, &warnings);
-        v["resources"] = sizes.json();
+        let v = valid_json(&loaded, &model, &sizes);
         println!("{}", serde_json::to_string_pretty(&v)?);
     } else {
-        print_report(&loaded, &model, d, &warnings);
+        let warnings = maglev_core::diagnostics::warnings(&model);
+        print_report(&loaded, &model, model.derived(), &warnings);
         println!("resources (maglev run, CSV): {}", sizes.words());
     }
     Ok(Outcome::Ok)
+}
+
+/// The scenario as `maglev check` accepts it: refused as `maglev run` refuses it (too large,
+/// before the model is built; invalid; unstable without `allow_unstable`), else its model and
+/// the run's resource estimate.
+fn accepted(loaded: Loaded, allow_unstable: bool) -> Result<(Loaded, Model, Sizes)> {
+    let sizes = limits::guard_run(&loaded, Format::Csv, Keep::Streamed)?;
+    let model = commands::build(&loaded)?;
+    let unstable = commands::maglev_modes(&model)
+        .and_then(|vm| commands::instability(vm, &loaded.source).filter(|_| !allow_unstable));
+    match unstable {
+        Some(e) => Err(e),
+        None => Ok((loaded, model, sizes)),
+    }
+}
+
+/// The object `maglev check --json` prints for a loaded scenario (or for the error loading
+/// it): the report with `"valid": true`, or `{"valid": false, "problems": [...]}`.
+pub fn check_json(loaded: Result<Loaded>, allow_unstable: bool) -> Value {
+    match loaded.and_then(|l| accepted(l, allow_unstable)) {
+        Ok((loaded, model, sizes)) => valid_json(&loaded, &model, &sizes),
+        Err(e) => invalid_json(&e),
+    }
+}
+
+/// The report of a valid scenario with its resource estimate.
+fn valid_json(loaded: &Loaded, model: &Model, sizes: &Sizes) -> Value {
+    let warnings = maglev_core::diagnostics::warnings(model);
+    let mut v = report_json(loaded, model, model.derived(), &warnings);
+    v["resources"] = sizes.json();
+    v
 }
 
 /// `{"valid": false, "problems": [{"key", "reason"}]}`; a problem without a key (a TOML

@@ -23,7 +23,7 @@ pub(crate) fn load(args: &ScenarioArgs) -> Result<Loaded> {
 
 /// The model of a loaded scenario; a rejected quantity is reported under its key (as
 /// [`scenario::ScenarioErrors`], which `check --json` lists).
-pub(crate) fn build(l: &Loaded) -> Result<Model> {
+pub fn build(l: &Loaded) -> Result<Model> {
     Model::new(l.scenario.clone()).map_err(|e| match e {
         ModelError::Invalid(p) => scenario::ScenarioErrors {
             source: l.source.clone(),
@@ -35,12 +35,12 @@ pub(crate) fn build(l: &Loaded) -> Result<Model> {
 }
 
 /// Vehicle modes and stability of a maglev model (None for other vehicles).
-pub(crate) fn maglev_modes(model: &Model) -> Option<&VehicleModes> {
+pub fn maglev_modes(model: &Model) -> Option<&VehicleModes> {
     model.derived().vehicle_modes.as_ref()
 }
 
 /// The refusal of an unstable levitation loop (a run or check without `--allow-unstable`).
-pub(crate) fn instability(vm: &VehicleModes, source: &str) -> Option<anyhow::Error> {
+pub fn instability(vm: &VehicleModes, source: &str) -> Option<anyhow::Error> {
     if !vm.is_unstable() {
         return None;
     }
@@ -173,8 +173,7 @@ pub fn run(
         eprintln!("warning: ride quality not assessed: {why}");
     }
     let summary = summary_with_ride(&loaded, &res, &ops, &ride);
-    write_json(&staging.path("summary.json"), &summary)?;
-    crate::report::write_run_extras(&staging, &loaded, &res, &summary, &ride, &modes, format)?;
+    write_summary_and_extras(&staging, &loaded, &res, &summary, &ride, &modes, format)?;
     let dir = staging.commit()?;
     let shown = crate::report::shown_spans(summary["spans"].as_array().map_or(&[], |v| v));
     print_summary(&loaded, &res, wall, &dir, &shown);
@@ -186,6 +185,85 @@ pub fn run(
     } else {
         Outcome::Ok
     })
+}
+
+/// `summary.json`, `psd.csv`, the figures and `report.html` of a run into `staging`; `res`
+/// holds the figures' copy of the record ([`crate::output::stream::Kept::figures`]).
+fn write_summary_and_extras(
+    staging: &Staging,
+    loaded: &Loaded,
+    res: &RunOutput,
+    summary: &Value,
+    ride: &RunRide,
+    modes: &Value,
+    format: Format,
+) -> Result<()> {
+    write_json(&staging.path("summary.json"), summary)?;
+    crate::report::write_run_extras(staging, loaded, res, summary, ride, modes, format)
+}
+
+/// `f` of a run held whole in memory with its record replaced by the figures' copy that `maglev
+/// run` keeps while it streams ([`crate::output::stream::Decimated`]): the record itself up to
+/// [`crate::output::stream::FIGURE_ROWS`] rows, so that no copy is made for such runs.
+fn with_figures_copy<T>(res: &RunOutput, f: impl FnOnce(&RunOutput) -> T) -> T {
+    use crate::output::stream::{bucket_rows, Decimated};
+    let rec = &res.record;
+    let n = rec.channels.len();
+    if n == 0 || bucket_rows(rec.rows(), n) == 1 {
+        return f(res);
+    }
+    let mut d = Decimated::new(&rec.channels, rec.rows());
+    rec.data.chunks_exact(n).for_each(|row| d.push(row));
+    f(&RunOutput {
+        record: d.finish(),
+        summary: res.summary.clone(),
+        failure: res.failure.clone(),
+    })
+}
+
+/// The `summary.json` object and the ride assessment of a run held whole in memory
+/// ([`Simulation::run`]), as `maglev run` makes them for the run it streams: the ride from every
+/// row, the gap oscillation from the figures' copy of the record (the same object for every
+/// run of up to [`crate::output::stream::FIGURE_ROWS`] rows as [`summary_json`]).
+pub fn run_summary(l: &Loaded, res: &RunOutput, ops: &[OperatingPoint]) -> (Value, RunRide) {
+    let ride = RunRide::of(&l.ride, &res.record);
+    let summary = with_figures_copy(res, |r| summary_with_ride(l, r, ops, &ride));
+    (summary, ride)
+}
+
+/// Write the folder `maglev run` writes (the same files, byte for byte) for a run held whole
+/// in memory: its time series in `format`, `summary.json` ([`run_summary`]), `psd.csv`, the
+/// figures, `report.html` and the manifest, into `target` as [`Staging`] replaces folders;
+/// `modes` is the model's [`modes_json`]. Returns where the result now is (the target, or a
+/// sibling `NAME.k` when another process wrote the target meanwhile).
+pub fn write_run(
+    target: &std::path::Path,
+    force: bool,
+    l: &Loaded,
+    res: &RunOutput,
+    ops: &[OperatingPoint],
+    modes: &Value,
+    format: Format,
+) -> Result<PathBuf> {
+    let staging = Staging::new(target, force)?;
+    if format != Format::Parquet {
+        crate::output::write_csv(&staging.path("timeseries.csv"), &res.record)?;
+    }
+    if format != Format::Csv {
+        crate::parquet_file::write_parquet(
+            &staging.path("timeseries.parquet"),
+            &res.record,
+            &[
+                ("scenario", &l.scenario.name),
+                ("software_version", env!("CARGO_PKG_VERSION")),
+            ],
+        )?;
+    }
+    let (summary, ride) = run_summary(l, res, ops);
+    with_figures_copy(res, |r| {
+        write_summary_and_extras(&staging, l, r, &summary, &ride, modes, format)
+    })?;
+    staging.commit()
 }
 
 /// The `summary.json` object of a run (also the source of every scalar a sweep tabulates).

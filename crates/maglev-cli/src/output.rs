@@ -5,7 +5,7 @@ pub mod manifest;
 mod staging;
 pub mod stream;
 
-pub use staging::Staging;
+pub use staging::{leave_signals_to_host, Staging};
 
 use anyhow::{Context, Result};
 use maglev_core::simulation::Record;

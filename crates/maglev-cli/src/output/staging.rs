@@ -565,10 +565,24 @@ fn is_taken(e: &std::io::Error) -> bool {
     e.kind() == std::io::ErrorKind::AlreadyExists || e.kind() == std::io::ErrorKind::DirectoryNotEmpty
 }
 
+/// Whether [`Staging::new`] takes over SIGINT and SIGTERM (see [`leave_signals_to_host`]).
+static TAKE_SIGNALS: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(true);
+
+/// For a host program that handles SIGINT and SIGTERM itself (the Python package: Ctrl-C in a
+/// notebook must not end the interpreter): [`Staging`] then installs no handlers. Call it
+/// before the first staging folder. A staging folder left by an interrupted write is removed
+/// by the next write into the same folder once this process has ended, as after a crash.
+pub fn leave_signals_to_host() {
+    TAKE_SIGNALS.store(false, std::sync::atomic::Ordering::SeqCst);
+}
+
 /// On the first staging folder: SIGINT and SIGTERM remove this process's staging folders and
 /// end it with 128 + the signal number. A signal the process was started with ignored (a
-/// background job, `nohup`) stays ignored.
+/// background job, `nohup`) stays ignored. Nothing after [`leave_signals_to_host`].
 fn install_signal_handlers() {
+    if !TAKE_SIGNALS.load(std::sync::atomic::Ordering::SeqCst) {
+        return;
+    }
     #[cfg(unix)]
     {
         static ONCE: std::sync::Once = std::sync::Once::new();

@@ -18,6 +18,7 @@
 //! | `meta` | `sweep.json` and the scenario and grid fingerprints |
 //! | `table` | rows and columns of `sweep.csv`: flattened summaries, column order, CSV lines |
 //! | `parquet` | `sweep.parquet` with typed columns |
+//! | [`points`] | the grid, one point's row and the table, for callers that schedule the runs (the Python package) |
 //! | `study` | key metrics, worst point, resonance speeds, sweep plots and `sweep.html` |
 
 mod args;
@@ -26,6 +27,7 @@ mod grid;
 mod merge;
 mod meta;
 mod parquet;
+pub mod points;
 mod run;
 mod stats;
 mod study;

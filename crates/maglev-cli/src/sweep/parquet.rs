@@ -18,11 +18,16 @@ use std::sync::Arc;
 /// Rows per row group.
 const ROW_GROUP: usize = 4096;
 
+/// The type of a column.
 #[derive(Clone, Copy, PartialEq, Debug)]
-enum Kind {
+pub(super) enum Kind {
+    /// Every cell an integer (INT64).
     Int,
+    /// Every cell a number (DOUBLE).
     Double,
+    /// Every cell `true` or `false` (BOOLEAN).
     Bool,
+    /// Anything else (UTF-8).
     Text,
 }
 
@@ -70,7 +75,7 @@ impl Kinds {
     }
 
     /// A column without a non-empty cell is text.
-    fn resolve(self) -> Vec<Kind> {
+    pub(super) fn resolve(self) -> Vec<Kind> {
         self.0.into_iter().map(|k| k.unwrap_or(Kind::Text)).collect()
     }
 }

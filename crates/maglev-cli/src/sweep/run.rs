@@ -28,15 +28,15 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 
 /// A finished run as kept in the scratch file.
-#[derive(Serialize, Deserialize)]
-struct RunRow {
-    run: usize,
-    status: String,
-    reason: String,
-    cells: Vec<(String, String)>,
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub(super) struct RunRow {
+    pub(super) run: usize,
+    pub(super) status: String,
+    pub(super) reason: String,
+    pub(super) cells: Vec<(String, String)>,
     /// With `--stats`: the body-acceleration PSD of an assessed run.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    psd: Option<RunPsd>,
+    pub(super) psd: Option<RunPsd>,
 }
 
 impl RunRow {
@@ -52,18 +52,18 @@ impl RunRow {
 }
 
 /// What every run needs.
-struct Base<'a> {
-    text: &'a str,
-    source: &'a str,
-    stem: &'a str,
+pub(super) struct Base<'a> {
+    pub(super) text: &'a str,
+    pub(super) source: &'a str,
+    pub(super) stem: &'a str,
     /// Folder that files named in the scenario are relative to.
-    dir: &'a std::path::Path,
-    sets: &'a [String],
-    grid: &'a Grid,
-    allow_unstable: bool,
-    series: Option<PathBuf>,
+    pub(super) dir: &'a std::path::Path,
+    pub(super) sets: &'a [String],
+    pub(super) grid: &'a Grid,
+    pub(super) allow_unstable: bool,
+    pub(super) series: Option<PathBuf>,
     /// Keep each run's body-acceleration PSD (`--stats`).
-    psd: bool,
+    pub(super) psd: bool,
 }
 
 impl Base<'_> {
@@ -92,7 +92,7 @@ fn reason_of(e: &anyhow::Error) -> String {
 }
 
 /// Run one grid point; an error is only a failure to write its series.
-fn run_point(b: &Base, run: usize) -> Result<RunRow> {
+pub(super) fn run_point(b: &Base, run: usize) -> Result<RunRow> {
     let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| run_point_inner(b, run)));
     outcome.unwrap_or_else(|p| {
         let msg = p
@@ -174,22 +174,7 @@ pub fn sweep(a: &SweepArgs) -> Result<Outcome> {
         (Some(k), None) => Some(Plan::resolve(&grid, k)?),
         (None, _) => None,
     };
-    // Keys, literals and types are checked for every value before anything runs; values that
-    // are out of range for the physics become `invalid` rows instead.
-    for axis in &grid.axes {
-        for v in &axis.values {
-            let mut sets = a.scenario.set.clone();
-            sets.push(format!("{}={}", axis.key, v.literal));
-            scenario::check_structure(&text, &source, &sets).map_err(|e| {
-                anyhow!(
-                    "--vary {}: value {}: {}",
-                    axis.key,
-                    v.literal,
-                    format!("{e:#}").trim_end()
-                )
-            })?;
-        }
-    }
+    check_values(&text, &source, &a.scenario.set, &grid)?;
     let base = Base {
         text: &text,
         source: &source,
@@ -289,18 +274,10 @@ pub fn sweep(a: &SweepArgs) -> Result<Outcome> {
         }
         None => None,
     };
-    let rows = runs.iter().zip(&offsets).map(|(&run, &(off, len))| {
-        let r = read_row(&mut file, off, len)?;
-        debug_assert_eq!(r.run, run);
-        let mut cells: HashMap<String, String> = r.cells.into_iter().collect();
-        cells.insert(RUN.into(), run.to_string());
-        for (axis, v) in grid.axes.iter().zip(grid.point(run)) {
-            cells.insert(axis.key.clone(), v.text.clone());
-        }
-        cells.insert(STATUS.into(), r.status);
-        cells.insert(REASON.into(), r.reason);
-        Ok(TableRow { run, cells })
-    });
+    let rows = runs
+        .iter()
+        .zip(&offsets)
+        .map(|(&run, &(off, len))| Ok(table_row(&grid, run, read_row(&mut file, off, len)?)));
     let written = finish(&staging, meta, &header, rows, a.format, stats.as_ref(), started)?;
     std::fs::remove_file(&scratch).ok();
     let dir = staging.commit()?;
@@ -308,6 +285,40 @@ pub fn sweep(a: &SweepArgs) -> Result<Outcome> {
         print_report(&written, &dir, Some(threads));
     }
     Ok(Outcome::Ok)
+}
+
+/// Keys, literals and types of every value of the grid, checked before anything runs; values
+/// that are out of range for the physics become `invalid` rows instead.
+pub(super) fn check_values(text: &str, source: &str, sets: &[String], grid: &Grid) -> Result<()> {
+    for axis in &grid.axes {
+        for v in &axis.values {
+            let mut sets = sets.to_vec();
+            sets.push(format!("{}={}", axis.key, v.literal));
+            scenario::check_structure(text, source, &sets).map_err(|e| {
+                anyhow!(
+                    "--vary {}: value {}: {}",
+                    axis.key,
+                    v.literal,
+                    format!("{e:#}").trim_end()
+                )
+            })?;
+        }
+    }
+    Ok(())
+}
+
+/// The table row of run `run` of `grid`: its summary cells, the run number, the varied values
+/// and the status columns.
+pub(super) fn table_row(grid: &Grid, run: usize, r: RunRow) -> TableRow {
+    debug_assert_eq!(r.run, run);
+    let mut cells: HashMap<String, String> = r.cells.into_iter().collect();
+    cells.insert(RUN.into(), run.to_string());
+    for (axis, v) in grid.axes.iter().zip(grid.point(run)) {
+        cells.insert(axis.key.clone(), v.text.clone());
+    }
+    cells.insert(STATUS.into(), r.status);
+    cells.insert(REASON.into(), r.reason);
+    TableRow { run, cells }
 }
 
 /// The row at `(off, len)` of the scratch file.
@@ -320,7 +331,7 @@ fn read_row(file: &mut std::fs::File, off: u64, len: usize) -> Result<RunRow> {
 
 /// Threads for `runs` runs: the number asked for (`--jobs`, else `RAYON_NUM_THREADS`, else one
 /// per core), but no more than the runs nor than the machine's cores, and at least one.
-fn thread_count(jobs: Option<u16>, runs: usize, quiet: bool) -> usize {
+pub(super) fn thread_count(jobs: Option<u16>, runs: usize, quiet: bool) -> usize {
     let machine = std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get);
     let asked = jobs.map(usize::from).or_else(|| {
         std::env::var("RAYON_NUM_THREADS")
