@@ -210,6 +210,20 @@ impl Points {
     /// error names the runs missing or given twice (never a silent partial table).
     pub fn table(&self, rows: Vec<PointRow>) -> Result<Table> {
         let n = self.len();
+        let mut seen = vec![false; n];
+        rows.iter().filter(|r| r.run() < n).for_each(|r| seen[r.run()] = true);
+        let missing: Vec<usize> = (0..n).filter(|&r| !seen[r]).collect();
+        if !missing.is_empty() {
+            bail!("the rows do not make the table of {n} runs:{}", list(" missing runs", &missing));
+        }
+        self.partial_table(rows)
+    }
+
+    /// The table of the rows given (in any order), in grid order, without the runs not
+    /// given: the header is the one of these rows. For what a broken sweep completed; an error
+    /// names a run given twice or not of this grid.
+    pub fn partial_table(&self, rows: Vec<PointRow>) -> Result<Table> {
+        let n = self.len();
         let mut slots: Vec<Option<RunRow>> = vec![None; n];
         let mut twice = Vec::new();
         for PointRow(r) in rows {
@@ -220,13 +234,8 @@ impl Points {
                 Some(slot) => *slot = Some(r),
             }
         }
-        let missing: Vec<usize> = (0..n).filter(|&r| slots[r].is_none()).collect();
-        if !missing.is_empty() || !twice.is_empty() {
-            bail!(
-                "the rows do not make the table of {n} runs:{}{}",
-                list(" missing runs", &missing),
-                list(" runs given twice", &twice)
-            );
+        if !twice.is_empty() {
+            bail!("the rows do not make a table:{}", list(" runs given twice", &twice));
         }
         let mut columns = Columns::default();
         for r in slots.iter().flatten() {
@@ -236,8 +245,9 @@ impl Points {
         let rows = slots
             .into_iter()
             .enumerate()
+            .filter_map(|(run, r)| r.map(|r| (run, r)))
             .map(|(run, r)| {
-                let row = table_row(&self.grid, run, r.expect("every run present"));
+                let row = table_row(&self.grid, run, r);
                 header.iter().map(|c| row.get(c).to_string()).collect()
             })
             .collect();
@@ -299,6 +309,10 @@ mod tests {
         assert_eq!(p.table(back).expect("table"), t);
         let e = p.table(rows[..2].to_vec()).unwrap_err().to_string();
         assert!(e.contains("missing runs: 1"), "{e}");
+        let part = p.partial_table(vec![rows[0].clone(), rows[1].clone()]).unwrap();
+        assert_eq!(part.rows.len(), 2);
+        assert_eq!(part.rows[0][0], "0");
+        assert_eq!(part.rows[1][0], "2");
         let mut twice = rows.clone();
         twice.push(rows[0].clone());
         let e = p.table(twice).unwrap_err().to_string();
