@@ -49,7 +49,11 @@ fn scenario_error(py: Python<'_>, source: &str, problems: Vec<Problem>) -> PyErr
 /// key, anything else without a key.
 fn problems_of(e: &anyhow::Error, sets: &[String]) -> Vec<Problem> {
     if let Some(se) = e.downcast_ref::<ScenarioErrors>() {
-        return se.problems.iter().map(|(k, r)| (Some(k.clone()), r.clone())).collect();
+        return se
+            .problems
+            .iter()
+            .map(|(k, r)| (Some(k.clone()), r.clone()))
+            .collect();
     }
     let msg = format!("{e:#}").trim_end().to_string();
     for s in sets {
@@ -73,7 +77,9 @@ fn value_error(e: anyhow::Error) -> PyErr {
 fn to_toml(v: &Bound<'_, PyAny>, key: &str) -> Result<toml::Value, Problem> {
     let bad = |why: String| (Some(key.to_string()), why);
     if v.is_instance_of::<PyBool>() {
-        return Ok(toml::Value::Boolean(v.extract::<bool>().map_err(|e: PyErr| bad(e.to_string()))?));
+        return Ok(toml::Value::Boolean(
+            v.extract::<bool>().map_err(|e: PyErr| bad(e.to_string()))?,
+        ));
     }
     if v.is_instance_of::<PyInt>() {
         return v
@@ -89,7 +95,9 @@ fn to_toml(v: &Bound<'_, PyAny>, key: &str) -> Result<toml::Value, Problem> {
         return Ok(toml::Value::Float(x));
     }
     if v.is_instance_of::<PyString>() {
-        return Ok(toml::Value::String(v.extract().map_err(|e: PyErr| bad(e.to_string()))?));
+        return Ok(toml::Value::String(
+            v.extract().map_err(|e: PyErr| bad(e.to_string()))?,
+        ));
     }
     if let Ok(d) = v.cast::<PyDict>() {
         let mut t = toml::Table::new();
@@ -142,7 +150,10 @@ fn repr(v: &Bound<'_, PyAny>) -> String {
 fn literal(v: &toml::Value) -> String {
     match v {
         toml::Value::Table(t) => {
-            let items: Vec<String> = t.iter().map(|(k, x)| format!("{} = {}", key_literal(k), literal(x))).collect();
+            let items: Vec<String> = t
+                .iter()
+                .map(|(k, x)| format!("{} = {}", key_literal(k), literal(x)))
+                .collect();
             format!("{{ {} }}", items.join(", "))
         }
         toml::Value::Array(a) => format!("[{}]", a.iter().map(literal).collect::<Vec<_>>().join(", ")),
@@ -152,7 +163,10 @@ fn literal(v: &toml::Value) -> String {
 
 /// A table key as TOML writes it: bare when it can be, else quoted.
 fn key_literal(k: &str) -> String {
-    if !k.is_empty() && k.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-') {
+    if !k.is_empty()
+        && k.chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+    {
         k.to_string()
     } else {
         toml::Value::String(k.to_string()).to_string()
@@ -212,7 +226,14 @@ fn absolute(p: &Path) -> PathBuf {
 
 impl NativeScenario {
     /// Validate and name a scenario.
-    fn new(py: Python<'_>, text: String, source: String, stem: String, base: PathBuf, sets: Vec<String>) -> PyResult<Self> {
+    fn new(
+        py: Python<'_>,
+        text: String,
+        source: String,
+        stem: String,
+        base: PathBuf,
+        sets: Vec<String>,
+    ) -> PyResult<Self> {
         let mut s = Self {
             text,
             source,
@@ -256,7 +277,13 @@ impl NativeScenario {
     fn from_file(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
         let (text, source, stem) = match scenario::read_source(Some(&path)) {
             Ok(x) => x,
-            Err(e) => return Err(scenario_error(py, &path.display().to_string(), vec![(None, format!("{e:#}"))])),
+            Err(e) => {
+                return Err(scenario_error(
+                    py,
+                    &path.display().to_string(),
+                    vec![(None, format!("{e:#}"))],
+                ))
+            }
         };
         let base = scenario::base_dir(Some(&path)).to_path_buf();
         Self::new(py, text, source, stem, base, Vec::new())
@@ -280,7 +307,12 @@ impl NativeScenario {
     /// A scenario from a dict of the TOML document's tables.
     #[staticmethod]
     #[pyo3(signature = (d, name = "scenario", base_dir = None))]
-    fn from_dict(py: Python<'_>, d: &Bound<'_, PyDict>, name: &str, base_dir: Option<PathBuf>) -> PyResult<Self> {
+    fn from_dict(
+        py: Python<'_>,
+        d: &Bound<'_, PyDict>,
+        name: &str,
+        base_dir: Option<PathBuf>,
+    ) -> PyResult<Self> {
         let source = format!("dict ({name})");
         let mut table = toml::Table::new();
         let mut problems = Vec::new();
@@ -299,9 +331,21 @@ impl NativeScenario {
         if !problems.is_empty() {
             return Err(scenario_error(py, &source, problems));
         }
-        let text = toml::to_string(&table)
-            .map_err(|e| scenario_error(py, &source, vec![(None, format!("cannot write the dict as TOML: {e}"))]))?;
-        Self::new(py, text, source, name.to_string(), base_dir.unwrap_or_else(|| ".".into()), Vec::new())
+        let text = toml::to_string(&table).map_err(|e| {
+            scenario_error(
+                py,
+                &source,
+                vec![(None, format!("cannot write the dict as TOML: {e}"))],
+            )
+        })?;
+        Self::new(
+            py,
+            text,
+            source,
+            name.to_string(),
+            base_dir.unwrap_or_else(|| ".".into()),
+            Vec::new(),
+        )
     }
 
     /// Rebuild from [`NativeScenario::state`] (unpickling), validating again.
@@ -332,11 +376,17 @@ impl NativeScenario {
                 sets.push(s);
                 continue;
             }
-            let (k, v): (Bound<'_, PyAny>, Bound<'_, PyAny>) = it
-                .extract()
-                .map_err(|_| PyTypeError::new_err(format!("an override is a (key, value) pair or a \"KEY=VALUE\" string, got {}", repr(it))))?;
+            let (k, v): (Bound<'_, PyAny>, Bound<'_, PyAny>) = it.extract().map_err(|_| {
+                PyTypeError::new_err(format!(
+                    "an override is a (key, value) pair or a \"KEY=VALUE\" string, got {}",
+                    repr(it)
+                ))
+            })?;
             let Ok(key) = k.extract::<String>() else {
-                problems.push((None, format!("keys are strings such as \"motion.speed\", got {}", repr(&k))));
+                problems.push((
+                    None,
+                    format!("keys are strings such as \"motion.speed\", got {}", repr(&k)),
+                ));
                 continue;
             };
             match to_toml(&v, &key) {
@@ -347,7 +397,14 @@ impl NativeScenario {
         if !problems.is_empty() {
             return Err(scenario_error(py, &self.source, problems));
         }
-        Self::new(py, self.text.clone(), self.source.clone(), self.stem.clone(), self.base.clone(), sets)
+        Self::new(
+            py,
+            self.text.clone(),
+            self.source.clone(),
+            self.stem.clone(),
+            self.base.clone(),
+            sets,
+        )
     }
 
     /// The scenario's name (`name` in the file, else the file's stem).
@@ -404,7 +461,10 @@ struct NativeRun {
 }
 
 /// Load, refuse, build and run as `maglev run` does, without the GIL; the model's modes JSON.
-fn run_loaded(loaded: &Loaded, allow_unstable: bool) -> anyhow::Result<(Vec<OperatingPoint>, Value, RunOutput, Value)> {
+fn run_loaded(
+    loaded: &Loaded,
+    allow_unstable: bool,
+) -> anyhow::Result<(Vec<OperatingPoint>, Value, RunOutput, Value)> {
     limits::Sizes::of(&loaded.scenario, None, limits::Keep::Record).and_then(|s| s.check(&loaded.source))?;
     let model = commands::build(loaded)?;
     if let Some(e) = commands::maglev_modes(&model).and_then(|vm| commands::instability(vm, &loaded.source)) {
@@ -466,7 +526,12 @@ impl NativeRun {
     /// Meaning of every column.
     #[getter]
     fn meanings(&self) -> Vec<String> {
-        self.out.record.channels.iter().map(|c| c.meaning.clone()).collect()
+        self.out
+            .record
+            .channels
+            .iter()
+            .map(|c| c.meaning.clone())
+            .collect()
     }
     /// Number of rows.
     #[getter]
@@ -504,10 +569,24 @@ impl NativeRun {
             "csv" => Format::Csv,
             "parquet" => Format::Parquet,
             "both" => Format::Both,
-            f => return Err(PyValueError::new_err(format!("format must be \"csv\", \"parquet\" or \"both\", got {f:?}"))),
+            f => {
+                return Err(PyValueError::new_err(format!(
+                    "format must be \"csv\", \"parquet\" or \"both\", got {f:?}"
+                )))
+            }
         };
-        py.detach(|| commands::write_run(&out, force, &self.loaded, &self.out, &self.ops, &self.modes, format))
-            .map_err(value_error)
+        py.detach(|| {
+            commands::write_run(
+                &out,
+                force,
+                &self.loaded,
+                &self.out,
+                &self.ops,
+                &self.modes,
+                format,
+            )
+        })
+        .map_err(value_error)
     }
 }
 
@@ -526,7 +605,11 @@ fn modes<'py>(py: Python<'py>, scenario: &NativeScenario) -> PyResult<Bound<'py,
 /// The object of `maglev check --json`.
 #[pyfunction]
 #[pyo3(signature = (scenario, allow_unstable = false))]
-fn check_scenario<'py>(py: Python<'py>, scenario: &NativeScenario, allow_unstable: bool) -> PyResult<Bound<'py, PyAny>> {
+fn check_scenario<'py>(
+    py: Python<'py>,
+    scenario: &NativeScenario,
+    allow_unstable: bool,
+) -> PyResult<Bound<'py, PyAny>> {
     let s = scenario.clone();
     let v = py.detach(|| check::check_json(s.try_loaded(), allow_unstable));
     to_py(py, &v)
@@ -541,25 +624,40 @@ fn criterion(c: &Bound<'_, PyAny>, i: usize) -> PyResult<Criterion> {
         };
         let raw: Vec<Vec<f64>> = d
             .get_item("vertices")?
-            .ok_or_else(|| PyValueError::new_err(format!("criteria[{i}]: a dict criterion needs \"vertices\": [[f_hz, limit_g2_per_hz], ...]")))?
+            .ok_or_else(|| {
+                PyValueError::new_err(format!(
+                    "criteria[{i}]: a dict criterion needs \"vertices\": [[f_hz, limit_g2_per_hz], ...]"
+                ))
+            })?
             .extract()
-            .map_err(|_| PyValueError::new_err(format!("criteria[{i}].vertices: expected pairs of numbers [f_hz, limit_g2_per_hz]")))?;
+            .map_err(|_| {
+                PyValueError::new_err(format!(
+                    "criteria[{i}].vertices: expected pairs of numbers [f_hz, limit_g2_per_hz]"
+                ))
+            })?;
         let mut vertices = Vec::with_capacity(raw.len());
         for (k, v) in raw.iter().enumerate() {
             match v.as_slice() {
                 [f, g] => vertices.push((*f, *g)),
-                _ => return Err(PyValueError::new_err(format!("criteria[{i}].vertices[{k}]: expected a pair [f_hz, limit_g2_per_hz], got {} numbers", v.len()))),
+                _ => return Err(PyValueError::new_err(format!(
+                    "criteria[{i}].vertices[{k}]: expected a pair [f_hz, limit_g2_per_hz], got {} numbers",
+                    v.len()
+                ))),
             }
         }
-        let curve = LimitCurve::new(name, vertices).map_err(|e| PyValueError::new_err(format!("criteria[{i}]: {e}")))?;
+        let curve = LimitCurve::new(name, vertices)
+            .map_err(|e| PyValueError::new_err(format!("criteria[{i}]: {e}")))?;
         return Ok(Criterion {
             curve,
             source: format!("criteria[{i}]"),
         });
     }
-    let path: PathBuf = c
-        .extract()
-        .map_err(|_| PyTypeError::new_err(format!("criteria[{i}]: a limit-curve file path or a dict with \"vertices\", got {}", repr(c))))?;
+    let path: PathBuf = c.extract().map_err(|_| {
+        PyTypeError::new_err(format!(
+            "criteria[{i}]: a limit-curve file path or a dict with \"vertices\", got {}",
+            repr(c)
+        ))
+    })?;
     cli_ride::load_criterion_file(&path).map_err(value_error)
 }
 
@@ -580,43 +678,71 @@ fn ride<'py>(
 ) -> PyResult<Bound<'py, PyAny>> {
     let values = accel.as_slice()?.to_vec();
     if let Some(i) = values.iter().position(|v| !v.is_finite()) {
-        return Err(PyValueError::new_err(format!("accel[{i}] = {} is not a finite number", values[i])));
+        return Err(PyValueError::new_err(format!(
+            "accel[{i}] = {} is not a finite number",
+            values[i]
+        )));
     }
     let (fs, rate_source) = match (rate, &time) {
         (Some(_), Some(_)) => return Err(PyValueError::new_err("give rate or time, not both")),
         (Some(r), None) => {
             if !(r.is_finite() && r > 0.0) {
-                return Err(PyValueError::new_err(format!("rate must be a positive number of Hz, got {r}")));
+                return Err(PyValueError::new_err(format!(
+                    "rate must be a positive number of Hz, got {r}"
+                )));
             }
             (r, format!("rate={} Hz", maglev_core::ride::compact_number(r)))
         }
         (None, Some(t)) => {
             let t = t.as_slice()?;
             if t.len() != values.len() {
-                return Err(PyValueError::new_err(format!("time has {} samples, accel {}", t.len(), values.len())));
+                return Err(PyValueError::new_err(format!(
+                    "time has {} samples, accel {}",
+                    t.len(),
+                    values.len()
+                )));
             }
             let fs = cli_ride::record::sample_rate_from_times(t)
                 .map_err(|(i, why)| PyValueError::new_err(format!("time[{i}]: {why}")))?;
             (fs, "the time array".to_string())
         }
-        (None, None) => return Err(PyValueError::new_err("give the sample rate (rate=HZ) or the times (time=array)")),
+        (None, None) => {
+            return Err(PyValueError::new_err(
+                "give the sample rate (rate=HZ) or the times (time=array)",
+            ))
+        }
     };
     let axis = match axis {
         "vertical" => Axis::Vertical,
         "lateral" => Axis::Lateral,
-        a => return Err(PyValueError::new_err(format!("axis must be \"vertical\" or \"lateral\", got {a:?}"))),
+        a => {
+            return Err(PyValueError::new_err(format!(
+                "axis must be \"vertical\" or \"lateral\", got {a:?}"
+            )))
+        }
     };
-    let window = cli_ride::parse_window(window)
-        .ok_or_else(|| PyValueError::new_err(format!("window must be \"hann\", \"hamming\" or \"rectangular\", got {window:?}")))?;
+    let window = cli_ride::parse_window(window).ok_or_else(|| {
+        PyValueError::new_err(format!(
+            "window must be \"hann\", \"hamming\" or \"rectangular\", got {window:?}"
+        ))
+    })?;
     if !(overlap.is_finite() && (0.0..1.0).contains(&overlap)) {
-        return Err(PyValueError::new_err(format!("overlap must be a fraction in [0, 1), got {overlap}")));
+        return Err(PyValueError::new_err(format!(
+            "overlap must be a fraction in [0, 1), got {overlap}"
+        )));
     }
     if let Some(s) = segment {
         if !(s.is_finite() && s > 0.0) {
-            return Err(PyValueError::new_err(format!("segment must be a positive number of seconds, got {s}")));
+            return Err(PyValueError::new_err(format!(
+                "segment must be a positive number of seconds, got {s}"
+            )));
         }
     }
-    let criteria = criteria.iter().enumerate().map(|(i, c)| criterion(c, i)).collect::<PyResult<Vec<_>>>()?;
+    let criteria = criteria
+        .iter()
+        .enumerate()
+        .map(|(i, c)| criterion(c, i))
+        .collect::<PyResult<Vec<_>>>()?;
     let signal = Signal {
         values,
         fs,
@@ -630,7 +756,9 @@ fn ride<'py>(
     let v = py.detach(|| -> anyhow::Result<Value> {
         let a = cli_ride::assess_signal(&signal, axis, &opts, &criteria, "segment")?;
         let mut v = serde_json::json!({"rate_source": rate_source, "hints": cli_ride::record_hints(&a)});
-        if let (Value::Object(m), Value::Object(extra)) = (&mut v, cli_ride::assessment_json(&a, &criteria, true)) {
+        if let (Value::Object(m), Value::Object(extra)) =
+            (&mut v, cli_ride::assessment_json(&a, &criteria, true))
+        {
             m.extend(extra);
         }
         Ok(v)
@@ -652,7 +780,12 @@ impl NativeSweep {
     /// The grid of `vary` (`--vary KEY=SPEC` strings) over `scenario`.
     #[new]
     #[pyo3(signature = (scenario, vary, allow_unstable = false))]
-    fn new(py: Python<'_>, scenario: &NativeScenario, vary: Vec<String>, allow_unstable: bool) -> PyResult<Self> {
+    fn new(
+        py: Python<'_>,
+        scenario: &NativeScenario,
+        vary: Vec<String>,
+        allow_unstable: bool,
+    ) -> PyResult<Self> {
         let s = scenario;
         let points = Points::new(
             s.text.clone(),
@@ -664,9 +797,13 @@ impl NativeSweep {
             allow_unstable,
         );
         // A key or value the scenario refuses is named as the CLI names it (`--vary KEY: value V: ...`).
-        points
-            .map(|points| Self { points })
-            .map_err(|e| scenario_error(py, &s.source, vec![(vary_key(&e, &vary), format!("{e:#}").trim_end().to_string())]))
+        points.map(|points| Self { points }).map_err(|e| {
+            scenario_error(
+                py,
+                &s.source,
+                vec![(vary_key(&e, &vary), format!("{e:#}").trim_end().to_string())],
+            )
+        })
     }
 
     /// Number of grid points.
@@ -682,7 +819,9 @@ impl NativeSweep {
     /// Run the points `runs` on `jobs` threads (GIL released); their rows as JSON strings.
     #[pyo3(signature = (runs, jobs = None))]
     fn run_many(&self, py: Python<'_>, runs: Vec<usize>, jobs: Option<u16>) -> PyResult<Vec<String>> {
-        let rows = py.detach(|| self.points.run_many(&runs, jobs)).map_err(value_error)?;
+        let rows = py
+            .detach(|| self.points.run_many(&runs, jobs))
+            .map_err(value_error)?;
         Ok(rows.iter().map(PointRow::to_json).collect())
     }
 
@@ -691,7 +830,11 @@ impl NativeSweep {
     /// missing points (the rows present, in grid order).
     #[pyo3(signature = (rows, partial = false))]
     fn table<'py>(&self, py: Python<'py>, rows: Vec<String>, partial: bool) -> PyResult<Bound<'py, PyList>> {
-        let rows = rows.iter().map(|r| PointRow::from_json(r)).collect::<anyhow::Result<Vec<_>>>().map_err(value_error)?;
+        let rows = rows
+            .iter()
+            .map(|r| PointRow::from_json(r))
+            .collect::<anyhow::Result<Vec<_>>>()
+            .map_err(value_error)?;
         let table = if partial {
             self.points.partial_table(rows)
         } else {
@@ -713,7 +856,11 @@ impl NativeSweep {
 
     /// The table as `sweep.csv` holds it, byte for byte.
     fn csv(&self, rows: Vec<String>) -> PyResult<String> {
-        let rows = rows.iter().map(|r| PointRow::from_json(r)).collect::<anyhow::Result<Vec<_>>>().map_err(value_error)?;
+        let rows = rows
+            .iter()
+            .map(|r| PointRow::from_json(r))
+            .collect::<anyhow::Result<Vec<_>>>()
+            .map_err(value_error)?;
         Ok(self.points.table(rows).map_err(value_error)?.csv())
     }
 }
@@ -722,7 +869,10 @@ impl NativeSweep {
 fn vary_key(e: &anyhow::Error, vary: &[String]) -> Option<String> {
     let msg = format!("{e:#}");
     vary.iter()
-        .flat_map(|v| v.split(';').filter_map(|p| p.split_once('=').map(|(k, _)| k.trim().to_string())))
+        .flat_map(|v| {
+            v.split(';')
+                .filter_map(|p| p.split_once('=').map(|(k, _)| k.trim().to_string()))
+        })
         .find(|k| msg.contains(&format!("--vary {k}")))
 }
 

@@ -211,10 +211,15 @@ impl Points {
     pub fn table(&self, rows: Vec<PointRow>) -> Result<Table> {
         let n = self.len();
         let mut seen = vec![false; n];
-        rows.iter().filter(|r| r.run() < n).for_each(|r| seen[r.run()] = true);
+        rows.iter()
+            .filter(|r| r.run() < n)
+            .for_each(|r| seen[r.run()] = true);
         let missing: Vec<usize> = (0..n).filter(|&r| !seen[r]).collect();
         if !missing.is_empty() {
-            bail!("the rows do not make the table of {n} runs:{}", list(" missing runs", &missing));
+            bail!(
+                "the rows do not make the table of {n} runs:{}",
+                list(" missing runs", &missing)
+            );
         }
         self.partial_table(rows)
     }
@@ -235,7 +240,10 @@ impl Points {
             }
         }
         if !twice.is_empty() {
-            bail!("the rows do not make a table:{}", list(" runs given twice", &twice));
+            bail!(
+                "the rows do not make a table:{}",
+                list(" runs given twice", &twice)
+            );
         }
         let mut columns = Columns::default();
         for r in slots.iter().flatten() {
