@@ -80,6 +80,17 @@ def _run_points(state: Tuple[str, str, str, str, Tuple[str, ...]], specs: Tuple[
     return list(_grid(state, specs, allow_unstable).run_many(list(runs), 1))
 
 
+def _auto_points_per_task(client: Any, points: int) -> int:
+    """About four tasks per worker thread; one point a task on a cluster without workers."""
+    try:
+        threads = sum(client.nthreads().values())
+    except Exception:  # an unusual client: the finest scheduling
+        threads = 0
+    if threads <= 0:
+        return 1
+    return max(1, -(-points // (4 * threads)))
+
+
 def _fingerprint(state: Tuple[Any, ...], specs: Sequence[str], allow_unstable: bool) -> str:
     import hashlib
 
@@ -116,7 +127,7 @@ def sweep(
     client: Optional["Client"] = None,
     *,
     allow_unstable: bool = False,
-    points_per_task: int = 1,
+    points_per_task: Optional[int] = None,
     completed: Optional[Completed] = None,
     save: Optional[Union[str, "os.PathLike[str]"]] = None,
     on_point: Optional[Callable[[int, str], None]] = None,
@@ -127,8 +138,10 @@ def sweep(
     point in grid order, identical values. ``client`` defaults to the current Dask client.
     The grid is checked whole before anything is submitted (:class:`maglev.ScenarioError`).
 
-    ``points_per_task`` grid points make one task (1: the finest scheduling; more for very
-    short runs on a busy scheduler). ``save`` names a file that receives every completed row
+    ``points_per_task`` grid points make one task; by default as many as make about four
+    tasks per worker thread of the cluster when the sweep starts (one per task if it has no
+    worker yet): a task costs the scheduler a few milliseconds, an ODU run about 30 ms. Give
+    it explicitly on an adaptive cluster that grows after the start (1: the finest scheduling). ``save`` names a file that receives every completed row
     as it arrives (JSON lines), so that even a crash of this process keeps them;
     ``completed`` (a dict from :attr:`SweepInterrupted.completed`, or such a file) holds rows
     already done, which are not run again. ``on_point(run, status)`` is called after each
@@ -139,7 +152,9 @@ def sweep(
     from distributed import as_completed, get_client
 
     sc = _scenario(scenario)
-    if not isinstance(points_per_task, int) or points_per_task < 1:
+    if points_per_task is not None and (
+        not isinstance(points_per_task, int) or isinstance(points_per_task, bool) or points_per_task < 1
+    ):
         raise ValueError(f"points_per_task: expected a positive integer, got {points_per_task!r}")
     specs = tuple(vary_specs(vary))
     grid = _native.NativeSweep(sc._native, list(specs), bool(allow_unstable))
@@ -171,7 +186,8 @@ def sweep(
             if client is None:
                 client = get_client()
             tag = uuid.uuid4().hex[:12]
-            chunks = [tuple(todo[i : i + points_per_task]) for i in range(0, len(todo), points_per_task)]
+            per = points_per_task or _auto_points_per_task(client, len(todo))
+            chunks = [tuple(todo[i : i + per]) for i in range(0, len(todo), per)]
             futures = [
                 client.submit(_run_points, state, specs, bool(allow_unstable), c, key=f"maglev-sweep-{tag}-{c[0]}", pure=False)
                 for c in chunks

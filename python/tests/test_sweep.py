@@ -122,8 +122,9 @@ def test_dask_sweep_on_a_local_cluster_is_the_serial_sweep(cluster, serial, cli_
         df = maglev.dask.sweep(maglev.Scenario.builtin().with_set(SETS), GRID, client=client)
         pd.testing.assert_frame_equal(df, serial, check_exact=True)
         assert_table_is_csv(df, cli_table)
-        grouped = maglev.dask.sweep(maglev.Scenario.builtin().with_set(SETS), GRID, client=client, points_per_task=4)
-        pd.testing.assert_frame_equal(grouped, serial, check_exact=True)
+        for per in (1, 4):
+            grouped = maglev.dask.sweep(maglev.Scenario.builtin().with_set(SETS), GRID, client=client, points_per_task=per)
+            pd.testing.assert_frame_equal(grouped, serial, check_exact=True)
 
 
 def test_a_client_gone_mid_sweep_raises_with_the_completed_points(cluster, serial, tmp_path):
@@ -141,7 +142,7 @@ def test_a_client_gone_mid_sweep_raises_with_the_completed_points(cluster, seria
             client.close()
 
     with pytest.raises(maglev.dask.SweepInterrupted) as e:
-        maglev.dask.sweep(sc, GRID, client=client, on_point=close_after_two, save=saved)
+        maglev.dask.sweep(sc, GRID, client=client, on_point=close_after_two, save=saved, points_per_task=1)
     err = e.value
     assert len(err.completed) >= 2 and len(err.completed) + len(err.missing) == 6
     assert sorted(err.completed) == sorted(set(range(6)) - set(err.missing))
