@@ -1,6 +1,6 @@
 """Timings of the Python package against the library and the CLI (BENCHMARKS.md, issue 17).
 
-    target/python-venv/bin/python python/benchmarks/bench.py [--points 200] [--repeats 30]
+    target/python-venv/bin/python python/benchmarks/bench.py [--points 200] [--repeats 30] [--rounds 3]
 
 1. `maglev.run` of the ODU scenario against the library's own time for the same work (load,
    build, stability check, run, summary: `_native.bench_library_run`, Rust alone), interleaved,
@@ -79,7 +79,9 @@ def bench_threads(repeats):
     print(f"ODU 10 s: one run {o:.1f} ms; two threads, one run each {w:.1f} ms: {w / o:.2f} x one")
 
 
-def bench_sweep(points):
+def bench_sweep(points, rounds):
+    """The CLI, the threaded sweep and the Dask sweep in turn, `rounds` times (the machine's load
+    moves: each round compares them under about the same load); the fastest of each."""
     import distributed
 
     import maglev.dask
@@ -89,24 +91,27 @@ def bench_sweep(points):
     exe = pathlib.Path(os.environ.get("CARGO_TARGET_DIR", ROOT / "target")) / "release" / "maglev"
     if not exe.is_absolute():
         exe = ROOT / exe
-    with tempfile.TemporaryDirectory() as d:
-        t = time.perf_counter()
-        subprocess.run([str(exe), "sweep", "--quiet", "--jobs", "2", "--vary", f"motion.speed={spec}", "--out", "s"], cwd=d, check=True)
-        cli = time.perf_counter() - t
     sc = maglev.Scenario.builtin()
-    t = time.perf_counter()
-    threads = maglev.sweep(sc, {"motion.speed": spec}, jobs=2)
-    serial = time.perf_counter() - t
-    assert len(threads) == points
+    cli, threads, dask_s = [], [], []
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as c, distributed.Client(c) as client:
-        maglev.dask.sweep(sc, {"motion.speed": "15:15.05:0.05"}, client=client)  # workers warm
-        t = time.perf_counter()
-        table = maglev.dask.sweep(sc, {"motion.speed": spec}, client=client)
-        dask_s = time.perf_counter() - t
-    assert table.equals(threads)
+        maglev.dask.sweep(sc, {"motion.speed": spec}, client=client)  # workers warm
+        for _ in range(rounds):
+            with tempfile.TemporaryDirectory() as d:
+                t = time.perf_counter()
+                subprocess.run([str(exe), "sweep", "--quiet", "--jobs", "2", "--vary", f"motion.speed={spec}", "--out", "s"], cwd=d, check=True)
+                cli.append(time.perf_counter() - t)
+            t = time.perf_counter()
+            table = maglev.dask.sweep(sc, {"motion.speed": spec}, client=client)
+            dask_s.append(time.perf_counter() - t)
+            t = time.perf_counter()
+            serial = maglev.sweep(sc, {"motion.speed": spec}, jobs=2)
+            threads.append(time.perf_counter() - t)
+            assert table.equals(serial) and len(table) == points
+    ratios = ", ".join(f"{d / c:.2f}" for d, c in zip(dask_s, cli))
     print(
-        f"ODU sweep of {points} points: maglev sweep --jobs 2 {cli:.2f} s; maglev.sweep(jobs=2) {serial:.2f} s; "
-        f"maglev.dask.sweep on a 2-worker LocalCluster {dask_s:.2f} s = {dask_s / cli:.2f} x the CLI (target at most 1.3 x)"
+        f"ODU sweep of {points} points, fastest of {rounds}: maglev sweep --jobs 2 {min(cli):.2f} s; "
+        f"maglev.sweep(jobs=2) {min(threads):.2f} s; maglev.dask.sweep on a 2-worker LocalCluster {min(dask_s):.2f} s "
+        f"= {min(dask_s) / min(cli):.2f} x the CLI (per round {ratios}; target at most 1.3 x)"
     )
 
 
@@ -114,12 +119,13 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--repeats", type=int, default=30)
     ap.add_argument("--points", type=int, default=200)
+    ap.add_argument("--rounds", type=int, default=3)
     a = ap.parse_args()
     print(f"maglev {maglev.__version__}, Python {sys.version.split()[0]}, {os.cpu_count()} cores, load average {os.getloadavg()[0]:.2f}")
     bench_run(a.repeats)
     bench_numpy(a.repeats)
     bench_threads(max(3, a.repeats // 5))
-    bench_sweep(a.points)
+    bench_sweep(a.points, a.rounds)
     print(f"load average at the end {os.getloadavg()[0]:.2f}")
 
 

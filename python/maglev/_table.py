@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import Any, List, Sequence, Tuple
+from typing import Any, Dict, List, Sequence, Tuple
 
 import numpy as np
 import pandas as pd
@@ -58,7 +58,7 @@ def _spec(key: Any, values: Any) -> str:
 
 def frame(columns: Sequence[Tuple[str, str, List[Any]]]) -> pd.DataFrame:
     """The DataFrame of a sweep table's typed columns (as ``sweep.parquet`` types them)."""
-    data = {}
+    data: Dict[str, Any] = {}
     for name, kind, values in columns:
         missing = any(v is None for v in values)
         if kind == "int":
