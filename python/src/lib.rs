@@ -639,10 +639,12 @@ fn criterion(c: &Bound<'_, PyAny>, i: usize) -> PyResult<Criterion> {
         for (k, v) in raw.iter().enumerate() {
             match v.as_slice() {
                 [f, g] => vertices.push((*f, *g)),
-                _ => return Err(PyValueError::new_err(format!(
+                _ => {
+                    return Err(PyValueError::new_err(format!(
                     "criteria[{i}].vertices[{k}]: expected a pair [f_hz, limit_g2_per_hz], got {} numbers",
                     v.len()
-                ))),
+                )))
+                }
             }
         }
         let curve = LimitCurve::new(name, vertices)
