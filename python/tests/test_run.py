@@ -198,7 +198,7 @@ def test_two_threads_run_two_scenarios_in_about_the_time_of_one():
 
     if (os.cpu_count() or 1) < 2:
         pytest.skip("needs 2 cores")
-    sc = maglev.Scenario.builtin().with_set({"run.duration": 10.0})
+    sc = maglev.Scenario.builtin().with_set({"run.duration": 20.0})
     maglev.run(sc)
 
     def timed():
