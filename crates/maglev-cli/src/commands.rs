@@ -52,16 +52,20 @@ pub fn instability(vm: &VehicleModes, source: &str) -> Option<anyhow::Error> {
     };
     let reason = if vm.max_real_part.is_nan() {
         "the stability of the linearised levitation loop could not be determined (eigenvalues did not converge): look for extreme values among the vehicle.* and levitation.* keys, or pass --allow-unstable".to_string()
+    } else if vm.electrical {
+        format!("the linearised levitation loop with its coils and controllers is unstable on rigid ground (largest eigenvalue real part {re} 1/s); check the current loop and the controller terms (`maglev stability --rigid-guideway` lists the eigenvalues), or pass --allow-unstable to study the instability")
     } else {
         format!("the linearised levitation loop is unstable (largest eigenvalue real part {re} 1/s); check the gains against the open-loop negative stiffness (`maglev modes`), or pass --allow-unstable to study the instability")
+    };
+    let key = if vm.electrical {
+        "levitation.current_gain / levitation.proportional_gain / levitation.derivative_gain / levitation.* controller terms"
+    } else {
+        "levitation.proportional_gain / levitation.derivative_gain"
     };
     Some(
         scenario::ScenarioErrors {
             source: source.into(),
-            problems: vec![(
-                "levitation.proportional_gain / levitation.derivative_gain".into(),
-                reason,
-            )],
+            problems: vec![(key.into(), reason)],
         }
         .into(),
     )
@@ -77,6 +81,15 @@ pub(crate) fn stability_words(vm: &VehicleModes) -> &'static str {
         "unknown (eigenvalues did not converge)"
     } else {
         "marginally stable (zero linear stiffness or damping)"
+    }
+}
+
+/// How the verdict was reached, when by the full electrical model (empty otherwise).
+pub(crate) fn electrical_words(vm: &VehicleModes) -> &'static str {
+    if vm.electrical {
+        " by the full electrical model: coils and controllers, rigid guideway"
+    } else {
+        ""
     }
 }
 
@@ -172,7 +185,7 @@ pub fn run(
     if let RunRide::Error(why) = &ride {
         eprintln!("warning: ride quality not assessed: {why}");
     }
-    let summary = summary_with_ride(&loaded, &res, &ops, &ride);
+    let summary = with_standstill(&loaded, summary_with_ride(&loaded, &res, &ops, &ride));
     write_summary_and_extras(&staging, &loaded, &res, &summary, &ride, &modes, format)?;
     let dir = staging.commit()?;
     let shown = crate::report::shown_spans(summary["spans"].as_array().map_or(&[], |v| v));
@@ -224,10 +237,12 @@ fn with_figures_copy<T>(res: &RunOutput, f: impl FnOnce(&RunOutput) -> T) -> T {
 /// The `summary.json` object and the ride assessment of a run held whole in memory
 /// ([`Simulation::run`]), as `maglev run` makes them for the run it streams: the ride from every
 /// row, the gap oscillation from the figures' copy of the record (the same object for every
-/// run of up to [`crate::output::stream::FIGURE_ROWS`] rows as [`summary_json`]).
+/// run of up to [`crate::output::stream::FIGURE_ROWS`] rows as [`summary_json`]), with the
+/// standstill stability of a vehicle with voltage-driven coils.
 pub fn run_summary(l: &Loaded, res: &RunOutput, ops: &[OperatingPoint]) -> (Value, RunRide) {
     let ride = RunRide::of(&l.ride, &res.record);
     let summary = with_figures_copy(res, |r| summary_with_ride(l, r, ops, &ride));
+    let summary = with_standstill(l, summary);
     (summary, ride)
 }
 
@@ -264,6 +279,50 @@ pub fn write_run(
         write_summary_and_extras(&staging, l, r, &summary, &ride, modes, format)
     })?;
     staging.commit()
+}
+
+/// `summary` with the standstill stability at the start (`standstill_stability`) of a vehicle
+/// with voltage-driven coils, as `maglev run` writes it.
+fn with_standstill(l: &Loaded, mut summary: Value) -> Value {
+    if let Some(s) = standstill_at_start(l) {
+        summary["standstill_stability"] = s;
+    }
+    summary
+}
+
+/// For a vehicle with voltage-driven coils: the standstill stability analysis (`maglev
+/// stability`) with the reference point at the run's start (held within the guideway), as
+/// `{"position", "verdict", "least_stable": {growth_rate, frequency_hz, damping_ratio,
+/// participation}}`, or `{"position", "error"}` when it cannot be made.
+fn standstill_at_start(l: &Loaded) -> Option<Value> {
+    use maglev_core::levitation::CoilModel;
+    use maglev_core::stability::{standstill::Standstill, DEFAULT_PADE_ORDER};
+    use maglev_core::vehicle::Vehicle;
+    let Vehicle::Maglev(v, lev) = &l.scenario.vehicle else {
+        return None;
+    };
+    (0..v.magnets.len()).find(|&j| v.levitation_of(j, lev).coil.model == CoilModel::Voltage)?;
+    let length: f64 = l.scenario.guideway.spans.iter().sum();
+    let x = l.scenario.motion.start.clamp(0.0, length);
+    let analysed = Standstill::new(l.scenario.clone())
+        .and_then(|mut s| s.at(x, false, DEFAULT_PADE_ORDER))
+        .map_err(|e| e.to_string())
+        .and_then(|rest| {
+            let sp = rest.plant.spectrum().map_err(|e| e.to_string())?;
+            let m = sp.least_stable();
+            let p = rest.plant.participation(m.value);
+            Ok(json!({
+                "position": num(x),
+                "verdict": sp.verdict().as_str(),
+                "least_stable": {
+                    "growth_rate": num(m.growth_rate()),
+                    "frequency_hz": num(m.frequency_hz()),
+                    "damping_ratio": num(m.damping_ratio()),
+                    "participation": p.map(|p| json!({"vehicle": num(p.vehicle), "guideway": num(p.guideway), "electrical": num(p.electrical)})),
+                },
+            }))
+        });
+    Some(analysed.unwrap_or_else(|e| json!({"position": num(x), "error": e})))
 }
 
 /// The `summary.json` object of a run (also the source of every scalar a sweep tabulates).
@@ -518,7 +577,11 @@ pub fn modes(args: &ScenarioArgs, as_json: bool, shapes: Option<PathBuf>) -> Res
                 m.frequency_hz, m.damped_frequency_hz, m.damping_ratio, m.label
             );
         }
-        println!("  (undamped: K phi = w^2 M phi with the levitation stiffness; damped: the closed-loop eigenvalue of the same mode shape, with the magnets' control damping and the suspension dampers)");
+        if vm.electrical {
+            println!("  (undamped: K phi = w^2 M phi with the levitation stiffness; damped: the eigenvalue of the same mode shape of the full electrical model on rigid ground, coils and controllers included; the magnet modes mix with the coil currents and pair by shape only loosely: `maglev stability --rigid-guideway` lists every eigenvalue)");
+        } else {
+            println!("  (undamped: K phi = w^2 M phi with the levitation stiffness; damped: the closed-loop eigenvalue of the same mode shape, with the magnets' control damping and the suspension dampers)");
+        }
         println!("body modes, undamped (Hz)   ours     MADYMO   NASTRAN (paper)   ours damped");
         for (q, name) in ["heave", "pitch", "roll"].iter().enumerate() {
             let ours = vm.modes.iter().find(|m| m.label == *name).map_or(
@@ -540,9 +603,10 @@ pub fn modes(args: &ScenarioArgs, as_json: bool, shapes: Option<PathBuf>) -> Res
         }
         print_levitation(ops);
         println!(
-            "closed loop: {} (largest eigenvalue real part {:+.4} 1/s)",
+            "closed loop: {} (largest eigenvalue real part {:+.4} 1/s){}",
             stability_words(vm),
-            vm.max_real_part
+            vm.max_real_part,
+            electrical_words(vm)
         );
     }
     Ok(Outcome::Ok)
@@ -583,6 +647,9 @@ pub fn modes_json(loaded: &Loaded, model: &Model) -> Value {
             "paper_nastran_hz": {"heave": paper::NASTRAN_BODY_HZ[0], "pitch": paper::NASTRAN_BODY_HZ[1], "roll": paper::NASTRAN_BODY_HZ[2]},
             "levitation": levitation_json(ops),
         });
+        if vm.electrical {
+            v["vehicle"]["closed_loop"] = json!("electrical");
+        }
     }
     v
 }
