@@ -94,9 +94,61 @@ pub fn eigenvalues(a: &DMatrix<f64>) -> Option<Vec<Complex<f64>>> {
         return None;
     }
     let mut b = a.clone();
-    nalgebra::linalg::balancing::balance_parlett_reinsch(&mut b);
+    balance(&mut b);
     let h = b.hessenberg().h();
     hqr(h)
+}
+
+/// Most sweeps of [`balance`].
+const BALANCE_SWEEPS: usize = 100;
+
+/// Balance `m` in place as `D^-1 m D` (Parlett & Reinsch, Numer. Math. 13 (1969) 293: each
+/// row and column scaled by powers of 2 until their off-diagonal 1-norms are within a factor
+/// 2, which is exact in floating point) and return `D`. Bounded where nalgebra's
+/// `balance_parlett_reinsch` is not (it loops forever when a norm overflows): at most
+/// [`BALANCE_SWEEPS`] sweeps, factors within `2^+-500`, rows or columns with a zero or
+/// non-finite norm left alone.
+pub fn balance(m: &mut DMatrix<f64>) -> DVector<f64> {
+    let n = m.nrows();
+    let mut d = DVector::from_element(n, 1.0);
+    for _ in 0..BALANCE_SWEEPS {
+        let mut converged = true;
+        for i in 0..n {
+            let (mut c, mut r) = (0.0, 0.0);
+            for k in (0..n).filter(|&k| k != i) {
+                c += m[(k, i)].abs();
+                r += m[(i, k)].abs();
+            }
+            if !(c.is_finite() && r.is_finite()) || c == 0.0 || r == 0.0 {
+                continue;
+            }
+            let s = c + r;
+            let (mut c2, mut r2, mut f) = (c, r, 1.0f64);
+            let mut steps = 0;
+            while c2 < r2 / 2.0 && steps < 500 {
+                c2 *= 2.0;
+                r2 /= 2.0;
+                f *= 2.0;
+                steps += 1;
+            }
+            while c2 >= r2 * 2.0 && steps > -500 {
+                c2 /= 2.0;
+                r2 *= 2.0;
+                f /= 2.0;
+                steps -= 1;
+            }
+            if c2 + r2 < 0.95 * s {
+                converged = false;
+                d[i] *= f;
+                m.column_mut(i).scale_mut(f);
+                m.row_mut(i).scale_mut(1.0 / f);
+            }
+        }
+        if converged {
+            break;
+        }
+    }
+    d
 }
 
 /// EISPACK's `hqr` on the upper Hessenberg matrix `h` (entries below the subdiagonal ignored).
@@ -277,6 +329,16 @@ fn hqr(h: DMatrix<f64>) -> Option<Vec<Complex<f64>>> {
 /// value near zero: close enough to tell apart eigenvalues 1e-8 apart relatively); `None` if
 /// the solve fails.
 pub fn eigenvector(a: &DMatrix<f64>, value: Complex<f64>) -> Option<DVector<Complex<f64>>> {
+    eigenvectors(a, value).map(|(r, _)| r)
+}
+
+/// The right and the left unit eigenvectors of `a` for its eigenvalue `value` (`A r = lambda r`,
+/// `l^T A = lambda l^T`), by inverse iteration as [`eigenvector`], both from one LU
+/// factorisation of `A - shift`; `None` if a solve fails.
+pub fn eigenvectors(
+    a: &DMatrix<f64>,
+    value: Complex<f64>,
+) -> Option<(DVector<Complex<f64>>, DVector<Complex<f64>>)> {
     let n = a.nrows();
     let scale = a.iter().fold(0.0f64, |m, x| m.max(x.abs())).max(1e-300);
     let hair = 1e-10 * value.norm().max(1e-6 * scale);
@@ -286,18 +348,29 @@ pub fn eigenvector(a: &DMatrix<f64>, value: Complex<f64>) -> Option<DVector<Comp
         m[(i, i)] -= shift;
     }
     let lu = m.lu();
-    let mut v = DVector::from_fn(n, |i, _| {
-        Complex::new(1.0 + 0.1 * i as f64, 0.05 * (i % 3) as f64)
-    });
-    for _ in 0..3 {
-        let w = lu.solve(&v)?;
+    let start = || {
+        DVector::from_fn(n, |i, _| {
+            Complex::new(1.0 + 0.1 * i as f64, 0.05 * (i % 3) as f64)
+        })
+    };
+    let unit = |w: DVector<Complex<f64>>| {
         let norm = w.norm();
-        if !(norm.is_finite() && norm > 0.0) {
-            return None;
-        }
-        v = w.unscale(norm);
+        (norm.is_finite() && norm > 0.0).then(|| w.unscale(norm))
+    };
+    let mut r = start();
+    for _ in 0..3 {
+        r = unit(lu.solve(&r)?)?;
     }
-    Some(v)
+    // P (A - shift) = L U, so (A - shift)^T x = b is U^T L^T P x = b.
+    let (l, u) = (lu.l(), lu.u());
+    let mut left = start();
+    for _ in 0..3 {
+        let z = u.tr_solve_upper_triangular(&left)?;
+        let mut w = l.tr_solve_lower_triangular(&z)?;
+        lu.p().inv_permute_rows(&mut w);
+        left = unit(w)?;
+    }
+    Some((r, left))
 }
 
 /// The participation factors of the mode of eigenvalue `value` of `a`:
@@ -305,8 +378,12 @@ pub fn eigenvector(a: &DMatrix<f64>, value: Complex<f64>) -> Option<DVector<Comp
 /// Verghese, Schweppe, IEEE Trans. PAS 101 (1982) 3117), a share per state that does not
 /// depend on the states' scaling; `None` if the eigenvectors cannot be found.
 pub fn participation(a: &DMatrix<f64>, value: Complex<f64>) -> Option<Vec<f64>> {
-    let r = eigenvector(a, value)?;
-    let l = eigenvector(&a.transpose(), value)?;
+    let (r, l) = eigenvectors(a, value)?;
+    participation_of(&r, &l)
+}
+
+/// The participation factors of a mode of right and left eigenvectors `r`, `l`.
+pub fn participation_of(r: &DVector<Complex<f64>>, l: &DVector<Complex<f64>>) -> Option<Vec<f64>> {
     let p: Vec<f64> = r.iter().zip(l.iter()).map(|(ri, li)| (ri * li).norm()).collect();
     let total: f64 = p.iter().sum();
     (total.is_finite() && total > 0.0).then(|| p.iter().map(|x| x / total).collect())
@@ -372,6 +449,35 @@ mod tests {
         theirs.sort_by(key);
         for (a, b) in ours.iter().zip(&theirs) {
             assert!((a - b).norm() < 1e-9 * b.norm().max(1.0), "{a} vs {b}");
+        }
+        // Balancing ends on extreme entries (nalgebra's loops forever when a norm overflows)
+        // and is a similarity: the eigenvalues of a graded matrix are kept.
+        let mut huge = DMatrix::from_fn(4, 4, |i, j| {
+            if i == j {
+                1.0
+            } else {
+                10f64.powi(300 - 150 * ((i + j) % 3) as i32)
+            }
+        });
+        balance(&mut huge);
+        assert!(huge.iter().all(|x| x.is_finite()));
+        let graded = DMatrix::from_row_slice(3, 3, &[1.0, 1e6, 0.0, 1e-6, 2.0, 1e8, 0.0, 1e-8, 3.0]);
+        let mut b = graded.clone();
+        let d = balance(&mut b);
+        let back = DMatrix::from_fn(3, 3, |i, j| b[(i, j)] * d[j].recip() * d[i]);
+        assert!((back - &graded).norm() <= 1e-12 * graded.norm());
+        // Right and left eigenvectors: A r = lambda r, A^T l = lambda l.
+        let mc = m.map(|x| Complex::new(x, 0.0));
+        for &lambda in &ours {
+            let (r, l) = eigenvectors(&m, lambda).unwrap();
+            let rr = &mc * &r - r.map(|x| x * lambda);
+            let rl = mc.transpose() * &l - l.map(|x| x * lambda);
+            assert!(
+                rr.norm() < 1e-8 && rl.norm() < 1e-8,
+                "{lambda}: {} {}",
+                rr.norm(),
+                rl.norm()
+            );
         }
     }
 

@@ -145,7 +145,7 @@ fn print_text(a: &Analysis) {
         None => {
             let pts = &a.points[0];
             if pts.len() == 1 {
-                print_position(&pts[0], a);
+                print_position(&pts[0]);
             } else {
                 print_map(pts);
             }
@@ -182,7 +182,7 @@ fn print_text(a: &Analysis) {
 }
 
 /// One position: the least stable eigenvalues and the verdict.
-fn print_position(p: &Point, a: &Analysis) {
+fn print_position(p: &Point) {
     let n = p.spectrum.modes.len();
     println!(
         "at x = {:.3} m: {} eigenvalues (one of each conjugate pair); the {} least stable:",
@@ -214,7 +214,6 @@ fn print_position(p: &Point, a: &Analysis) {
             share
         );
     }
-    let _ = a;
     println!(
         "verdict: {} (least stable: growth rate {:+.5} 1/s at {:.4} Hz, damping ratio {:.5})",
         p.spectrum.verdict().as_str().to_uppercase(),

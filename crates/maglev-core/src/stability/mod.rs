@@ -308,7 +308,7 @@ impl Plant {
     /// magnitude.
     fn balanced(&self) -> DMatrix<f64> {
         let mut b = self.a.clone();
-        nalgebra::linalg::balancing::balance_parlett_reinsch(&mut b);
+        crate::linear::balance(&mut b);
         b
     }
 

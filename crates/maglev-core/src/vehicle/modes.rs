@@ -108,24 +108,24 @@ pub fn vehicle_modes_closed_loop(
     // Eigenvectors of the balanced matrix `D^-1 A D` (better conditioned), scaled back by `D`.
     let n2 = 2 * v.n_dofs();
     let mut b = a.clone();
-    let d = nalgebra::linalg::balancing::balance_parlett_reinsch(&mut b);
+    let d = crate::linear::balance(&mut b);
     let pairs: Option<Vec<EigenPair>> = values
         .iter()
         .filter(|z| z.im >= 0.0)
         .filter_map(|&value| {
-            let p = crate::linear::participation(&b, value);
-            match p {
-                Some(p) if p[..n2.min(p.len())].iter().sum::<f64>() <= 0.5 => None,
-                Some(_) => Some(crate::linear::eigenvector(&b, value).map(|y| {
-                    let x = y.zip_map(&d, |yi, di| yi * di);
-                    let norm = x.norm();
-                    EigenPair {
-                        value,
-                        vector: x.unscale(norm),
-                    }
-                })),
-                None => Some(None),
+            let Some((y, l)) = crate::linear::eigenvectors(&b, value) else {
+                return Some(None);
+            };
+            let p = crate::linear::participation_of(&y, &l)?;
+            if p[..n2.min(p.len())].iter().sum::<f64>() <= 0.5 {
+                return None;
             }
+            let x = y.zip_map(&d, |yi, di| yi * di);
+            let norm = x.norm();
+            Some(Some(EigenPair {
+                value,
+                vector: x.unscale(norm),
+            }))
         })
         .collect();
     if let Some(pairs) = pairs {
