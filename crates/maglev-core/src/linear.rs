@@ -324,6 +324,9 @@ fn hqr(h: DMatrix<f64>) -> Option<Vec<Complex<f64>>> {
         .then_some(out)
 }
 
+/// A complex vector (an eigenvector).
+pub type ComplexVector = DVector<Complex<f64>>;
+
 /// A unit eigenvector of `a` for its eigenvalue `value`, by three steps of inverse iteration
 /// from a shift a hair off it (1e-10 of `|value|`, or of 1e-6 of the largest entry for a
 /// value near zero: close enough to tell apart eigenvalues 1e-8 apart relatively); `None` if
@@ -335,10 +338,7 @@ pub fn eigenvector(a: &DMatrix<f64>, value: Complex<f64>) -> Option<DVector<Comp
 /// The right and the left unit eigenvectors of `a` for its eigenvalue `value` (`A r = lambda r`,
 /// `l^T A = lambda l^T`), by inverse iteration as [`eigenvector`], both from one LU
 /// factorisation of `A - shift`; `None` if a solve fails.
-pub fn eigenvectors(
-    a: &DMatrix<f64>,
-    value: Complex<f64>,
-) -> Option<(DVector<Complex<f64>>, DVector<Complex<f64>>)> {
+pub fn eigenvectors(a: &DMatrix<f64>, value: Complex<f64>) -> Option<(ComplexVector, ComplexVector)> {
     let n = a.nrows();
     let scale = a.iter().fold(0.0f64, |m, x| m.max(x.abs())).max(1e-300);
     let hair = 1e-10 * value.norm().max(1e-6 * scale);
