@@ -106,7 +106,7 @@ const BALANCE_SWEEPS: usize = 100;
 /// row and column scaled by powers of 2 until their off-diagonal 1-norms are within a factor
 /// 2, which is exact in floating point) and return `D`. Bounded where nalgebra's
 /// `balance_parlett_reinsch` is not (it loops forever when a norm overflows): at most
-/// [`BALANCE_SWEEPS`] sweeps, factors within `2^+-500`, rows or columns with a zero or
+/// 100 sweeps, factors within `2^+-500`, rows or columns with a zero or
 /// non-finite norm left alone.
 pub fn balance(m: &mut DMatrix<f64>) -> DVector<f64> {
     let n = m.nrows();
