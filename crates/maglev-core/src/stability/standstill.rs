@@ -68,7 +68,9 @@ pub struct AtRest {
 
 /// A maglev model to be placed at rest at positions along its guideway. It keeps the
 /// scenario's surface (built over the run's range) and moves the vehicle from position to
-/// position, each static solution starting from the last.
+/// position; each static solution starts as the model's own does (the guideway undeflected,
+/// every magnet at the nominal gap over the surface), so it does not depend on the positions
+/// analysed before.
 pub struct Standstill {
     model: Model,
 }
