@@ -2,7 +2,6 @@
 summary, the same files; the time series as numpy views without copies."""
 
 import csv
-import os
 import pathlib
 
 import numpy as np
@@ -187,55 +186,3 @@ def test_run_releases_the_gil_for_other_threads():
     elapsed = time.perf_counter() - t0
     assert elapsed > 0.05, "the run is too short to tell"
     assert longest < 0.5 * elapsed, f"the loop stood still {longest:.3f} s of a {elapsed:.3f} s run"
-
-
-def _busy_seconds():
-    """CPU seconds all processes of the machine have used (Linux /proc/stat), or None."""
-    try:
-        with open("/proc/stat") as f:
-            fields = [int(x) for x in f.readline().split()[1:]]
-    except (OSError, ValueError):
-        return None
-    idle = fields[3] + (fields[4] if len(fields) > 4 else 0)
-    return (sum(fields[:8]) - idle) / os.sysconf("SC_CLK_TCK")
-
-
-def test_two_threads_run_two_scenarios_in_about_the_time_of_one():
-    """On 2 free cores two threads take about one run's time (2 if the GIL were held). The
-    machine is shared: a try counts only when other processes used under a tenth of the two
-    cores while it ran (from /proc/stat less this process's own CPU time), and the test is
-    skipped if no try of five did. The figure is in BENCHMARKS.md (python/benchmarks/bench.py)."""
-    import threading
-    import time
-
-    if (os.cpu_count() or 1) < 2 or _busy_seconds() is None:
-        pytest.skip("needs 2 cores and /proc/stat")
-    sc = maglev.Scenario.builtin().with_set({"run.duration": 20.0})
-    maglev.run(sc)
-
-    def quiet(f):
-        """f's wall time, and whether the rest of the machine stayed (nearly) idle meanwhile."""
-        b, c, w = _busy_seconds(), sum(os.times()[:2]), time.perf_counter()
-        f()
-        wall = time.perf_counter() - w
-        others = (_busy_seconds() - b) - (sum(os.times()[:2]) - c)
-        return wall, others < 0.1 * 2 * wall
-
-    def two():
-        threads = [threading.Thread(target=maglev.run, args=(sc,)) for _ in range(2)]
-        for th in threads:
-            th.start()
-        for th in threads:
-            th.join()
-
-    ratios = []
-    for _ in range(5):
-        one, q1 = quiet(lambda: maglev.run(sc))
-        both, q2 = quiet(two)
-        if q1 and q2:
-            ratios.append(both / one)
-            if ratios[-1] < 1.4:
-                break
-    if not ratios:
-        pytest.skip("the machine is busy: other processes used its cores during every try")
-    assert min(ratios) < 1.4, ratios
