@@ -164,6 +164,17 @@ fn print_report(l: &crate::scenario::Loaded, model: &Model, d: &Derived, warning
             v.magnets.len(),
             m.magnets
         ),
+        Vehicle::Train(t) => println!(
+            "masses: total {:.1} kg in {} cars = bodies (on the secondary springs) {:.1} + {} bogies {:.1} + {} magnets {:.1}; {} coupler(s)",
+            m.total,
+            t.cars.len(),
+            m.sprung,
+            t.n_bogies(),
+            m.bogies,
+            t.n_magnets(),
+            m.magnets,
+            t.couplers.len()
+        ),
     }
     if !d.magnets.is_empty() {
         let sum: f64 = d.static_loads.iter().sum();

@@ -403,6 +403,35 @@ fn key_figures(h: &mut String, sc: &Scenario, s: &Value) {
             lev.proportional_gain,
             lev.derivative_gain
         ),
+        Vehicle::Train(t) => format!(
+            "train of {} EMS maglev cars, {:.1} kg in total ({}), {} coupler(s){}",
+            t.cars.len(),
+            t.total_mass(),
+            t.cars
+                .iter()
+                .enumerate()
+                .map(|(c, car)| format!(
+                    "car {}: {:.1} kg, {} magnet(s), {} m behind the first",
+                    c + 1,
+                    car.vehicle.total_mass(),
+                    car.vehicle.magnets.len(),
+                    car.offset
+                ))
+                .collect::<Vec<_>>()
+                .join("; "),
+            t.couplers.len(),
+            t.couplers
+                .iter()
+                .map(|cp| format!(
+                    ": cars {}-{} k = {} N/m, c = {} N s/m, k<sub>pitch</sub> = {} N m/rad",
+                    cp.front + 1,
+                    cp.rear + 1,
+                    cp.stiffness,
+                    cp.damping,
+                    cp.pitch_stiffness
+                ))
+                .collect::<String>()
+        ),
     };
     row(h, "vehicle", &vehicle);
     if let Vehicle::Maglev(v, lev) = &sc.vehicle {

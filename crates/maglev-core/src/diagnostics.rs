@@ -86,14 +86,19 @@ pub fn warnings_for(model: &Model, d: &Derived, psd: &PsdRequest) -> Vec<Warning
             ),
         );
     }
-    if let Vehicle::Maglev(v, lev) = &sc.vehicle {
-        // Each controller time constant once: the vehicle's, then the magnets' own.
-        let own = v.magnets.iter().enumerate().filter_map(|(j, m)| {
-            m.levitation
-                .as_ref()
-                .map(|l| (format!("vehicle.magnets[{j}].levitation"), l))
-        });
-        for (prefix, l) in std::iter::once(("levitation".to_string(), lev)).chain(own) {
+    if let Some(t) = sc.vehicle.train() {
+        // Each controller time constant once: each car's, then its magnets' own.
+        let mut all = Vec::new();
+        for (c, car) in t.cars.iter().enumerate() {
+            let p = t.key_prefix(c);
+            all.push((format!("{p}levitation"), car.levitation));
+            for (j, m) in car.vehicle.magnets.iter().enumerate() {
+                if let Some(l) = &m.levitation {
+                    all.push((format!("{p}vehicle.magnets[{j}].levitation"), *l));
+                }
+            }
+        }
+        for (prefix, l) in &all {
             let ctl = &l.controller;
             for (key, value, what) in [
                 (
@@ -172,12 +177,13 @@ pub fn warnings_for(model: &Model, d: &Derived, psd: &PsdRequest) -> Vec<Warning
     let (x0, x1) = (sc.motion.position(0.0), sc.motion.position(run.duration));
     let never = |o: f64| x1 + o < 0.0 || x0 + o > end;
     match &sc.vehicle {
-        Vehicle::Maglev(..) => {
+        Vehicle::Maglev(..) | Vehicle::Train(_) => {
+            let t = sc.vehicle.train().expect("a maglev");
             for (j, p) in model.interaction().magnets().iter().enumerate() {
                 let c = p.centre();
                 if never(c) {
                     warn(
-                        &format!("vehicle.magnets[{j}].x"),
+                        &t.magnet_key(j, "x"),
                         format!(
                             "magnet {} ({c} m from the reference point) is never over the guideway during the run (its path {:.3} to {:.3} m, the guideway 0 to {end} m): it levitates over rigid ground the whole time; positions are in m",
                             j + 1,
@@ -234,24 +240,25 @@ pub fn warnings_for(model: &Model, d: &Derived, psd: &PsdRequest) -> Vec<Warning
             ),
         );
     }
-    if let Vehicle::Maglev(_, lev) = &sc.vehicle {
+    if let Some(t) = sc.vehicle.train() {
         // Named as the run's failure check names it: the first magnet (in numbering order) over
         // the limit, with how many are.
         let over: Vec<usize> = (0..d.magnets.len())
-            .filter(|&j| d.magnets[j].bias_current >= lev.max_current)
+            .filter(|&j| d.magnets[j].bias_current >= t.levitation_of(j).max_current)
             .collect();
         if let Some(&j) = over.first() {
             let others = match over.len() {
                 1 => String::new(),
                 n => format!(" (and {} more of the {n} magnets over the limit)", n - 1),
             };
+            let (c, _) = t.magnet_car(j);
             warn(
-                "levitation.max_current",
+                &format!("{}levitation.max_current", t.key_prefix(c)),
                 format!(
                     "magnet {} needs a bias current of {:.4} A to carry its static load{others}, at or above the limit of {} A: the run fails at t = 0",
                     j + 1,
                     d.magnets[j].bias_current,
-                    lev.max_current
+                    t.levitation_of(j).max_current
                 ),
             );
         }
@@ -340,17 +347,21 @@ pub fn plausibility(sc: &Scenario) -> Vec<(String, String)> {
     match &sc.vehicle {
         Vehicle::MovingForce(_) => {}
         Vehicle::SprungMass(s) => check("vehicle.mass".into(), s.mass),
-        Vehicle::Maglev(v, lev) => {
-            check("vehicle.body.mass".into(), v.body.mass);
-            for (i, b) in v.bogies.iter().enumerate() {
-                check(format!("vehicle.bogies[{i}].mass"), b.mass);
+        Vehicle::Maglev(..) | Vehicle::Train(_) => {
+            let t = sc.vehicle.train().expect("a maglev");
+            for (c, car) in t.cars.iter().enumerate() {
+                let (p, v, lev) = (t.key_prefix(c), &car.vehicle, &car.levitation);
+                check(format!("{p}vehicle.body.mass"), v.body.mass);
+                for (i, b) in v.bogies.iter().enumerate() {
+                    check(format!("{p}vehicle.bogies[{i}].mass"), b.mass);
+                }
+                for (j, m) in v.magnets.iter().enumerate() {
+                    check(format!("{p}vehicle.magnets[{j}].mass"), m.mass);
+                    check(format!("{p}vehicle.magnets[{j}].x"), m.x);
+                }
+                check(format!("{p}levitation.nominal_gap"), lev.nominal_gap);
+                check(format!("{p}levitation.max_gap"), lev.max_gap);
             }
-            for (j, m) in v.magnets.iter().enumerate() {
-                check(format!("vehicle.magnets[{j}].mass"), m.mass);
-                check(format!("vehicle.magnets[{j}].x"), m.x);
-            }
-            check("levitation.nominal_gap".into(), lev.nominal_gap);
-            check("levitation.max_gap".into(), lev.max_gap);
         }
     }
     out

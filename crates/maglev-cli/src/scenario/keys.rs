@@ -162,6 +162,16 @@ pub const KEYS: &[KeyDoc] = keys! {
     "vehicle.magnets[].levitation.acceleration_gain", "A s2/m", Absent, "maglev: this magnet's own levitation.acceleration_gain";
     "vehicle.magnets[].levitation.rate_filter", "s", Absent, "maglev: this magnet's own levitation.rate_filter";
     "vehicle.magnets[].levitation.delay", "s", Absent, "maglev: this magnet's own levitation.delay";
+    "train.cars[].offset", "m", Required, "train: distance of the car's reference point (its body's centre of gravity) behind the first car's; 0 for the first car, increasing from front to back. Outputs of car c (from 1) are prefixed `car_<c>_` (`car_2_gap_3`, `car_1_body_accel`).";
+    "train.cars[].vehicle", "-", Rule("the scenario's [vehicle]"), "train: the car's vehicle, a file with a `[vehicle]` (and `[levitation]`) table, relative to the scenario's folder (other tables of that file are not read), or an inline table as `[vehicle]`; kind = \"maglev\".";
+    "train.cars[].levitation", "-", Rule("the vehicle file's, else the scenario's [levitation]"), "train: the car's levitation, a table as `[levitation]`; every car levitates at the same nominal gap.";
+    "train.couplers[].front", "-", Required, "train: number (from 1) of the car ahead joined by the coupler.";
+    "train.couplers[].rear", "-", Required, "train: number (from 1) of the car behind.";
+    "train.couplers[].stiffness", "N/m", Required, "train: vertical stiffness on the relative heave of the two attachment points.";
+    "train.couplers[].damping", "N s/m", Number(0.0), "train: vertical damping on the relative heave rate of the attachment points.";
+    "train.couplers[].pitch_stiffness", "N m/rad", Number(0.0), "train: rotational stiffness on the relative pitch of the two bodies.";
+    "train.couplers[].front_x", "m", Rule("half-way between the cars' reference points"), "train: attachment on the front car's body from its centre of gravity, positive ahead (its rear end: negative).";
+    "train.couplers[].rear_x", "m", Rule("half-way between the cars' reference points"), "train: attachment on the rear car's body from its centre of gravity, positive ahead (its front end: positive).";
     "motion.start", "m", Number(0.0), "Position of the vehicle's reference point at t = 0 (0 = start of the first span; negative = on the approach).";
     "motion.speed", "m/s", Required, "Cruise speed.";
     "motion.hold_time", "s", Number(0.0), "Time at rest before the ramp.";

@@ -12,6 +12,37 @@ pub(super) struct RawScenario {
     pub(super) motion: Option<RawMotion>,
     pub(super) run: Option<RawRun>,
     pub(super) ride: Option<RawRide>,
+    pub(super) train: Option<RawTrain>,
+}
+
+/// `[train]`: cars and couplers.
+#[derive(Debug, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawTrain {
+    pub(super) cars: Option<Vec<RawCar>>,
+    pub(super) couplers: Option<Vec<RawCoupler>>,
+}
+
+/// `[[train.cars]]`: its vehicle (a file name or a table, read when validated) and levitation.
+#[derive(Debug, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawCar {
+    pub(super) offset: Option<f64>,
+    pub(super) vehicle: Option<toml::Value>,
+    pub(super) levitation: Option<toml::Value>,
+}
+
+/// `[[train.couplers]]`.
+#[derive(Debug, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawCoupler {
+    pub(super) front: Option<i64>,
+    pub(super) rear: Option<i64>,
+    pub(super) stiffness: Option<f64>,
+    pub(super) damping: Option<f64>,
+    pub(super) pitch_stiffness: Option<f64>,
+    pub(super) front_x: Option<f64>,
+    pub(super) rear_x: Option<f64>,
 }
 
 #[derive(Debug, Deserialize, Serialize)]

@@ -46,7 +46,9 @@ pub(super) fn type_problem(doc: &toml::Table, e: &toml::de::Error) -> (String, S
         return ("(scenario)".into(), reason);
     };
     type FindBad = fn(&[toml::Value]) -> Option<(usize, toml::de::Error)>;
-    let arrays: [(&str, FindBad); 9] = [
+    let arrays: [(&str, FindBad); 11] = [
+        ("train.cars", first_bad::<RawCar>),
+        ("train.couplers", first_bad::<RawCoupler>),
         ("guideway.spans", first_bad::<RawSpan>),
         ("guideway.settlement", first_bad::<RawSupportOffset>),
         ("guideway.steps", first_bad::<RawSupportOffset>),

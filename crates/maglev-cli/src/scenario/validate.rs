@@ -19,6 +19,7 @@ use std::collections::HashMap;
 
 mod levitation;
 mod surface;
+mod train;
 
 /// The fields of a magnet, in the order of [`MagnetInput::keys`].
 const MAGNET_FIELDS: [&str; 7] = ["bogie", "x", "y", "mass", "stiffness", "damping", "length"];
@@ -302,7 +303,18 @@ impl Validator {
             max_mode_frequency: max_f,
             profile,
         };
-        let vehicle = self.vehicle(raw.vehicle, raw.levitation);
+        // A train's cars default to the scenario's own vehicle and levitation tables.
+        let tables = raw.train.is_some().then(|| {
+            let value = |t: Option<toml::Value>| t.filter(|v| v.as_table().is_some_and(|t| !t.is_empty()));
+            (
+                value(raw.vehicle.as_ref().and_then(|v| toml::Value::try_from(v).ok())),
+                value(raw.levitation.as_ref().and_then(|l| toml::Value::try_from(l).ok())),
+            )
+        });
+        let vehicle = match (raw.train, tables) {
+            (Some(train), Some((v, l))) => self.train(train, v.as_ref(), l.as_ref(), base),
+            _ => self.vehicle(raw.vehicle, raw.levitation),
+        };
         let m = raw.motion.unwrap_or_default();
         let motion = SpeedProfile {
             start: self.or_default("motion.start", m.start),

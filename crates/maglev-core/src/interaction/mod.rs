@@ -73,6 +73,18 @@ impl MagnetPoints {
             same_as: None,
         }
     }
+    /// The points of magnet `j` of train `t` (numbered over all its cars), from the first
+    /// car's reference point: [`MagnetPoints::of`] of the magnet in its car, moved back by the
+    /// car's offset.
+    pub fn of_train(t: &crate::vehicle::Train, j: usize) -> Self {
+        let (c, l) = t.magnet_car(j);
+        let car = &t.cars[c];
+        let mut p = Self::of(&car.vehicle, l, &car.levitation);
+        if car.offset != 0.0 {
+            p.offsets.iter_mut().for_each(|o| *o -= car.offset);
+        }
+        p
+    }
     /// Mean offset of the points from the reference point (m).
     pub fn centre(&self) -> f64 {
         self.offsets.iter().sum::<f64>() / self.offsets.len() as f64
@@ -87,6 +99,9 @@ pub fn load_offsets(vehicle: &Vehicle) -> Vec<f64> {
         Vehicle::SprungMass(_) => vec![0.0],
         Vehicle::Maglev(v, lev) => (0..v.magnets.len())
             .flat_map(|j| MagnetPoints::of(v, j, lev).offsets)
+            .collect(),
+        Vehicle::Train(t) => (0..t.n_magnets())
+            .flat_map(|j| MagnetPoints::of_train(t, j).offsets)
             .collect(),
     }
 }

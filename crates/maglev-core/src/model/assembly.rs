@@ -68,37 +68,33 @@ impl Model {
                     Coupling::Contact { dof: vehicle_offset },
                 )
             }
-            Vehicle::Maglev(v, lev) => {
-                let mats = v.matrices()?;
-                let shares = static_shares(v, &mats)?;
+            Vehicle::Maglev(..) | Vehicle::Train(_) => {
+                let t = scenario.vehicle.train().expect("a maglev");
+                let mats = t.matrices()?;
+                let shares = static_shares_of(t.n_magnets(), &mats)?;
                 let mut magnets = Vec::new();
                 for (j, &f0) in shares.iter().enumerate() {
-                    let own = v.levitation_of(j, lev);
+                    let own = t.levitation_of(j);
                     if let Some((need, max)) = own.supply_shortfall(f0) {
-                        let key = match v.magnets[j].levitation {
-                            Some(_) => format!("vehicle.magnets[{j}].levitation.max_voltage"),
-                            None => "levitation.max_voltage".into(),
-                        };
                         return Err(ModelError::Invalid(Problem {
-                            key,
+                            key: magnet_levitation_key(&t, j, "max_voltage"),
                             reason: format!("{max} V cannot hold magnet {}'s static current: R I0 = {} ohm x {:.3} A = {need:.1} V; raise it or lower the resistance", j + 1, own.coil.resistance, own.operating_point(f0).bias_current),
                         }));
                     }
                     operating_points.push(own.operating_point(f0));
-                    magnets.push(MagnetPoints::of(v, j, lev));
+                    magnets.push(MagnetPoints::of_train(&t, j));
                 }
-                let laws = if (0..v.magnets.len()).all(|j| v.levitation_of(j, lev).is_pd_current_source()) {
+                let n = t.n_magnets();
+                let laws = if (0..n).all(|j| t.levitation_of(j).is_pd_current_source()) {
                     let laws = operating_points.iter().enumerate();
                     Laws::Magnets(MagnetBank::new(
-                        laws.map(|(j, op)| v.levitation_of(j, lev).magnet_law(op))
-                            .collect(),
+                        laws.map(|(j, op)| t.levitation_of(j).magnet_law(op)).collect(),
                     ))
                 } else {
                     let laws = operating_points.iter().enumerate();
                     Laws::Coils(CoilBank::new(
-                        laws.map(|(j, op)| CoilLaw::new(v.levitation_of(j, lev), op))
-                            .collect(),
-                        (0..v.magnets.len()).map(|j| vehicle_offset + j).collect(),
+                        laws.map(|(j, op)| CoilLaw::new(t.levitation_of(j), op)).collect(),
+                        (0..n).map(|j| vehicle_offset + j).collect(),
                     ))
                 };
                 gravity = mats.gravity.clone();
@@ -114,7 +110,7 @@ impl Model {
                     Coupling::Magnets {
                         magnets,
                         dof: vehicle_offset,
-                        nominal_gap: lev.nominal_gap,
+                        nominal_gap: t.cars[0].levitation.nominal_gap,
                     },
                 )
             }
@@ -139,9 +135,15 @@ impl Model {
             })
             .collect();
         let channels = signals::catalog(&scenario, guideway.spans.len(), has_surface);
-        let body_dof = match &scenario.vehicle {
-            Vehicle::Maglev(v, _) => v.body_dof(),
-            _ => 0,
+        let (body_dofs, bogie_dofs) = match scenario.vehicle.train() {
+            Some(t) => (
+                (0..t.cars.len()).map(|c| t.body_dof(c)).collect(),
+                (0..t.cars.len())
+                    .flat_map(|c| (0..t.cars[c].vehicle.bogies.len()).map(move |b| (c, b)))
+                    .map(|(c, b)| t.bogie_dof(c, b))
+                    .collect(),
+            ),
+            None => (vec![0], Vec::new()),
         };
         let mut model = Self {
             scenario,
@@ -154,7 +156,8 @@ impl Model {
             mode_peaks,
             groups: signals::groups(&channels),
             channels,
-            body_dof,
+            body_dofs,
+            bogie_dofs,
             rows_written: 0,
             derived: std::cell::OnceCell::new(),
         };
@@ -173,10 +176,15 @@ impl Model {
             }
         }
         model.system.solve_static().map_err(ModelError::Equilibrium)?;
-        if let Vehicle::Maglev(v, _) = &model.scenario.vehicle {
-            if v.body.initial_heave != 0.0 {
-                let dof = model.vehicle_offset + model.body_dof;
-                model.system.state.x[dof] += v.body.initial_heave;
+        if let Some(t) = model.scenario.vehicle.train() {
+            let heaves: Vec<(usize, f64)> = (0..t.cars.len())
+                .map(|c| (model.body_dofs[c], t.cars[c].vehicle.body.initial_heave))
+                .filter(|&(_, h)| h != 0.0)
+                .collect();
+            for &(d, h) in &heaves {
+                model.system.state.x[model.vehicle_offset + d] += h;
+            }
+            if !heaves.is_empty() {
                 model.system.set_accelerations_from_equilibrium();
             }
         }
@@ -188,6 +196,17 @@ impl Model {
             return Err(ModelError::Equilibrium(StepError::NonFinite { time: 0.0 }));
         }
         Ok(model)
+    }
+}
+
+/// The key of field `field` of the levitation that governs train magnet `j`: its own
+/// (`vehicle.magnets[k].levitation.*`), its car's, or the scenario's.
+fn magnet_levitation_key(t: &crate::vehicle::Train, j: usize, field: &str) -> String {
+    let (c, l) = t.magnet_car(j);
+    let car = t.key_prefix(c);
+    match t.cars[c].vehicle.magnets[l].levitation {
+        Some(_) => format!("{car}vehicle.magnets[{l}].levitation.{field}"),
+        None => format!("{car}levitation.{field}"),
     }
 }
 
@@ -243,8 +262,12 @@ fn surface(scenario: &Scenario, guideway: &Guideway) -> Result<Surface, ModelErr
 /// Static force each magnet must carry for all magnets to sit at the same height (nominal gap
 /// on a rigid, flat guideway): magnet DOFs held, the rest of the vehicle in equilibrium.
 pub fn static_shares(v: &MaglevVehicle, mats: &VehicleMatrices) -> Result<Vec<f64>, ModelError> {
-    let nm = v.magnets.len();
-    let n = v.n_dofs();
+    static_shares_of(v.magnets.len(), mats)
+}
+
+/// [`static_shares`] of a multibody model whose first `nm` DOFs are its magnets (a train).
+pub fn static_shares_of(nm: usize, mats: &VehicleMatrices) -> Result<Vec<f64>, ModelError> {
+    let n = mats.k.nrows();
     let nr = n - nm;
     let krr = mats.k.view((nm, nm), (nr, nr)).into_owned();
     let gr = nalgebra::DVector::from_iterator(nr, mats.gravity[nm..].iter().copied());

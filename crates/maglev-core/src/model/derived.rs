@@ -75,10 +75,16 @@ impl Derived {
                     magnets: 0.0,
                 }
             }
-            Vehicle::Maglev(v, lev) => {
+            Vehicle::Maglev(..) | Vehicle::Train(_) => {
+                let t = sc.vehicle.train().expect("a maglev");
                 static_loads = model.operating_points.iter().map(|op| op.static_force).collect();
-                if let Ok(mats) = v.matrices() {
-                    let ops = &model.operating_points;
+                // Each car alone on rigid ground (the couplers join the bodies' slow motions;
+                // the levitation verdict is each car's): the least stable car's modes.
+                for (c, car) in t.cars.iter().enumerate() {
+                    let (v, lev) = (&car.vehicle, &car.levitation);
+                    let Ok(mats) = v.matrices() else { continue };
+                    let j0 = t.first_magnet(c);
+                    let ops = &model.operating_points[j0..j0 + v.magnets.len()];
                     let electrical =
                         (0..v.magnets.len()).any(|j| !v.levitation_of(j, lev).is_pd_current_source());
                     // Coils and controllers with states: the verdict of the full linear model
@@ -89,14 +95,20 @@ impl Derived {
                     } else {
                         vehicle_modes(v, &mats, ops)
                     };
-                    vehicle_hz = vm.modes.iter().map(|m| m.frequency_hz).collect();
-                    vehicle_modes_ = Some(vm);
+                    vehicle_hz.extend(vm.modes.iter().map(|m| m.frequency_hz));
+                    let worse = vehicle_modes_
+                        .as_ref()
+                        .is_none_or(|w: &VehicleModes| vm.max_real_part > w.max_real_part);
+                    if worse {
+                        vehicle_modes_ = Some(vm);
+                    }
                 }
+                let cars = t.cars.iter().map(|c| &c.vehicle);
                 Masses {
-                    total: v.total_mass(),
-                    sprung: v.body.mass,
-                    bogies: v.bogies.iter().map(|b| b.mass).sum(),
-                    magnets: v.magnets.iter().map(|m| m.mass).sum(),
+                    total: t.total_mass(),
+                    sprung: cars.clone().map(|v| v.body.mass).sum(),
+                    bogies: cars.clone().flat_map(|v| &v.bogies).map(|b| b.mass).sum(),
+                    magnets: cars.flat_map(|v| &v.magnets).map(|m| m.mass).sum(),
                 }
             }
         };

@@ -253,6 +253,7 @@ fn moving_rows(s: &Scenario, beams: &[std::ops::Range<usize>], rows: f64) -> Vec
         Vehicle::MovingForce(f) => f.iter().map(|p| p.force.abs()).sum(),
         Vehicle::SprungMass(m) => m.mass * G,
         Vehicle::Maglev(v, _) => v.total_mass() * G,
+        Vehicle::Train(t) => t.total_mass() * G,
     };
     let (duration, oi) = (s.run.duration, s.run.output_interval);
     let ei = g.section.bending_stiffness();

@@ -63,8 +63,10 @@ pub struct Model {
     /// The channels recorded, in column order, and as runs of one quantity.
     channels: Vec<Channel>,
     groups: Vec<(Quantity, usize, usize, usize)>,
-    /// DOF of the body's heave (or of the sprung mass) within the vehicle block.
-    body_dof: usize,
+    /// DOF of each car body's heave (or of the sprung mass) within the vehicle block.
+    body_dofs: Vec<usize>,
+    /// DOF of each bogie's heave (over all cars) within the vehicle block.
+    bogie_dofs: Vec<usize>,
     /// Output rows written so far (spans left behind are checked for rest every 16th).
     rows_written: u64,
     /// Figures derived from the model, computed once on demand.
@@ -115,7 +117,7 @@ impl Model {
                 offset: 0.0,
                 force: s.mass * G,
             }],
-            Vehicle::Maglev(..) => self
+            Vehicle::Maglev(..) | Vehicle::Train(_) => self
                 .interaction
                 .magnets()
                 .iter()

@@ -138,6 +138,8 @@ pub struct Channel {
     pub unit: &'static str,
     /// Meaning, e.g. `air gap of magnet 3`.
     pub meaning: String,
+    /// The car (from 0) of a train's channel, named `car_<car+1>_...`; `None` otherwise.
+    pub car: Option<usize>,
 }
 
 impl Channel {
@@ -149,6 +151,19 @@ impl Channel {
             name: quantity.name(index),
             unit: quantity.unit(),
             meaning: quantity.meaning(index),
+            car: None,
+        }
+    }
+    /// Item `index` (from 0, over the whole train) of `quantity`, item `local` of car `car`
+    /// (from 0): named `car_<car+1>_<name of local>`, e.g. `car_2_gap_3`.
+    pub fn of_car(quantity: Quantity, index: usize, car: usize, local: usize) -> Self {
+        Self {
+            quantity,
+            index,
+            name: format!("car_{}_{}", car + 1, quantity.name(local)),
+            unit: quantity.unit(),
+            meaning: format!("car {}: {}", car + 1, quantity.meaning(local)),
+            car: Some(car),
         }
     }
 }
@@ -210,6 +225,35 @@ pub fn catalog(scenario: &Scenario, spans: usize, surface: bool) -> Vec<Channel>
                 c.push(Channel::new(BogieRoll, b));
             }
         }
+        Vehicle::Train(t) => {
+            // Car by car, each with the channels of a car alone, prefixed `car_<c>_`.
+            let voltage = (0..t.n_magnets()).any(|j| t.levitation_of(j).coil.model == CoilModel::Voltage);
+            let mut bogie0 = 0;
+            for (k, car) in t.cars.iter().enumerate() {
+                let (j0, n) = (t.first_magnet(k), car.vehicle.magnets.len());
+                let mut of = |q: Quantity, first: usize, n: usize| {
+                    c.extend((0..n).map(|i| Channel::of_car(q, first + i, k, i)));
+                };
+                of(Gap, j0, n);
+                of(Current, j0, n);
+                if voltage {
+                    of(Voltage, j0, n);
+                }
+                of(Force, j0, n);
+                if surface {
+                    of(Surface, j0, n);
+                }
+                for q in [BodyAccel, BodyHeave, BodyPitch, BodyRoll] {
+                    c.push(Channel::of_car(q, k, k, 0));
+                }
+                for b in 0..car.vehicle.bogies.len() {
+                    for q in [BogieHeave, BogiePitch, BogieRoll] {
+                        c.push(Channel::of_car(q, bogie0 + b, k, b));
+                    }
+                }
+                bogie0 += car.vehicle.bogies.len();
+            }
+        }
     }
     c
 }
@@ -252,11 +296,21 @@ impl Model {
                         };
                     }
                 }
-                Gap => out.copy_from_slice(&sys.r()[..len]),
+                Gap => out.copy_from_slice(&sys.r()[index..index + len]),
                 Current => match sys.laws() {
-                    Laws::Magnets(bank) => bank.currents(&sys.r()[..len], sys.rdot(), out),
+                    Laws::Magnets(bank) => {
+                        if index == 0 {
+                            bank.currents(&sys.r()[..len], sys.rdot(), out)
+                        } else {
+                            // A later car's magnets: the bank's currents of every magnet, then its own.
+                            let n = bank.len();
+                            let mut all = vec![0.0; n];
+                            bank.currents(&sys.r()[..n], sys.rdot(), &mut all);
+                            out.copy_from_slice(&all[index..index + len]);
+                        }
+                    }
                     Laws::Coils(bank) => {
-                        for (o, s) in out.iter_mut().zip(bank.states()) {
+                        for (o, s) in out.iter_mut().zip(&bank.states()[index..]) {
                             *o = s.current;
                         }
                     }
@@ -264,12 +318,12 @@ impl Model {
                 },
                 Voltage => {
                     if let Laws::Coils(bank) = sys.laws() {
-                        for (o, s) in out.iter_mut().zip(bank.states()) {
+                        for (o, s) in out.iter_mut().zip(&bank.states()[index..]) {
                             *o = s.voltage;
                         }
                     }
                 }
-                Force => out.copy_from_slice(&sys.lambda()[..len]),
+                Force => out.copy_from_slice(&sys.lambda()[index..index + len]),
                 Surface => {
                     let x = m.position(t);
                     let ia = &self.interaction;
@@ -281,24 +335,16 @@ impl Model {
                         }
                     }
                 }
-                BodyAccel => out[0] = st.a[vo + self.body_dof],
+                BodyAccel => out[0] = st.a[vo + self.body_dofs[index]],
                 BodyDisplacement => out[0] = st.x[vo],
                 ContactForce => out[0] = -sys.lambda().first().copied().unwrap_or(0.0),
-                BodyHeave => out[0] = st.x[vo + self.body_dof],
-                BodyPitch => out[0] = st.x[vo + self.body_dof + 1],
-                BodyRoll => out[0] = st.x[vo + self.body_dof + 2],
-                BogieHeave => out[0] = st.x[vo + self.bogie_dof(index)],
-                BogiePitch => out[0] = st.x[vo + self.bogie_dof(index) + 1],
-                BogieRoll => out[0] = st.x[vo + self.bogie_dof(index) + 2],
+                BodyHeave => out[0] = st.x[vo + self.body_dofs[index]],
+                BodyPitch => out[0] = st.x[vo + self.body_dofs[index] + 1],
+                BodyRoll => out[0] = st.x[vo + self.body_dofs[index] + 2],
+                BogieHeave => out[0] = st.x[vo + self.bogie_dofs[index]],
+                BogiePitch => out[0] = st.x[vo + self.bogie_dofs[index] + 1],
+                BogieRoll => out[0] = st.x[vo + self.bogie_dofs[index] + 2],
             }
-        }
-    }
-
-    /// DOF of bogie `b`'s heave within the vehicle block.
-    fn bogie_dof(&self, b: usize) -> usize {
-        match &self.scenario.vehicle {
-            Vehicle::Maglev(v, _) => v.bogie_dof(b),
-            _ => 0,
         }
     }
 

@@ -68,7 +68,7 @@ fn magnet_where(model: &Model, j: usize, t: f64) -> String {
 /// The failure of a time step that could not be taken, at `t` (s).
 pub(crate) fn step_failure(model: &Model, e: &StepError, t: f64) -> Failure {
     let position = model.scenario.motion.position(t);
-    let Vehicle::Maglev(..) = &model.scenario.vehicle else {
+    if !model.scenario.vehicle.is_maglev() {
         let quantity = match e {
             StepError::NotConverged { .. } => "convergence",
             _ => "state",
@@ -81,7 +81,7 @@ pub(crate) fn step_failure(model: &Model, e: &StepError, t: f64) -> Failure {
             value: f64::NAN,
             reason: e.to_string(),
         };
-    };
+    }
     // The magnet: the one Newton could not settle, else the first with a non-finite gap
     // or force, else the one farthest from the nominal gap.
     let sys = model.system();
@@ -150,8 +150,15 @@ pub(crate) fn step_failure(model: &Model, e: &StepError, t: f64) -> Failure {
 }
 
 pub(crate) fn check_failure(model: &Model) -> Option<Failure> {
-    let Vehicle::Maglev(_, lev) = &model.scenario.vehicle else {
-        return None;
+    // Each magnet's limits (its car's levitation) and the tightest of them for the quick test.
+    let (limit_of, tightest): (Box<dyn Fn(usize) -> (f64, f64) + '_>, (f64, f64)) = match &model.scenario.vehicle {
+        Vehicle::Maglev(_, lev) => (Box::new(|_| (lev.max_gap, lev.max_current)), (lev.max_gap, lev.max_current)),
+        Vehicle::Train(tr) => {
+            let lim = |c: &crate::vehicle::Car| (c.levitation.max_gap, c.levitation.max_current);
+            let tight = tr.cars.iter().map(lim).fold((f64::INFINITY, f64::INFINITY), |a, b| (a.0.min(b.0), a.1.min(b.1)));
+            (Box::new(move |j| lim(&tr.cars[tr.magnet_car(j).0])), tight)
+        }
+        _ => return None,
     };
     let t = model.system().time();
     let fail = |j: usize, quantity, value, what: String| {
@@ -166,13 +173,14 @@ pub(crate) fn check_failure(model: &Model) -> Option<Failure> {
     };
     let sys = model.system();
     match sys.laws() {
-        Laws::Magnets(b) if b.all_within_limits(sys.r(), sys.rdot(), lev.max_gap, lev.max_current) => {
+        Laws::Magnets(b) if b.all_within_limits(sys.r(), sys.rdot(), tightest.0, tightest.1) => {
             return None
         }
         Laws::Springs(_) => return None,
         _ => {}
     }
     for j in 0..magnets(model).0 {
+        let (max_gap, max_current) = limit_of(j);
         let (gap, rate) = (sys.r()[j], sys.rdot()[j]);
         if !(gap.is_finite() && rate.is_finite()) {
             return fail(
@@ -193,7 +201,7 @@ pub(crate) fn check_failure(model: &Model) -> Option<Failure> {
                 ),
             );
         }
-        if gap > lev.max_gap {
+        if gap > max_gap {
             return fail(
                 j,
                 "gap",
@@ -201,19 +209,18 @@ pub(crate) fn check_failure(model: &Model) -> Option<Failure> {
                 format!(
                     "lost levitation (gap = {:.4} mm exceeds levitation.max_gap = {:.4} mm)",
                     gap * 1e3,
-                    lev.max_gap * 1e3
+                    max_gap * 1e3
                 ),
             );
         }
         let i = current(sys.laws(), j, gap, rate);
-        if i.is_nan() || i > lev.max_current {
+        if i.is_nan() || i > max_current {
             return fail(
                 j,
                 "current",
                 i,
                 format!(
-                    "current {i:.3} A exceeds levitation.max_current = {} A",
-                    lev.max_current
+                    "current {i:.3} A exceeds levitation.max_current = {max_current} A",
                 ),
             );
         }

@@ -21,7 +21,7 @@ pub mod summary;
 pub use failure::Failure;
 pub use oscillation::{gap_oscillation, Oscillation};
 pub use recorder::{Record, Recorder};
-pub use summary::{place, static_midspan_deflections, Peak, SpanSummary, Summary};
+pub use summary::{place, static_midspan_deflections, CarSummary, Peak, SpanSummary, Summary};
 
 use crate::guideway::Guideway;
 use crate::interaction::{Interaction, Laws};

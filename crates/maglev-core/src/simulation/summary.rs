@@ -41,6 +41,19 @@ pub struct SpanSummary {
     pub crossed: bool,
 }
 
+/// The peaks of one car of a train.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CarSummary {
+    /// Largest |vertical body acceleration| (m/s^2).
+    pub max_abs_body_accel: f64,
+    /// Where it happened.
+    pub max_abs_body_accel_at: Peak,
+    /// Smallest and largest air gap over the car's magnets (m).
+    pub gap_range: (f64, f64),
+    /// Where the smallest gap happened (magnet numbered within the car, from 1).
+    pub min_gap_at: Peak,
+}
+
 /// Scalar results of a run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Summary {
@@ -58,6 +71,9 @@ pub struct Summary {
     pub min_gap_at: Option<Peak>,
     /// Where the largest gap happened.
     pub max_gap_at: Option<Peak>,
+    /// Per car of a train (front car first; empty for a vehicle alone): its own peaks. The
+    /// fields above are the worst car's.
+    pub cars: Vec<CarSummary>,
     /// Number of time steps taken.
     pub steps: u64,
     /// Settings that make the results suspect ([`diagnostics::warnings`]).
@@ -71,9 +87,13 @@ pub(crate) struct Extremes {
     spans: Vec<usize>,
     hi: Vec<f64>,
     lo: Vec<f64>,
-    /// Column of the body acceleration and its largest magnitude.
+    /// Column of the (first) body acceleration and its largest magnitude.
     accel: Option<usize>,
     max_abs_accel: f64,
+    /// Per car of a train: body-acceleration column, largest magnitude and its `(time,
+    /// position)`; gap columns (first, count), range, and `(time, position, magnet in car)`
+    /// of the smallest.
+    cars: Vec<CarExtremes>,
     /// Columns of the gaps and their range.
     gaps: Vec<usize>,
     gap_range: (f64, f64),
@@ -88,8 +108,34 @@ pub(crate) struct Extremes {
     last_position: f64,
 }
 
+/// Extremes of one car of a train.
+#[derive(Debug, Clone)]
+struct CarExtremes {
+    accel: usize,
+    max_abs_accel: f64,
+    accel_at: (f64, f64),
+    gaps: std::ops::Range<usize>,
+    gap_range: (f64, f64),
+    min_gap_at: (f64, f64, usize),
+}
+
 impl Extremes {
     pub fn new(channels: &[Channel]) -> Self {
+        let train_cars = channels.iter().filter_map(|c| c.car).max().map_or(0, |c| c + 1);
+        let cars = (0..train_cars)
+            .map(|k| {
+                let of = |q: Quantity| (0..channels.len()).filter(move |&i| channels[i].quantity == q && channels[i].car == Some(k));
+                let gaps: Vec<usize> = of(Quantity::Gap).collect();
+                CarExtremes {
+                    accel: of(Quantity::BodyAccel).next().expect("every car has a body"),
+                    max_abs_accel: 0.0,
+                    accel_at: (f64::NAN, f64::NAN),
+                    gaps: gaps.first().copied().unwrap_or(0)..gaps.last().map_or(0, |g| g + 1),
+                    gap_range: (f64::INFINITY, f64::NEG_INFINITY),
+                    min_gap_at: (f64::NAN, f64::NAN, 0),
+                }
+            })
+            .collect();
         let cols = |q: Quantity| -> Vec<usize> {
             (0..channels.len())
                 .filter(|&i| channels[i].quantity == q)
@@ -102,6 +148,7 @@ impl Extremes {
             spans,
             accel: cols(Quantity::BodyAccel).first().copied(),
             max_abs_accel: 0.0,
+            cars,
             gaps: cols(Quantity::Gap),
             gap_range: (f64::INFINITY, f64::NEG_INFINITY),
             time: cols(Quantity::Time).first().copied().unwrap_or(0),
@@ -126,6 +173,27 @@ impl Extremes {
                 self.accel_at = at;
             }
             self.max_abs_accel = self.max_abs_accel.max(row[c].abs());
+        }
+        for car in &mut self.cars {
+            let a = row[car.accel].abs();
+            if a > car.max_abs_accel || car.accel_at.0.is_nan() {
+                car.accel_at = at;
+            }
+            car.max_abs_accel = car.max_abs_accel.max(a);
+            for (j, &g) in row[car.gaps.clone()].iter().enumerate() {
+                if g < car.gap_range.0 {
+                    car.min_gap_at = (at.0, at.1, j);
+                }
+                car.gap_range = (car.gap_range.0.min(g), car.gap_range.1.max(g));
+            }
+        }
+        if let Some(worst) = self.cars.iter().map(|c| c.max_abs_accel).reduce(f64::max) {
+            // The train's peak is the worst car's (its own place and time).
+            if worst > self.max_abs_accel {
+                let car = self.cars.iter().find(|c| c.max_abs_accel == worst).expect("the worst");
+                self.max_abs_accel = worst;
+                self.accel_at = car.accel_at;
+            }
         }
         for (j, &c) in self.gaps.iter().enumerate() {
             let r = &mut self.gap_range;
@@ -179,6 +247,16 @@ impl Extremes {
             max_abs_body_accel_at: self.accel.map(|_| peak(self.max_abs_accel, self.accel_at, None)),
             min_gap_at: has_gaps.then(|| peak(self.gap_range.0, (mg.0, mg.1), Some(mg.2 + 1))),
             max_gap_at: has_gaps.then(|| peak(self.gap_range.1, (xg.0, xg.1), Some(xg.2 + 1))),
+            cars: self
+                .cars
+                .iter()
+                .map(|c| CarSummary {
+                    max_abs_body_accel: c.max_abs_accel,
+                    max_abs_body_accel_at: peak(c.max_abs_accel, c.accel_at, None),
+                    gap_range: c.gap_range,
+                    min_gap_at: peak(c.gap_range.0, (c.min_gap_at.0, c.min_gap_at.1), Some(c.min_gap_at.2 + 1)),
+                })
+                .collect(),
             steps: sys.steps(),
             warnings: diagnostics::warnings(model),
         }

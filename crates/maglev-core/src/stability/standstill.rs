@@ -23,6 +23,9 @@ pub enum StandstillError {
     /// Only a maglev vehicle levitates.
     #[error("the vehicle is not a maglev (vehicle.kind = \"maglev\"): nothing levitates")]
     NotMaglev,
+    /// The analysis takes one car.
+    #[error("the vehicle is a train: the standstill analysis takes one car; analyse each car alone (its vehicle as the scenario's [vehicle] and [levitation])")]
+    Train,
     /// The reference point is not on the guideway.
     #[error("position {position} m is off the guideway (0 to {length} m)")]
     OffGuideway {
@@ -78,8 +81,10 @@ pub struct Standstill {
 impl Standstill {
     /// The model of `scenario` (a maglev).
     pub fn new(scenario: Scenario) -> Result<Self, StandstillError> {
-        if !matches!(scenario.vehicle, Vehicle::Maglev(..)) {
-            return Err(StandstillError::NotMaglev);
+        match scenario.vehicle {
+            Vehicle::Maglev(..) => {}
+            Vehicle::Train(_) => return Err(StandstillError::Train),
+            _ => return Err(StandstillError::NotMaglev),
         }
         Ok(Self {
             model: Model::new(scenario)?,

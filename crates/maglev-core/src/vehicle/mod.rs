@@ -9,6 +9,9 @@
 //! moves up by `z + x theta + y phi` (x, y relative to the body's centre).
 
 pub mod modes;
+pub mod train;
+
+pub use train::{Car, Coupler, Train};
 
 use crate::problem::{Checker, Problem};
 use nalgebra::DMatrix;
@@ -337,6 +340,7 @@ impl Vehicle {
                     }
                 }
             }
+            Vehicle::Train(t) => t.validate(c),
         }
     }
 }
@@ -350,4 +354,30 @@ pub enum Vehicle {
     SprungMass(SprungMass),
     /// EMS maglev vehicle with its levitation.
     Maglev(Box<MaglevVehicle>, crate::levitation::Levitation),
+    /// Maglev cars joined by couplers ([`Train`]).
+    Train(Box<Train>),
+}
+
+impl Vehicle {
+    /// The maglev vehicle as a train: a train of one car for [`Vehicle::Maglev`] (its DOFs,
+    /// matrices and magnets exactly the vehicle's), the train itself for [`Vehicle::Train`];
+    /// `None` for the vehicles without magnets.
+    pub fn train(&self) -> Option<std::borrow::Cow<'_, Train>> {
+        match self {
+            Vehicle::Maglev(v, lev) => Some(std::borrow::Cow::Owned(Train::single((**v).clone(), *lev))),
+            Vehicle::Train(t) => Some(std::borrow::Cow::Borrowed(t)),
+            _ => None,
+        }
+    }
+    /// Whether the vehicle is a maglev (one car or a train).
+    pub fn is_maglev(&self) -> bool {
+        matches!(self, Vehicle::Maglev(..) | Vehicle::Train(_))
+    }
+    /// Number of cars (1 for every vehicle but a train).
+    pub fn n_cars(&self) -> usize {
+        match self {
+            Vehicle::Train(t) => t.cars.len(),
+            _ => 1,
+        }
+    }
 }

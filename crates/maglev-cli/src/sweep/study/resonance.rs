@@ -72,6 +72,7 @@ impl Basis {
             Vehicle::MovingForce(f) => f.iter().map(|p| p.offset).collect(),
             Vehicle::SprungMass(_) => vec![0.0],
             Vehicle::Maglev(v, _) => (0..v.magnets.len()).map(|j| v.magnet_offset(j)).collect(),
+            Vehicle::Train(t) => (0..t.n_magnets()).map(|j| t.magnet_offset(j)).collect(),
         };
         let positions = distinct(offsets);
         Some(Self {
