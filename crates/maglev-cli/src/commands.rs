@@ -182,7 +182,7 @@ pub fn run(
         failure,
     };
     let ride = RunRide::of(&loaded.ride, &kept.ride);
-    if let RunRide::Error(why) = &ride {
+    if let RunRide::Error(why) = ride.worst() {
         eprintln!("warning: ride quality not assessed: {why}");
     }
     let summary = with_standstill(&loaded, summary_with_ride(&loaded, &res, &ops, &ride));
@@ -406,6 +406,35 @@ pub(crate) fn summary_with_ride(
         };
     }
     v["ride"] = ride.json(&l.ride);
+    if !s.cars.is_empty() {
+        // A train: every car's peaks and ride, and which is worst.
+        let rides = ride.cars();
+        v["cars"] = s
+            .cars
+            .iter()
+            .enumerate()
+            .map(|(c, car)| {
+                json!({
+                    "car": c + 1,
+                    "max_abs_body_accel": num(car.max_abs_body_accel),
+                    "accel_ok": car.max_abs_body_accel <= paper::ACCEL_LIMIT,
+                    "max_abs_body_accel_at": peak_json(&car.max_abs_body_accel_at),
+                    "min_gap": num(car.gap_range.0),
+                    "max_gap": num(car.gap_range.1),
+                    "min_gap_at": peak_json(&car.min_gap_at),
+                    "ride": rides.get(c).map(|r| r.json(&l.ride)),
+                })
+            })
+            .collect();
+        let worst = (0..s.cars.len()).fold(0, |w, c| {
+            if s.cars[c].max_abs_body_accel > s.cars[w].max_abs_body_accel {
+                c
+            } else {
+                w
+            }
+        });
+        v["worst_car"] = json!(worst + 1);
+    }
     v
 }
 
@@ -477,6 +506,17 @@ fn print_summary(l: &Loaded, res: &RunOutput, wall: f64, dir: &std::path::Path, 
         if let Some(p) = &s.max_abs_body_accel_at {
             println!("  at {}", peak_words(p));
         }
+    }
+    for (c, car) in s.cars.iter().enumerate() {
+        println!(
+            "  car {}: peak {:.4} m/s2 = {:.4} g at {}; air gap {:.3} .. {:.3} mm",
+            c + 1,
+            car.max_abs_body_accel,
+            car.max_abs_body_accel / maglev_core::vehicle::G,
+            peak_words(&car.max_abs_body_accel_at),
+            car.gap_range.0 * 1e3,
+            car.gap_range.1 * 1e3
+        );
     }
     println!("span  mid-span deflection max / min (mm)   static (mm)   DAF");
     for (k, sp) in shown.iter().map(|&k| (k, &s.spans[k])) {

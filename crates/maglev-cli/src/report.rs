@@ -52,14 +52,34 @@ pub fn write_run_extras(
             .zip(&a.psd_g2.density))
         .flat_map(|((f, g), g2)| [*f, *g, *g2])
         .collect();
-        let names = ["frequency_hz", "psd_m2_s4_per_hz", "psd_g2_per_hz"];
+        let mut names: Vec<String> = ["frequency_hz", "psd_m2_s4_per_hz", "psd_g2_per_hz"]
+            .map(String::from)
+            .into();
+        // A train: the worst car's PSD, then every car's in g^2/Hz (one frequency grid).
+        let cars: Vec<&[f64]> = ride
+            .cars()
+            .iter()
+            .filter_map(|r| r.assessment())
+            .map(|c| c.psd_g2.density.as_slice())
+            .filter(|d| d.len() == a.psd.frequency_hz.len())
+            .collect();
+        let data = if !cars.is_empty() && cars.len() == ride.cars().len() {
+            names.extend((1..=cars.len()).map(|c| format!("car_{c}_psd_g2_per_hz")));
+            let width = 3 + cars.len();
+            let mut d = Vec::with_capacity(width * a.psd.frequency_hz.len());
+            for (i, row) in data.chunks_exact(3).enumerate() {
+                d.extend_from_slice(row);
+                d.extend(cars.iter().map(|c| c[i]));
+            }
+            d
+        } else {
+            data
+        };
+        let names: Vec<&str> = names.iter().map(String::as_str).collect();
         crate::output::write_table(&staging.path("psd.csv"), &names, &data)?;
         files.push("psd.csv".to_string());
     }
-    let why_no_ride = match ride {
-        RunRide::Assessed(_) => String::new(),
-        RunRide::NotApplicable(why) | RunRide::Error(why) => why.clone(),
-    };
+    let why_no_ride = ride.why_not();
     let plots = plots::run_plots(
         &res.record,
         ride.assessment(),
@@ -254,15 +274,54 @@ pub fn render(r: &Report) -> String {
     h
 }
 
+/// A train's cars side by side: peak, ISO 2631-1 weighted rms and comfort, Sperling; the
+/// verdicts below are the worst car's.
+fn train_ride_table(h: &mut String, worst: usize, cars: &[RunRide]) {
+    h.push_str("<table>\n<tr><th>car</th><th>peak |a| (m/s<sup>2</sup>)</th><th>peak (g)</th><th>at t (s)</th><th>ISO 2631-1 a<sub>w</sub> (m/s<sup>2</sup>)</th><th>ISO comfort</th><th>Sperling W<sub>z</sub></th><th>PSD criteria</th></tr>\n");
+    for (c, r) in cars.iter().enumerate() {
+        let mark = if c == worst { " (worst)" } else { "" };
+        match r.assessment() {
+            Some(a) => {
+                let _ = writeln!(
+                    h,
+                    "<tr><td>{}{mark}</td><td class=\"num\">{:.4}</td><td class=\"num\">{:.4}</td><td class=\"num\">{:.3}</td><td class=\"num\">{:.4}</td><td>{}</td><td class=\"num\">{:.3}</td><td>{}</td></tr>",
+                    c + 1,
+                    a.max_abs_accel,
+                    a.max_abs_accel_g,
+                    a.max_abs_accel_time_s,
+                    a.iso_weighted_rms,
+                    esc(a.iso_comfort),
+                    a.sperling,
+                    if a.criteria.is_empty() { "none supplied".to_string() } else if a.criteria.iter().all(|c| c.pass) { "pass".to_string() } else { "FAIL".to_string() }
+                );
+            }
+            None => {
+                let _ = writeln!(
+                    h,
+                    "<tr><td>{}{mark}</td><td colspan=\"7\">not assessed: {}</td></tr>",
+                    c + 1,
+                    esc(&r.why_not())
+                );
+            }
+        }
+    }
+    h.push_str(
+        "</table>\n<p>The verdicts below are those of the worst car (the largest peak acceleration).</p>\n",
+    );
+}
+
 fn verdicts(h: &mut String, ride: &RunRide, criteria: &[Criterion]) {
     h.push_str("<h2>Ride quality verdicts</h2>\n");
-    let a: &RideAssessment = match ride {
-        RunRide::Assessed(a) => a,
-        RunRide::NotApplicable(why) | RunRide::Error(why) => {
+    if let RunRide::Train { worst, cars } = ride {
+        train_ride_table(h, *worst, cars);
+    }
+    let a: &RideAssessment = match ride.assessment() {
+        Some(a) => a,
+        None => {
             let _ = writeln!(
                 h,
                 "<p class=\"missing\">Ride quality was not assessed: {}.</p>",
-                esc(why)
+                esc(&ride.why_not())
             );
             return;
         }

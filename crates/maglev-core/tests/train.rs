@@ -13,8 +13,8 @@ use common::*;
 use maglev_core::guideway::{Guideway, Support};
 use maglev_core::levitation::ForceLaw;
 use maglev_core::model::Model;
-use maglev_core::simulation::{RunOutput, Simulation};
 use maglev_core::scenario::{RunSettings, Scenario};
+use maglev_core::simulation::{RunOutput, Simulation};
 use maglev_core::vehicle::{Car, Coupler, PointForce, Train, Vehicle, G};
 
 /// Car spacing (m): 1.4 m between the magnets of adjacent ODU cars.
@@ -52,7 +52,14 @@ fn odu_train(n: usize, heavy: Option<usize>, extra: f64) -> Train {
 
 fn train_run(train: Train, start: f64, speed: f64, duration: f64, max_mode_frequency: f64) -> RunOutput {
     run(
-        guideway(vec![ODU_L; 3], Support::Continuous, odu_section(), 12, max_mode_frequency, 0.02),
+        guideway(
+            vec![ODU_L; 3],
+            Support::Continuous,
+            odu_section(),
+            12,
+            max_mode_frequency,
+            0.02,
+        ),
         Vehicle::Train(Box::new(train)),
         constant_speed(start, speed),
         duration,
@@ -71,7 +78,12 @@ fn coupler_stretch(out: &RunOutput, t: &Train) -> Vec<Vec<f64>> {
         .zip(free)
         .map(|(cp, (d0, _))| {
             let col = |c: usize, q: &str| column(out, &format!("car_{}_body_{q}", c + 1));
-            let (zf, pf, zr, pr) = (col(cp.front, "heave"), col(cp.front, "pitch"), col(cp.rear, "heave"), col(cp.rear, "pitch"));
+            let (zf, pf, zr, pr) = (
+                col(cp.front, "heave"),
+                col(cp.front, "pitch"),
+                col(cp.rear, "heave"),
+                col(cp.rear, "pitch"),
+            );
             (0..zf.len())
                 .map(|i| zf[i] + cp.front_x * pf[i] - zr[i] - cp.rear_x * pr[i] - d0)
                 .collect()
@@ -115,11 +127,20 @@ fn parked_couplers_carry_no_load_whatever_the_cars_weigh() {
     let out = train_run(t.clone(), -1000.0, 0.0, 0.5, 100.0);
     for (c, car) in t.cars.iter().enumerate() {
         let w = car.vehicle.total_mass() * G;
-        let sum: f64 = (1..=12).map(|j| column(&out, &format!("car_{}_force_{j}", c + 1))[0]).sum();
-        println!("car {}: magnet forces {sum:.4} N, weight {w:.4} N (rel {:.2e})", c + 1, sum / w - 1.0);
+        let sum: f64 = (1..=12)
+            .map(|j| column(&out, &format!("car_{}_force_{j}", c + 1))[0])
+            .sum();
+        println!(
+            "car {}: magnet forces {sum:.4} N, weight {w:.4} N (rel {:.2e})",
+            c + 1,
+            sum / w - 1.0
+        );
         assert!((sum - w).abs() <= 1e-9 * w);
     }
-    let stretch = coupler_stretch(&out, &t).iter().flatten().fold(0.0f64, |a, s| a.max(s.abs()));
+    let stretch = coupler_stretch(&out, &t)
+        .iter()
+        .flatten()
+        .fold(0.0f64, |a, s| a.max(s.abs()));
     let acc = (1..=3)
         .map(|c| max_abs(&column(&out, &format!("car_{c}_body_accel"))))
         .fold(0.0, f64::max);
@@ -138,7 +159,10 @@ fn a_coupler_transmits_the_front_cars_motion() {
             t.couplers.clear();
         }
         let out = train_run(t, -1000.0, 0.0, 1.0, 100.0);
-        (max_abs(&column(&out, "car_1_body_accel")), max_abs(&column(&out, "car_2_body_accel")))
+        (
+            max_abs(&column(&out, "car_1_body_accel")),
+            max_abs(&column(&out, "car_2_body_accel")),
+        )
     };
     let (free1, free2) = response(false);
     let (c1, c2) = response(true);
@@ -150,7 +174,16 @@ fn a_coupler_transmits_the_front_cars_motion() {
 /// A train of one car is the vehicle alone: the same numbers, bit for bit, in every channel.
 #[test]
 fn a_train_of_one_car_is_the_vehicle() {
-    let gw = || guideway(vec![ODU_L; 3], Support::Continuous, odu_section(), 12, 300.0, 0.02);
+    let gw = || {
+        guideway(
+            vec![ODU_L; 3],
+            Support::Continuous,
+            odu_section(),
+            12,
+            300.0,
+            0.02,
+        )
+    };
     let one = run(
         gw(),
         Vehicle::Maglev(Box::new(odu_vehicle()), odu_levitation(ForceLaw::Nonlinear)),
@@ -166,7 +199,14 @@ fn a_train_of_one_car_is_the_vehicle() {
     let mut rear = two.cars[0].clone();
     rear.offset = 500.0;
     two.cars.push(rear);
-    let train = run(gw(), Vehicle::Train(Box::new(two)), constant_speed(0.0, 20.0), 1.0, 1e-3, 2);
+    let train = run(
+        gw(),
+        Vehicle::Train(Box::new(two)),
+        constant_speed(0.0, 20.0),
+        1.0,
+        1e-3,
+        2,
+    );
     for ch in &one.record.channels {
         let name = &ch.name;
         let theirs = match name.as_str() {
@@ -186,7 +226,15 @@ fn parked_train_deflection_is_the_fe_static_solution() {
     let start = 45.0;
     // 1e7 Hz keeps every mode of the 36-element beam: the modal model is the FE model.
     let out = train_run(t.clone(), start, 0.0, 0.01, 1e7);
-    let g = Guideway::new(guideway(vec![ODU_L; 3], Support::Continuous, odu_section(), 12, 1e7, 0.02)).unwrap();
+    let g = Guideway::new(guideway(
+        vec![ODU_L; 3],
+        Support::Continuous,
+        odu_section(),
+        12,
+        1e7,
+        0.02,
+    ))
+    .unwrap();
     let loads: Vec<(f64, f64)> = (0..t.n_magnets())
         .map(|j| {
             let (c, l) = t.magnet_car(j);
@@ -198,7 +246,11 @@ fn parked_train_deflection_is_the_fe_static_solution() {
     for k in 0..3 {
         let fe = g.static_deflection_at(&sol, ODU_L * (k as f64 + 0.5));
         let model = column(&out, &format!("deflection_mid_{}", k + 1))[0];
-        println!("span {}: model {model:.9e} m, FE {fe:.9e} m, rel {:.2e}", k + 1, model / fe - 1.0);
+        println!(
+            "span {}: model {model:.9e} m, FE {fe:.9e} m, rel {:.2e}",
+            k + 1,
+            model / fe - 1.0
+        );
         assert!((model / fe - 1.0).abs() < 1e-6, "span {}", k + 1);
     }
 }
@@ -208,7 +260,12 @@ fn parked_train_deflection_is_the_fe_static_solution() {
 /// others off the span as d > L / 2... or on it: computed from the closed-form influence line).
 fn peak_daf(n: usize, d: f64, v: f64, l: f64) -> f64 {
     let p = 1.0e5;
-    let forces: Vec<PointForce> = (0..n).map(|i| PointForce { offset: -(i as f64) * d, force: p }).collect();
+    let forces: Vec<PointForce> = (0..n)
+        .map(|i| PointForce {
+            offset: -(i as f64) * d,
+            force: p,
+        })
+        .collect();
     let duration = (l + (n - 1) as f64 * d) / v + 0.05;
     let scenario = Scenario {
         name: "fryba".into(),
@@ -260,7 +317,11 @@ fn moving_force_train_resonances_follow_fryba() {
         let (y0, y1, y2) = (dafs[i - 1], dafs[i], dafs[i + 1]);
         let shift = 0.5 * (y0 - y2) / (y0 - 2.0 * y1 + y2);
         let r_peak = ratios[i] + 0.01 * shift;
-        println!("k = {k}: v_k = {vk:.3} m/s, peak DAF {y1:.3} at {:.3} m/s ({:+.2} %)", r_peak * vk, 100.0 * (r_peak - 1.0));
+        println!(
+            "k = {k}: v_k = {vk:.3} m/s, peak DAF {y1:.3} at {:.3} m/s ({:+.2} %)",
+            r_peak * vk,
+            100.0 * (r_peak - 1.0)
+        );
         assert!((r_peak - 1.0).abs() < 0.02, "k = {k}: peak at {r_peak} v_k");
         // A resonance, not a plateau: above the DAF 12 % away (the k = 3 peak is the weakest, 7 %).
         assert!(y1 > 1.05 * dafs[0].max(dafs[dafs.len() - 1]), "k = {k}: {dafs:?}");

@@ -113,7 +113,7 @@ pub struct RunFiles {
     csv: Option<(PathBuf, std::io::BufWriter<std::fs::File>)>,
     parquet: Option<ParquetRows>,
     line: String,
-    ride: Option<(usize, usize, Record)>,
+    ride: Option<(usize, Vec<usize>, Record)>,
     figures: Decimated,
     error: Option<anyhow::Error>,
 }
@@ -151,12 +151,20 @@ impl RunFiles {
             .map(|p| ParquetRows::create(p, channels, metadata, rows))
             .transpose()?;
         let find = |q: Quantity| channels.iter().position(|c| c.quantity == q && c.index == 0);
-        let ride = find(Quantity::Time).zip(find(Quantity::BodyAccel)).map(|(t, a)| {
+        // Every body's acceleration (a train has one per car).
+        let bodies: Vec<usize> = (0..channels.len())
+            .filter(|&c| channels[c].quantity == Quantity::BodyAccel)
+            .collect();
+        let ride = find(Quantity::Time).filter(|_| !bodies.is_empty()).map(|t| {
             let mut r = Record::default();
-            r.start(&[channels[t].clone(), channels[a].clone()]);
+            let kept: Vec<_> = std::iter::once(t)
+                .chain(bodies.iter().copied())
+                .map(|c| channels[c].clone())
+                .collect();
+            r.start(&kept);
             // Reserved when it can be (the resource guard has counted it).
-            let _ = r.data.try_reserve_exact(rows.saturating_mul(2));
-            (t, a, r)
+            let _ = r.data.try_reserve_exact(rows.saturating_mul(kept.len()));
+            (t, bodies, r)
         });
         Ok(Self {
             csv,
@@ -206,8 +214,9 @@ impl Recorder for RunFiles {
                 self.error = Some(e);
             }
         }
-        if let Some((t, a, r)) = &mut self.ride {
-            r.record(&[row[*t], row[*a]]);
+        if let Some((t, bodies, r)) = &mut self.ride {
+            r.data.push(row[*t]);
+            r.data.extend(bodies.iter().map(|&c| row[c]));
         }
         self.figures.push(row);
     }

@@ -217,23 +217,48 @@ pub fn run_plots(
         ),
     };
 
-    let accel = match rec.column_of(Quantity::BodyAccel, 0) {
-        None => Err("no car body in this vehicle (no body_accel channel)".to_string()),
-        Some(a) => {
+    // One line per car body (a train's cars each by name).
+    let bodies: Vec<(String, Vec<f64>)> = (0..)
+        .map_while(|c| {
+            let ch = rec
+                .channels
+                .iter()
+                .position(|ch| ch.quantity == Quantity::BodyAccel && ch.index == c)?;
+            let name = match rec.channels[ch].car {
+                Some(k) => format!("car {}", k + 1),
+                None => "body".to_string(),
+            };
+            Some((name, rec.column_of(Quantity::BodyAccel, c)?))
+        })
+        .collect();
+    let accel = match bodies.is_empty() {
+        true => Err("no car body in this vehicle (no body_accel channel)".to_string()),
+        false => {
             let limit = maglev_core::paper::ACCEL_LIMIT;
+            let mut series: Vec<Series> = bodies
+                .iter()
+                .enumerate()
+                .map(|(c, (name, a))| {
+                    let mut s = Series::data(name.clone(), xy(a, 1.0));
+                    if bodies.len() > 1 {
+                        s.color = Some(palette(c));
+                    }
+                    s
+                })
+                .collect();
+            series.extend([
+                Series::reference(
+                    format!("+-0.05 g = +-{limit:.4} m/s2"),
+                    vec![(t0, limit), (t1, limit)],
+                    Some(LIMIT_RED),
+                ),
+                Series::reference("", vec![(t0, -limit), (t1, -limit)], Some(LIMIT_RED)),
+            ]);
             Ok(Plot {
                 title: "Body vertical acceleration".into(),
                 x_label: time_axis.clone(),
                 y_label: format!("acceleration ({})", Quantity::BodyAccel.unit()),
-                series: vec![
-                    Series::data("body", xy(&a, 1.0)),
-                    Series::reference(
-                        format!("+-0.05 g = +-{limit:.4} m/s2"),
-                        vec![(t0, limit), (t1, limit)],
-                        Some(LIMIT_RED),
-                    ),
-                    Series::reference("", vec![(t0, -limit), (t1, -limit)], Some(LIMIT_RED)),
-                ],
+                series,
                 ..Plot::default()
             })
         }

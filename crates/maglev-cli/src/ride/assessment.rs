@@ -1,6 +1,6 @@
 //! The assessment of a signal and its text and JSON forms.
 
-use super::record::{run_signal, Signal};
+use super::record::{run_signal_of, Signal};
 use super::settings::{window_name, Criterion, RideOptions, RideSettings};
 use crate::output::num;
 use anyhow::{anyhow, Result};
@@ -27,12 +27,61 @@ pub enum RunRide {
     NotApplicable(String),
     /// The record could not be assessed (too short, bad option); the reason.
     Error(String),
+    /// A train: each car's assessment (front car first) and the index of the worst car (the
+    /// largest peak acceleration), whose assessment stands for the train's.
+    Train {
+        /// Index (from 0) of the worst car.
+        worst: usize,
+        /// Each car's assessment (never itself a `Train`).
+        cars: Vec<RunRide>,
+    },
 }
 
 impl RunRide {
-    /// Assess the `body_accel` channel of a run record with the scenario's ride settings.
+    /// Assess the `body_accel` channel of a run record with the scenario's ride settings; for
+    /// a train, the car with the largest peak acceleration (every car: [`RunRide::cars`]).
     pub fn of(ride: &RideSettings, rec: &Record) -> Self {
-        match run_signal(rec) {
+        let n = rec
+            .channels
+            .iter()
+            .filter(|c| c.quantity == maglev_core::model::Quantity::BodyAccel && c.car.is_some())
+            .count();
+        if n == 0 {
+            return Self::of_body(ride, rec, 0);
+        }
+        let cars: Vec<Self> = (0..n).map(|c| Self::of_body(ride, rec, c)).collect();
+        let peak = |r: &RunRide| r.assessment().map_or(f64::NEG_INFINITY, |a| a.max_abs_accel);
+        let worst = (0..n).fold(0, |w, c| if peak(&cars[c]) > peak(&cars[w]) { c } else { w });
+        RunRide::Train { worst, cars }
+    }
+
+    /// The assessment of the vehicle, or of a train's worst car: itself for a vehicle alone.
+    pub fn worst(&self) -> &RunRide {
+        match self {
+            RunRide::Train { worst, cars } => &cars[*worst],
+            other => other,
+        }
+    }
+
+    /// Each car's assessment, for a train (front car first); empty for a vehicle alone.
+    pub fn cars(&self) -> &[RunRide] {
+        match self {
+            RunRide::Train { cars, .. } => cars,
+            _ => &[],
+        }
+    }
+
+    /// Why there is no assessment (empty when there is one).
+    pub fn why_not(&self) -> String {
+        match self.worst() {
+            RunRide::NotApplicable(why) | RunRide::Error(why) => why.clone(),
+            _ => String::new(),
+        }
+    }
+
+    /// Assess body `body`'s acceleration (from 0).
+    fn of_body(ride: &RideSettings, rec: &Record, body: usize) -> Self {
+        match run_signal_of(rec, body) {
             None => RunRide::NotApplicable(
                 "the vehicle has no car body (moving forces), so there is no body acceleration to assess"
                     .into(),
@@ -51,9 +100,9 @@ impl RunRide {
         }
     }
 
-    /// The assessment, if made.
+    /// The assessment (of a train's worst car), if made.
     pub fn assessment(&self) -> Option<&RideAssessment> {
-        match self {
+        match self.worst() {
             RunRide::Assessed(a) => Some(a),
             _ => None,
         }
@@ -75,6 +124,15 @@ impl RunRide {
             }
             RunRide::NotApplicable(why) => json!({"status": "not applicable", "reason": why}),
             RunRide::Error(why) => json!({"status": "error", "reason": why}),
+            RunRide::Train { worst, cars } => {
+                // The worst car's, named; each car's is under `cars` in summary.json.
+                let mut v = cars[*worst].json(ride);
+                if v["status"] == "assessed" {
+                    v["channel"] = json!(format!("car_{}_body_accel", worst + 1));
+                }
+                v["car"] = json!(worst + 1);
+                v
+            }
         }
     }
 }

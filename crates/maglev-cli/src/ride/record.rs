@@ -271,7 +271,12 @@ fn csv_error(file: &str, e: csv::Error, line: u64) -> anyhow::Error {
 /// vehicle has no body (moving forces). A failed run may end with one extra row at the
 /// failure instant, off the output grid: it is left out.
 pub fn run_signal(rec: &Record) -> Option<std::result::Result<Signal, String>> {
-    let mut accel = rec.column_of(Quantity::BodyAccel, 0)?;
+    run_signal_of(rec, 0)
+}
+
+/// [`run_signal`] of body `body` (from 0): car `body + 1` of a train.
+pub fn run_signal_of(rec: &Record, body: usize) -> Option<std::result::Result<Signal, String>> {
+    let mut accel = rec.column_of(Quantity::BodyAccel, body)?;
     let time = rec.column_of(Quantity::Time, 0).unwrap_or_default();
     let mut n = accel.len().min(time.len());
     if n >= 3 {

@@ -308,7 +308,11 @@ impl Validator {
             let value = |t: Option<toml::Value>| t.filter(|v| v.as_table().is_some_and(|t| !t.is_empty()));
             (
                 value(raw.vehicle.as_ref().and_then(|v| toml::Value::try_from(v).ok())),
-                value(raw.levitation.as_ref().and_then(|l| toml::Value::try_from(l).ok())),
+                value(
+                    raw.levitation
+                        .as_ref()
+                        .and_then(|l| toml::Value::try_from(l).ok()),
+                ),
             )
         });
         let vehicle = match (raw.train, tables) {

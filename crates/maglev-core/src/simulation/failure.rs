@@ -151,15 +151,25 @@ pub(crate) fn step_failure(model: &Model, e: &StepError, t: f64) -> Failure {
 
 pub(crate) fn check_failure(model: &Model) -> Option<Failure> {
     // Each magnet's limits (its car's levitation) and the tightest of them for the quick test.
-    let (limit_of, tightest): (Box<dyn Fn(usize) -> (f64, f64) + '_>, (f64, f64)) = match &model.scenario.vehicle {
-        Vehicle::Maglev(_, lev) => (Box::new(|_| (lev.max_gap, lev.max_current)), (lev.max_gap, lev.max_current)),
-        Vehicle::Train(tr) => {
-            let lim = |c: &crate::vehicle::Car| (c.levitation.max_gap, c.levitation.max_current);
-            let tight = tr.cars.iter().map(lim).fold((f64::INFINITY, f64::INFINITY), |a, b| (a.0.min(b.0), a.1.min(b.1)));
-            (Box::new(move |j| lim(&tr.cars[tr.magnet_car(j).0])), tight)
-        }
-        _ => return None,
-    };
+    let (limit_of, tightest): (Box<dyn Fn(usize) -> (f64, f64) + '_>, (f64, f64)) =
+        match &model.scenario.vehicle {
+            Vehicle::Maglev(_, lev) => (
+                Box::new(|_| (lev.max_gap, lev.max_current)),
+                (lev.max_gap, lev.max_current),
+            ),
+            Vehicle::Train(tr) => {
+                let lim = |c: &crate::vehicle::Car| (c.levitation.max_gap, c.levitation.max_current);
+                let tight = tr
+                    .cars
+                    .iter()
+                    .map(lim)
+                    .fold((f64::INFINITY, f64::INFINITY), |a, b| {
+                        (a.0.min(b.0), a.1.min(b.1))
+                    });
+                (Box::new(move |j| lim(&tr.cars[tr.magnet_car(j).0])), tight)
+            }
+            _ => return None,
+        };
     let t = model.system().time();
     let fail = |j: usize, quantity, value, what: String| {
         Some(Failure {
@@ -173,9 +183,7 @@ pub(crate) fn check_failure(model: &Model) -> Option<Failure> {
     };
     let sys = model.system();
     match sys.laws() {
-        Laws::Magnets(b) if b.all_within_limits(sys.r(), sys.rdot(), tightest.0, tightest.1) => {
-            return None
-        }
+        Laws::Magnets(b) if b.all_within_limits(sys.r(), sys.rdot(), tightest.0, tightest.1) => return None,
         Laws::Springs(_) => return None,
         _ => {}
     }
@@ -219,9 +227,7 @@ pub(crate) fn check_failure(model: &Model) -> Option<Failure> {
                 j,
                 "current",
                 i,
-                format!(
-                    "current {i:.3} A exceeds levitation.max_current = {max_current} A",
-                ),
+                format!("current {i:.3} A exceeds levitation.max_current = {max_current} A",),
             );
         }
     }

@@ -124,7 +124,10 @@ impl Extremes {
         let train_cars = channels.iter().filter_map(|c| c.car).max().map_or(0, |c| c + 1);
         let cars = (0..train_cars)
             .map(|k| {
-                let of = |q: Quantity| (0..channels.len()).filter(move |&i| channels[i].quantity == q && channels[i].car == Some(k));
+                let of = |q: Quantity| {
+                    (0..channels.len())
+                        .filter(move |&i| channels[i].quantity == q && channels[i].car == Some(k))
+                };
                 let gaps: Vec<usize> = of(Quantity::Gap).collect();
                 CarExtremes {
                     accel: of(Quantity::BodyAccel).next().expect("every car has a body"),
@@ -190,7 +193,11 @@ impl Extremes {
         if let Some(worst) = self.cars.iter().map(|c| c.max_abs_accel).reduce(f64::max) {
             // The train's peak is the worst car's (its own place and time).
             if worst > self.max_abs_accel {
-                let car = self.cars.iter().find(|c| c.max_abs_accel == worst).expect("the worst");
+                let car = self
+                    .cars
+                    .iter()
+                    .find(|c| c.max_abs_accel == worst)
+                    .expect("the worst");
                 self.max_abs_accel = worst;
                 self.accel_at = car.accel_at;
             }
@@ -254,7 +261,11 @@ impl Extremes {
                     max_abs_body_accel: c.max_abs_accel,
                     max_abs_body_accel_at: peak(c.max_abs_accel, c.accel_at, None),
                     gap_range: c.gap_range,
-                    min_gap_at: peak(c.gap_range.0, (c.min_gap_at.0, c.min_gap_at.1), Some(c.min_gap_at.2 + 1)),
+                    min_gap_at: peak(
+                        c.gap_range.0,
+                        (c.min_gap_at.0, c.min_gap_at.1),
+                        Some(c.min_gap_at.2 + 1),
+                    ),
                 })
                 .collect(),
             steps: sys.steps(),

@@ -183,7 +183,11 @@ impl Train {
                     l.validate_electrics(&format!("vehicle.magnets[{j}].levitation"), &mut own);
                 }
             }
-            let prefix = if single { String::new() } else { format!("train.cars[{i}].") };
+            let prefix = if single {
+                String::new()
+            } else {
+                format!("train.cars[{i}].")
+            };
             for p in own.problems {
                 c.push(format!("{prefix}{}", p.key), p.reason);
             }
@@ -227,7 +231,13 @@ impl Train {
             let k = |f: &str| format!("train.couplers[{i}].{f}");
             for (f, car) in [("front", cp.front), ("rear", cp.rear)] {
                 if car >= n {
-                    c.push(k(f), format!("car {} does not exist (the train has {n} cars, numbered from 1)", car + 1));
+                    c.push(
+                        k(f),
+                        format!(
+                            "car {} does not exist (the train has {n} cars, numbered from 1)",
+                            car + 1
+                        ),
+                    );
                 }
             }
             if cp.front == cp.rear {
@@ -313,7 +323,10 @@ impl Train {
         self.couplers
             .iter()
             .map(|cp| {
-                let ((zf, pf), (zr, pr)) = (parked_body(&self.cars[cp.front].vehicle)?, parked_body(&self.cars[cp.rear].vehicle)?);
+                let ((zf, pf), (zr, pr)) = (
+                    parked_body(&self.cars[cp.front].vehicle)?,
+                    parked_body(&self.cars[cp.rear].vehicle)?,
+                );
                 Ok((zf + cp.front_x * pf - zr - cp.rear_x * pr, pf - pr))
             })
             .collect()

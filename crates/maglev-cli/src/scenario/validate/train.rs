@@ -20,7 +20,10 @@ impl Validator {
         base: &std::path::Path,
     ) -> Option<Vehicle> {
         let Some(raw_cars) = raw.cars.filter(|c| !c.is_empty()) else {
-            self.bad("train.cars", "must list at least one car ([[train.cars]] with its offset)");
+            self.bad(
+                "train.cars",
+                "must list at least one car ([[train.cars]] with its offset)",
+            );
             return None;
         };
         let n = raw_cars.len();
@@ -43,7 +46,10 @@ impl Validator {
         if let ([car], true) = (cars.as_slice(), couplers.is_empty()) {
             // One car is the vehicle alone: the same model and outputs.
             if car.offset != 0.0 {
-                self.bad("train.cars[0].offset", "the first car is the train's reference: its offset is 0");
+                self.bad(
+                    "train.cars[0].offset",
+                    "the first car is the train's reference: its offset is 0",
+                );
                 return None;
             }
             let car = cars.pop().expect("one car");
@@ -68,29 +74,43 @@ impl Validator {
             None => (vehicle.cloned(), None, None),
             Some(toml::Value::String(file)) => {
                 let path = base.join(&file);
-                let text = match crate::input::read_text(&path, "vehicle file", crate::input::MAX_TEXT_FILE_BYTES) {
-                    Ok(t) => t,
-                    Err(e) => {
-                        self.bad(key("vehicle"), format!("{e:#}"));
-                        return None;
-                    }
-                };
+                let text =
+                    match crate::input::read_text(&path, "vehicle file", crate::input::MAX_TEXT_FILE_BYTES) {
+                        Ok(t) => t,
+                        Err(e) => {
+                            self.bad(key("vehicle"), format!("{e:#}"));
+                            return None;
+                        }
+                    };
                 let doc: toml::Table = match toml::from_str(&text) {
                     Ok(d) => d,
                     Err(e) => {
-                        self.bad(key("vehicle"), format!("{}: {}", path.display(), e.to_string().trim_end()));
+                        self.bad(
+                            key("vehicle"),
+                            format!("{}: {}", path.display(), e.to_string().trim_end()),
+                        );
                         return None;
                     }
                 };
                 if !doc.contains_key("vehicle") {
-                    self.bad(key("vehicle"), format!("{} has no [vehicle] table", path.display()));
+                    self.bad(
+                        key("vehicle"),
+                        format!("{} has no [vehicle] table", path.display()),
+                    );
                     return None;
                 }
-                (doc.get("vehicle").cloned(), doc.get("levitation").cloned(), Some(path.display().to_string()))
+                (
+                    doc.get("vehicle").cloned(),
+                    doc.get("levitation").cloned(),
+                    Some(path.display().to_string()),
+                )
             }
             Some(t @ toml::Value::Table(_)) => (Some(t), None, None),
             Some(other) => {
-                self.bad(key("vehicle"), format!("must be a vehicle file name or a table like [vehicle] (got {other})"));
+                self.bad(
+                    key("vehicle"),
+                    format!("must be a vehicle file name or a table like [vehicle] (got {other})"),
+                );
                 return None;
             }
         };
@@ -100,7 +120,10 @@ impl Validator {
             lev = levitation.cloned();
         }
         let Some(veh) = veh else {
-            self.bad(key("vehicle"), "no vehicle: give the car's vehicle, or the scenario's [vehicle]");
+            self.bad(
+                key("vehicle"),
+                "no vehicle: give the car's vehicle, or the scenario's [vehicle]",
+            );
             return None;
         };
         // The car's problems are named under its key (and the file it comes from).
@@ -127,7 +150,8 @@ impl Validator {
                     let mut sub = Validator::default();
                     let v = sub.vehicle(t.vehicle, t.levitation);
                     problems.append(&mut sub.problems);
-                    self.defaults.extend(sub.defaults.into_iter().map(|d| format!("{prefix}{d}")));
+                    self.defaults
+                        .extend(sub.defaults.into_iter().map(|d| format!("{prefix}{d}")));
                     match v {
                         Some(Vehicle::Maglev(vehicle, levitation)) if problems.is_empty() => {
                             return Some(Car {
@@ -157,11 +181,20 @@ impl Validator {
         let key = |f: &str| format!("train.couplers[{i}].{f}");
         let mut car = |f: &str, v: Option<i64>| -> Option<usize> {
             let Some(c) = v else {
-                self.bad(key(f), format!("is required: the number (from 1) of the car {}", if f == "front" { "ahead" } else { "behind" }));
+                self.bad(
+                    key(f),
+                    format!(
+                        "is required: the number (from 1) of the car {}",
+                        if f == "front" { "ahead" } else { "behind" }
+                    ),
+                );
                 return None;
             };
             if c < 1 || c as usize > n {
-                self.bad(key(f), format!("car {c} does not exist (the train has {n} cars, numbered from 1)"));
+                self.bad(
+                    key(f),
+                    format!("car {c} does not exist (the train has {n} cars, numbered from 1)"),
+                );
                 return None;
             }
             Some(c as usize - 1)
