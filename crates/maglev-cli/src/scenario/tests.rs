@@ -217,6 +217,22 @@ fn every_documented_key_is_accepted_and_every_accepted_key_is_documented() {
                 vertices: Some(vec![vec![1.0, 1.0]]),
             }]),
         }),
+        train: Some(RawTrain {
+            cars: Some(vec![RawCar {
+                offset: Some(1.0),
+                vehicle: Some(toml::Value::String("x".into())),
+                levitation: Some(toml::Value::String("x".into())),
+            }]),
+            couplers: Some(vec![RawCoupler {
+                front: Some(1),
+                rear: Some(2),
+                stiffness: Some(1.0),
+                damping: Some(1.0),
+                pitch_stiffness: Some(1.0),
+                front_x: Some(1.0),
+                rear_x: Some(1.0),
+            }]),
+        }),
     };
     let v = toml::Value::try_from(&full).unwrap();
     let mut found = Vec::new();
@@ -568,7 +584,9 @@ fn defaults_come_from_the_key_table() {
     let irregular = format!("{MF}\n[guideway.irregularity]\nspectrum = \"german_low\"\nseed = 1\n");
     // A voltage coil takes the coil's figures from the table.
     let voltage = MAGLEV_MIN.replace("[motion]", "[levitation]\ncoil = \"voltage\"\n[motion]");
-    let parsed: Vec<Loaded> = [MF, SPRUNG_MIN, MAGLEV_MIN, &rows, &irregular, &voltage]
+    // A train of two cars with a coupler of stiffness only.
+    let train = format!("{MAGLEV_MIN}\n[[train.cars]]\noffset = 0.0\n[[train.cars]]\noffset = 10.0\n[[train.couplers]]\nfront = 1\nrear = 2\nstiffness = 1e6\n");
+    let parsed: Vec<Loaded> = [MF, SPRUNG_MIN, MAGLEV_MIN, &rows, &irregular, &voltage, &train]
         .iter()
         .map(|t| parse(t, "t.toml", "t", &[]).unwrap())
         .collect();
@@ -641,6 +659,19 @@ fn defaults_come_from_the_key_table() {
     assert_eq!(vl.coil.leakage_inductance, d("levitation.leakage_inductance"));
     assert_eq!(vl.coil.current_gain, d("levitation.current_gain"));
     assert_eq!(vl.coil.max_voltage, d("levitation.max_voltage"));
+    let Vehicle::Train(t) = &parsed[6].scenario.vehicle else {
+        panic!("a train")
+    };
+    let cp = &t.couplers[0];
+    assert_eq!(
+        (cp.damping, cp.pitch_stiffness),
+        (
+            d("train.couplers[].damping"),
+            d("train.couplers[].pitch_stiffness")
+        )
+    );
+    assert_eq!((cp.front_x, cp.rear_x), (-5.0, 5.0), "half-way between the cars");
+    assert_eq!(t.cars[1].vehicle, t.cars[0].vehicle, "the scenario's [vehicle]");
     let irr = parsed[4].scenario.guideway.profile.irregularity.as_ref().unwrap();
     assert_eq!(irr.wavelength_min, d("guideway.irregularity.wavelength_min"));
     assert_eq!(irr.wavelength_max, d("guideway.irregularity.wavelength_max"));

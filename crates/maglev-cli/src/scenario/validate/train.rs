@@ -150,8 +150,12 @@ impl Validator {
                     let mut sub = Validator::default();
                     let v = sub.vehicle(t.vehicle, t.levitation);
                     problems.append(&mut sub.problems);
-                    self.defaults
-                        .extend(sub.defaults.into_iter().map(|d| format!("{prefix}{d}")));
+                    // The car's defaults are those of [vehicle] and [levitation], named so.
+                    for d in sub.defaults {
+                        if !self.defaults.contains(&d) {
+                            self.defaults.push(d);
+                        }
+                    }
                     match v {
                         Some(Vehicle::Maglev(vehicle, levitation)) if problems.is_empty() => {
                             return Some(Car {
