@@ -159,10 +159,12 @@ pub fn run(
     let progress = RunProgress::new(loaded.scenario.run.duration, quiet);
     let rows = model.output_rows() as usize;
     let channels = model.channels().to_vec();
+    let written = recorded_columns(&loaded, &channels)?;
     let csv = (format != Format::Parquet).then(|| staging.path("timeseries.csv"));
     let parquet = (format != Format::Csv).then(|| staging.path("timeseries.parquet"));
     let mut files = RunFiles::create(
         &channels,
+        &written,
         rows,
         csv.as_deref(),
         parquet.as_deref(),
@@ -198,6 +200,38 @@ pub fn run(
     } else {
         Outcome::Ok
     })
+}
+
+/// The columns of `channels` a run of `loaded` writes (`run.record`, or the default of
+/// [`crate::output::select`], said on stderr when it leaves columns out).
+fn recorded_columns(loaded: &Loaded, channels: &[maglev_core::model::Channel]) -> Result<Vec<usize>> {
+    use crate::output::select;
+    let spans = loaded.scenario.guideway.spans.len();
+    let written = select::columns(loaded.record.as_deref(), channels, spans).map_err(|(i, why)| {
+        anyhow::Error::from(scenario::ScenarioErrors {
+            source: loaded.source.clone(),
+            problems: vec![(format!("run.record[{i}]"), why)],
+        })
+    })?;
+    if loaded.record.is_none() && written.len() < channels.len() {
+        eprintln!(
+            "note: {spans} spans (more than {}): the mid-span deflection histories deflection_mid_* are not written to the time series; their envelopes are in spans.csv and summary.json (run.record = [\"*\"] writes them)",
+            select::SPAN_HISTORIES
+        );
+    }
+    Ok(written)
+}
+
+/// The record of the columns `written` of `rec`.
+fn picked(rec: &maglev_core::simulation::Record, written: &[usize]) -> maglev_core::simulation::Record {
+    use maglev_core::simulation::Recorder;
+    let n = rec.channels.len();
+    let mut out = maglev_core::simulation::Record::default();
+    out.start(&written.iter().map(|&i| rec.channels[i].clone()).collect::<Vec<_>>());
+    for row in rec.data.chunks_exact(n.max(1)) {
+        out.record(&written.iter().map(|&i| row[i]).collect::<Vec<_>>());
+    }
+    out
 }
 
 /// `summary.json`, `psd.csv`, the figures and `report.html` of a run into `staging`; `res`
@@ -261,13 +295,21 @@ pub fn write_run(
     format: Format,
 ) -> Result<PathBuf> {
     let staging = Staging::new(target, force)?;
+    let written = recorded_columns(l, &res.record.channels)?;
+    let kept;
+    let record = if written.len() == res.record.channels.len() {
+        &res.record
+    } else {
+        kept = picked(&res.record, &written);
+        &kept
+    };
     if format != Format::Parquet {
-        crate::output::write_csv(&staging.path("timeseries.csv"), &res.record)?;
+        crate::output::write_csv(&staging.path("timeseries.csv"), record)?;
     }
     if format != Format::Csv {
         crate::parquet_file::write_parquet(
             &staging.path("timeseries.parquet"),
-            &res.record,
+            record,
             &[
                 ("scenario", &l.scenario.name),
                 ("software_version", env!("CARGO_PKG_VERSION")),
@@ -615,8 +657,9 @@ pub fn modes(args: &ScenarioArgs, as_json: bool, shapes: Option<PathBuf>) -> Res
 /// The first span (m) and the simply supported closed-form frequencies of its first three modes
 /// (Hz).
 fn closed_form(loaded: &Loaded) -> (f64, [f64; 3]) {
-    let sec = &loaded.scenario.guideway.section;
-    let span0 = loaded.scenario.guideway.spans[0];
+    let g = &loaded.scenario.guideway;
+    let sec = g.beams().first().map_or(g.section, |b| b.section);
+    let span0 = g.spans[0];
     (span0, [1, 2, 3].map(|n| sec.simply_supported_frequency(span0, n)))
 }
 
@@ -631,7 +674,7 @@ pub fn modes_json(loaded: &Loaded, model: &Model) -> Value {
     let mut v = json!({
         "guideway": {
             "frequencies_hz": freqs,
-            "support": match loaded.scenario.guideway.support { Support::Continuous => "continuous", Support::SimplySupported => "simply_supported" },
+            "support": match (loaded.scenario.guideway.structures.is_empty(), loaded.scenario.guideway.support) { (false, _) => "structures", (true, Support::Continuous) => "continuous", (true, Support::SimplySupported) => "simply_supported" },
             "max_mode_frequency": loaded.scenario.guideway.max_mode_frequency,
             "simply_supported_closed_form_hz": closed,
             "paper_table2": {"euler_bernoulli_hz": paper::TABLE2_EULER_BERNOULLI_HZ, "experiment_hz": paper::TABLE2_EXPERIMENT_HZ, "nastran_hz": paper::TABLE2_NASTRAN_HZ},

@@ -2,6 +2,7 @@
 //! ([`Staging`]), with a manifest that marks the folder as a maglev result ([`manifest`]).
 
 pub mod manifest;
+pub mod select;
 mod staging;
 pub mod stream;
 

@@ -355,6 +355,9 @@ fn row(h: &mut String, k: &str, v: &str) {
 fn key_figures(h: &mut String, sc: &Scenario, s: &Value) {
     h.push_str("<h2>Scenario key figures</h2>\n<table>\n");
     let g = &sc.guideway;
+    if !g.structures.is_empty() {
+        row(h, "structures", &structures_text(g));
+    }
     row(
         h,
         "guideway",
@@ -362,9 +365,10 @@ fn key_figures(h: &mut String, sc: &Scenario, s: &Value) {
             "{} span(s) of {} m, {}; E = {:.4e} Pa, &rho; = {} kg/m<sup>3</sup>, A = {} m<sup>2</sup>, I = {} m<sup>4</sup>; modal damping ratio {}; {} elements per span; modes up to {} Hz",
             g.spans.len(),
             span_lengths(&g.spans),
-            match g.support {
-                Support::Continuous => "continuous over the supports",
-                Support::SimplySupported => "simply supported",
+            match (g.structures.is_empty(), g.support) {
+                (false, _) => "in the structures above, expansion joints between them (sections and damping: the structures' own, these are the defaults)",
+                (true, Support::Continuous) => "continuous over the supports",
+                (true, Support::SimplySupported) => "simply supported",
             },
             g.section.youngs_modulus,
             g.section.density,
@@ -567,6 +571,35 @@ pub(crate) fn shown_spans(spans: &[Value]) -> Vec<usize> {
 }
 
 /// The span lengths in words: each one up to [`plots::MANY_SPANS`] spans, else a summary.
+/// The chain of structures in words, at most [`plots::MANY_SPANS`] entries listed:
+/// `500 x continuous over 24.8 / 24.8 m (E = ...)`.
+fn structures_text(g: &maglev_core::guideway::GuidewaySpec) -> String {
+    let mut at = 0;
+    let mut parts = Vec::new();
+    for st in &g.structures {
+        let unit = g.spans.get(at..at + st.span_count).unwrap_or(&[]);
+        at += st.span_count * st.repeat;
+        if parts.len() == plots::MANY_SPANS {
+            parts.push(format!("and {} more", g.structures.len() - plots::MANY_SPANS));
+            break;
+        }
+        let support = match st.support {
+            Support::Continuous => "continuous over",
+            Support::SimplySupported => "simply supported",
+        };
+        parts.push(format!(
+            "{} &times; {support} {} m (E = {:.4e} Pa, &rho;A = {} kg/m, EI = {:.4e} N m<sup>2</sup>, damping {})",
+            st.repeat,
+            span_lengths(unit),
+            st.section.youngs_modulus,
+            st.section.mass_per_length(),
+            st.section.bending_stiffness(),
+            st.damping_ratio
+        ));
+    }
+    parts.join("; ")
+}
+
 fn span_lengths(spans: &[f64]) -> String {
     if spans.len() <= plots::MANY_SPANS {
         return spans

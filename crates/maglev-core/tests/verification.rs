@@ -60,16 +60,6 @@ fn ss_span_frequencies_match_closed_form() {
     }
 }
 
-/// `lambda_n L` of equal-span continuous beams pinned at every support (notes B4 table,
-/// "2 spans" and "3 spans" columns, from the exact dynamic-stiffness roots; cf. Blevins 1979,
-/// multispan beams). `f_n = (lambda_n L)^2 / (2 pi L^2) sqrt(EI / mu)`.
-const LAMBDA_L_2_SPANS: [f64; 9] = [
-    3.141593, 3.926602, 6.283185, 7.068583, 9.424778, 10.210176, 12.566371, 13.351769, 15.707963,
-];
-const LAMBDA_L_3_SPANS: [f64; 9] = [
-    3.141593, 3.556408, 4.297529, 6.283185, 6.707596, 7.429541, 9.424778, 9.848793, 10.571561,
-];
-
 /// Continuous 2- and 3-span beams: frequencies within 0.01 % of the `lambda_n L` table
 /// (notes B4): at 20 elements per span the first 6 roots of 2 spans and all 9 of 3 spans, at 40
 /// elements per span all 9 of both. (Roots 7-9 of 2 spans are the SS span's modes 4-5 and the

@@ -110,6 +110,9 @@ impl Decimated {
 /// Where the rows of a run go: the files being written, the ride's columns and the figures'
 /// copy. A write error stops the writing; it is returned by [`RunFiles::finish`].
 pub struct RunFiles {
+    /// The columns written ([`super::select::columns`]), and a row of them.
+    written: Vec<usize>,
+    picked: Vec<f64>,
     csv: Option<(PathBuf, std::io::BufWriter<std::fs::File>)>,
     parquet: Option<ParquetRows>,
     line: String,
@@ -128,9 +131,12 @@ pub struct Kept {
 
 impl RunFiles {
     /// Create `csv` and/or `parquet` (with `metadata` in its footer) for a run of `rows` rows
-    /// of `channels`; the CSV header is written at once.
+    /// of `channels`, writing the columns `written` (indices into `channels`, ascending); the
+    /// CSV header is written at once. The ride's columns and the figures' copy take every
+    /// column.
     pub fn create(
         channels: &[Channel],
+        written: &[usize],
         rows: usize,
         csv: Option<&Path>,
         parquet: Option<&Path>,
@@ -140,15 +146,16 @@ impl RunFiles {
             Some(p) => {
                 let f = std::fs::File::create(p).with_context(|| format!("cannot create {}", p.display()))?;
                 let mut w = std::io::BufWriter::new(f);
-                let names: Vec<&str> = channels.iter().map(|c| c.name.as_str()).collect();
+                let names: Vec<&str> = written.iter().map(|&i| channels[i].name.as_str()).collect();
                 writeln!(w, "{}", names.join(","))
                     .with_context(|| format!("cannot write {}", p.display()))?;
                 Some((p.to_path_buf(), w))
             }
             None => None,
         };
+        let picked: Vec<Channel> = written.iter().map(|&i| channels[i].clone()).collect();
         let parquet = parquet
-            .map(|p| ParquetRows::create(p, channels, metadata, rows))
+            .map(|p| ParquetRows::create(p, &picked, metadata, rows))
             .transpose()?;
         let find = |q: Quantity| channels.iter().position(|c| c.quantity == q && c.index == 0);
         let ride = find(Quantity::Time).zip(find(Quantity::BodyAccel)).map(|(t, a)| {
@@ -159,6 +166,8 @@ impl RunFiles {
             (t, a, r)
         });
         Ok(Self {
+            written: written.to_vec(),
+            picked: vec![0.0; written.len()],
             csv,
             parquet,
             line: String::new(),
@@ -169,6 +178,14 @@ impl RunFiles {
     }
 
     fn write(&mut self, row: &[f64]) -> Result<()> {
+        let row = if self.written.len() == row.len() {
+            row
+        } else {
+            for (p, &i) in self.picked.iter_mut().zip(&self.written) {
+                *p = row[i];
+            }
+            &self.picked
+        };
         if let Some((path, w)) = &mut self.csv {
             csv_line(&mut self.line, row);
             w.write_all(self.line.as_bytes())

@@ -60,8 +60,16 @@ macro_rules! keys {
 /// Every scenario key.
 pub const KEYS: &[KeyDoc] = keys! {
     "name", "-", Rule("file name"), "Scenario name; names the default output folder.";
-    "guideway.spans", "m", Required, "Span lengths in travel order. An entry may be `{ count = N, length = L }` for N equal spans.";
-    "guideway.support", "-", Word("simply_supported"), "`\"continuous\"` (one beam pinned at every support) or `\"simply_supported\"` (independent spans).";
+    "guideway.spans", "m", Rule("required unless guideway.structures"), "Span lengths in travel order. An entry may be `{ count = N, length = L }` for N equal spans. Not with [[guideway.structures]].";
+    "guideway.support", "-", Word("simply_supported"), "`\"continuous\"` (one beam pinned at every support) or `\"simply_supported\"` (independent spans). For guideway.spans only.";
+    "guideway.structures[].spans", "m", Required, "A viaduct as a chain of structures in travel order (instead of guideway.spans): the span lengths of one unit of this structure (entries as in guideway.spans). Between structures, and between repetitions, an expansion joint: both beam ends pinned on one pier, no moment carried, each side deflecting on its own. Rigid ground before and after the route.";
+    "guideway.structures[].support", "-", Word("simply_supported"), "`\"continuous\"` (the unit is one beam over its spans, pinned at every support) or `\"simply_supported\"` (each span its own beam).";
+    "guideway.structures[].repeat", "-", Integer(1), "Units of this structure in a row, a whole number from 1 to 100000: `spans = [24.8, 24.8]`, `support = \"continuous\"`, `repeat = 500` is 1000 spans in continuous units of two.";
+    "guideway.structures[].youngs_modulus", "Pa", Rule("guideway.youngs_modulus"), "Young's modulus E of this structure.";
+    "guideway.structures[].density", "kg/m3", Rule("guideway.density"), "Density rho of this structure.";
+    "guideway.structures[].area", "m2", Rule("guideway.area"), "Cross-section area A of this structure.";
+    "guideway.structures[].second_moment", "m4", Rule("guideway.second_moment"), "Second moment of area I of this structure.";
+    "guideway.structures[].damping_ratio", "-", Rule("guideway.damping_ratio"), "Modal damping ratio of this structure's modes.";
     "guideway.youngs_modulus", "Pa", Required, "Young's modulus E.";
     "guideway.density", "kg/m3", Required, "Density rho.";
     "guideway.area", "m2", Required, "Cross-section area A.";
@@ -169,6 +177,7 @@ pub const KEYS: &[KeyDoc] = keys! {
     "run.duration", "s", Required, "Simulated time, or `\"auto\"`: until every load point has left the guideway (see `motion.*`), plus 1 s for the guideway and vehicle to settle, rounded up to whole output intervals.";
     "run.time_step", "s", Number(0.0005), "Integration time step (Newmark average acceleration).";
     "run.output_interval", "s", Number(0.002), "Interval between output rows; a whole multiple of run.time_step (the default is rounded to the nearest, at least one step).";
+    "run.record", "-", Rule("every column; beyond 100 spans no deflection_mid_*"), "Columns written to timeseries.csv/.parquet, as glob patterns on the column names (`[\"gap_*\", \"deflection_mid_[1-5]\", \"body_accel\"]`): `*` any characters, `?` one, `[abc]` / `[a-z]` one of a set, `[N-M]` a whole number from N to M (all its digits: `[1-50]` is not 500); time is always written. A pattern that matches no column is an error. Left out: every column, except that a route of more than 100 spans leaves out the mid-span deflection histories (their envelopes are in spans.csv and summary.json). The summary, ride quality and figures do not depend on it.";
     "ride.window", "-", Word(window_name(DEFAULT_WINDOW)), "Welch window of the body-acceleration PSD: `\"hann\"`, `\"hamming\"` or `\"rectangular\"`.";
     "ride.segment", "s", Rule("8 s or less"), "Welch segment duration; default 8 s (0.125 Hz bins), shortened so that at least 2 segments fit the record.";
     "ride.overlap", "-", Number(DEFAULT_OVERLAP), "Overlap of consecutive Welch segments, a fraction in [0, 1).";

@@ -40,6 +40,9 @@ pub struct Loaded {
     pub source: String,
     /// Ride-quality analysis settings (`[ride]`).
     pub ride: RideSettings,
+    /// `run.record`: the patterns of the columns written (`None`: the default of
+    /// [`crate::output::select`]).
+    pub record: Option<Vec<crate::output::select::Pattern>>,
 }
 
 /// Problems with a scenario: every one names its key.
@@ -153,7 +156,9 @@ fn parse_raw(text: &str, source: &str, sets: &[String]) -> Result<RawScenario> {
 fn validate_raw(mut raw: RawScenario, source: &str, stem: &str, base: &std::path::Path) -> Result<Loaded> {
     let mut v = Validator::default();
     let ride = v.ride(raw.ride.take(), base);
+    let record = raw.run.as_mut().and_then(|r| r.record.take());
     let scenario = v.scenario(raw, stem, base);
+    let record = v.record(record, scenario.as_ref());
     v.note_implausible();
     if !v.problems.is_empty() {
         return Err(ScenarioErrors {
@@ -167,5 +172,6 @@ fn validate_raw(mut raw: RawScenario, source: &str, stem: &str, base: &std::path
         defaults_used: v.defaults,
         source: source.into(),
         ride,
+        record,
     })
 }

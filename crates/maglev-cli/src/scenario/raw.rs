@@ -14,7 +14,7 @@ pub(super) struct RawScenario {
     pub(super) ride: Option<RawRide>,
 }
 
-#[derive(Debug, Deserialize, Serialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(untagged, try_from = "toml::Value")]
 pub(super) enum RawSpan {
     Length(f64),
@@ -88,6 +88,22 @@ pub(super) struct RawGuideway {
     pub(super) settlement: Option<Vec<RawSupportOffset>>,
     pub(super) steps: Option<Vec<RawSupportOffset>>,
     pub(super) features: Option<Vec<RawFeature>>,
+    pub(super) structures: Option<Vec<RawStructure>>,
+}
+
+/// `[[guideway.structures]]`: a structure of the viaduct (its spans, support and section),
+/// repeated.
+#[derive(Debug, Default, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawStructure {
+    pub(super) spans: Option<Vec<RawSpan>>,
+    pub(super) support: Option<String>,
+    pub(super) youngs_modulus: Option<f64>,
+    pub(super) density: Option<f64>,
+    pub(super) area: Option<f64>,
+    pub(super) second_moment: Option<f64>,
+    pub(super) damping_ratio: Option<f64>,
+    pub(super) repeat: Option<i64>,
 }
 
 /// `[guideway.irregularity]`: the random irregularity of the surface.
@@ -311,6 +327,7 @@ pub(super) struct RawRun {
     pub(super) duration: Option<RawDuration>,
     pub(super) time_step: Option<f64>,
     pub(super) output_interval: Option<f64>,
+    pub(super) record: Option<Vec<String>>,
 }
 
 #[derive(Debug, Default, Deserialize, Serialize)]

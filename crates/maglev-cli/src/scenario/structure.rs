@@ -46,8 +46,9 @@ pub(super) fn type_problem(doc: &toml::Table, e: &toml::de::Error) -> (String, S
         return ("(scenario)".into(), reason);
     };
     type FindBad = fn(&[toml::Value]) -> Option<(usize, toml::de::Error)>;
-    let arrays: [(&str, FindBad); 9] = [
+    let arrays: [(&str, FindBad); 10] = [
         ("guideway.spans", first_bad::<RawSpan>),
+        ("guideway.structures", first_bad::<RawStructure>),
         ("guideway.settlement", first_bad::<RawSupportOffset>),
         ("guideway.steps", first_bad::<RawSupportOffset>),
         ("guideway.features", first_bad::<RawFeature>),

@@ -101,6 +101,16 @@ fn every_documented_key_is_accepted_and_every_accepted_key_is_documented() {
                 depth: Some(1.0),
                 height: Some(1.0),
             }]),
+            structures: Some(vec![RawStructure {
+                spans: Some(vec![RawSpan::Length(1.0)]),
+                support: Some("x".into()),
+                youngs_modulus: Some(1.0),
+                density: Some(1.0),
+                area: Some(1.0),
+                second_moment: Some(1.0),
+                damping_ratio: Some(1.0),
+                repeat: Some(1),
+            }]),
         }),
         vehicle: Some(RawVehicle {
             kind: Some("x".into()),

@@ -6,7 +6,9 @@
 use super::keys::{default_of, number_default, KeyDefault};
 use super::raw::*;
 use crate::ride::settings::{load_criterion_file, parse_window, Criterion, RideOptions, RideSettings};
-use maglev_core::guideway::{GuidewaySpec, Section, Support};
+use crate::output::select::{columns, Pattern};
+use maglev_core::guideway::{GuidewaySpec, Section, StructureSpec, Support};
+use maglev_core::model::signals::catalog;
 use maglev_core::levitation::{ForceLaw, Levitation};
 use maglev_core::motion::SpeedProfile;
 use maglev_core::problem::Checker;
@@ -253,22 +255,29 @@ impl Validator {
             self.bad("name", "must be a plain folder name (no slashes)");
         }
         let mut g = raw.guideway.unwrap_or_default();
-        let spans = self.spans(g.spans.take());
+        let raw_structures = g.structures.take();
+        let spans = match (&raw_structures, g.spans.take()) {
+            (Some(_), Some(_)) => {
+                self.bad(
+                    "guideway.structures",
+                    "give the route either as guideway.spans (with guideway.support) or as [[guideway.structures]], not both",
+                );
+                Vec::new()
+            }
+            (Some(_), None) => Vec::new(),
+            (None, spans) => self.spans(spans, "guideway.spans"),
+        };
+        if raw_structures.is_some() && g.support.is_some() {
+            self.bad(
+                "guideway.support",
+                "applies to guideway.spans; with [[guideway.structures]] each structure gives its own support",
+            );
+        }
         let support = match g.support.as_deref() {
             Some(w) => w,
             None => self.word_default("guideway.support"),
         };
-        let support = match support {
-            "continuous" => Support::Continuous,
-            "simply_supported" => Support::SimplySupported,
-            other => {
-                self.bad(
-                    "guideway.support",
-                    format!("`{other}` is not a support; choose \"continuous\" or \"simply_supported\""),
-                );
-                Support::SimplySupported
-            }
-        };
+        let support = self.support("guideway.support", support);
         let section = Section {
             youngs_modulus: self.required("guideway.youngs_modulus", g.youngs_modulus),
             density: self.required("guideway.density", g.density),
@@ -293,6 +302,10 @@ impl Validator {
         };
         let max_f = self.or_default("guideway.max_mode_frequency", g.max_mode_frequency);
         let profile = self.surface(&mut g, base);
+        let (spans, structures) = match raw_structures {
+            Some(list) => self.structures(list, &section, damping_ratio),
+            None => (spans, Vec::new()),
+        };
         let guideway = GuidewaySpec {
             spans,
             support,
@@ -301,6 +314,7 @@ impl Validator {
             elements_per_span: epp,
             max_mode_frequency: max_f,
             profile,
+            structures,
         };
         let vehicle = self.vehicle(raw.vehicle, raw.levitation);
         let m = raw.motion.unwrap_or_default();
@@ -452,14 +466,129 @@ impl Validator {
         RideSettings { options, criteria }
     }
 
-    fn spans(&mut self, raw: Option<Vec<RawSpan>>) -> Vec<f64> {
+    /// `run.record`: each pattern parsed, and matched against the columns of `scenario` (a
+    /// pattern that matches none is a problem).
+    pub fn record(&mut self, raw: Option<Vec<String>>, scenario: Option<&Scenario>) -> Option<Vec<Pattern>> {
+        let raw = raw?;
+        if raw.is_empty() {
+            self.bad("run.record", "must list at least one pattern (leave it out to record the default columns)");
+            return None;
+        }
+        let mut out = Vec::new();
+        for (i, text) in raw.iter().enumerate() {
+            match Pattern::parse(text) {
+                Ok(p) => out.push(p),
+                Err(why) => self.bad(format!("run.record[{i}]"), why),
+            }
+        }
+        if out.len() < raw.len() {
+            return None;
+        }
+        if let Some(sc) = scenario {
+            let g = &sc.guideway;
+            let channels = catalog(sc, g.spans.len(), !g.profile.is_flat());
+            if let Err((i, why)) = columns(Some(&out), &channels, g.spans.len()) {
+                self.bad(format!("run.record[{i}]"), format!("`{}` {why}", raw[i]));
+            }
+        }
+        Some(out)
+    }
+
+    /// A support word (`"continuous"`, `"simply_supported"`) given under `key`.
+    fn support(&mut self, key: &str, word: &str) -> Support {
+        match word {
+            "continuous" => Support::Continuous,
+            "simply_supported" => Support::SimplySupported,
+            other => {
+                self.bad(
+                    key,
+                    format!("`{other}` is not a support; choose \"continuous\" or \"simply_supported\""),
+                );
+                Support::SimplySupported
+            }
+        }
+    }
+
+    /// `[[guideway.structures]]`: every span of the route (each repetition expanded) and the
+    /// structures over them, sections and damping defaulting to the guideway's.
+    fn structures(
+        &mut self,
+        list: Vec<RawStructure>,
+        section: &Section,
+        damping_ratio: f64,
+    ) -> (Vec<f64>, Vec<StructureSpec>) {
+        /// Most spans a route of structures may expand to.
+        const MAX_SPANS: usize = 1_000_000;
+        if list.is_empty() {
+            self.bad("guideway.structures", "must list at least one structure");
+        }
+        let (mut spans, mut out) = (Vec::new(), Vec::new());
+        for (i, st) in list.into_iter().enumerate() {
+            let key = |k: &str| format!("guideway.structures[{i}].{k}");
+            let keys_before = self.span_keys.len();
+            let unit = self.spans(st.spans, &key("spans"));
+            let unit_keys = self.span_keys.split_off(keys_before);
+            let repeat = match st.repeat {
+                None => 1,
+                Some(n) if (1..=100_000).contains(&n) => n as usize,
+                Some(n) => {
+                    self.bad(key("repeat"), format!("must be a whole number from 1 to 100000 (got {n})"));
+                    continue;
+                }
+            };
+            if spans.len() + unit.len() * repeat > MAX_SPANS {
+                self.bad(
+                    key("repeat"),
+                    format!("gives more than {MAX_SPANS} spans in the route"),
+                );
+                continue;
+            }
+            let word = match st.support.as_deref() {
+                Some(w) => w,
+                None => self.word_default("guideway.structures[].support"),
+            };
+            let support = self.support(&key("support"), word);
+            let mut own = |k: &str, v: Option<f64>, default: f64| match v {
+                Some(x) => {
+                    self.given.push((key(k), x));
+                    x
+                }
+                None => default,
+            };
+            let section = Section {
+                youngs_modulus: own("youngs_modulus", st.youngs_modulus, section.youngs_modulus),
+                density: own("density", st.density, section.density),
+                area: own("area", st.area, section.area),
+                second_moment: own("second_moment", st.second_moment, section.second_moment),
+            };
+            let damping_ratio = own("damping_ratio", st.damping_ratio, damping_ratio);
+            for _ in 0..repeat {
+                spans.extend_from_slice(&unit);
+                self.span_keys.extend_from_slice(&unit_keys);
+            }
+            out.push(StructureSpec {
+                span_count: unit.len(),
+                support,
+                section,
+                damping_ratio,
+                repeat,
+            });
+        }
+        (spans, out)
+    }
+
+    /// The span lengths of the list under `key` (`guideway.spans`), `{ count, length }` entries
+    /// expanded; the file's key of each is pushed to `span_keys`.
+    fn spans(&mut self, raw: Option<Vec<RawSpan>>, key: &str) -> Vec<f64> {
         let Some(raw) = raw else {
-            self.bad("guideway.spans", "is required (list of span lengths in m)");
+            let or = if key == "guideway.spans" { ", or [[guideway.structures]]" } else { "" };
+            self.bad(key, format!("is required (list of span lengths in m{or})"));
             return vec![];
         };
+        let list = key;
         let mut out = Vec::new();
         for (i, s) in raw.into_iter().enumerate() {
-            let key = format!("guideway.spans[{i}]");
+            let key = format!("{list}[{i}]");
             match s {
                 RawSpan::Length(l) => {
                     out.push(l);

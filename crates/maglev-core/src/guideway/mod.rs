@@ -8,7 +8,10 @@
 //!
 //! Supports: every support is pinned (deflection zero, rotation free). With
 //! [`Support::SimplySupported`] each span is an independent beam; with [`Support::Continuous`]
-//! the spans form one beam continuous over the intermediate supports.
+//! the spans form one beam continuous over the intermediate supports. A viaduct is a chain of
+//! structures ([`GuidewaySpec::structures`]: continuous units or runs of simply supported spans,
+//! each with its section, repeated): between two structures an expansion joint, where both beam
+//! ends are pinned on the same pier, no moment crosses and each side deflects on its own.
 //!
 //! For time integration the guideway is represented by its mass-normalised modes below
 //! [`GuidewaySpec::max_mode_frequency`], with modal damping ratio
@@ -67,17 +70,57 @@ impl Section {
 /// O(n^3) in time and O(n^2) in memory (about 30 s for 1000 elements on one core).
 pub const MAX_ELEMENTS_PER_BEAM: usize = 4000;
 
+/// One entry of a viaduct's chain of structures: `span_count` consecutive spans of
+/// [`GuidewaySpec::spans`] on one support condition and section, repeated `repeat` times in a
+/// row. Consecutive structures (and consecutive repetitions) meet at an expansion joint: both
+/// beam ends are pinned on the same pier, no moment crosses it and each side deflects on its
+/// own.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StructureSpec {
+    /// Spans in one unit of the structure (>= 1).
+    pub span_count: usize,
+    /// [`Support::Continuous`]: one beam over the unit's spans, pinned at every support;
+    /// [`Support::SimplySupported`]: each span its own beam.
+    pub support: Support,
+    /// Section and material of the structure's beams.
+    pub section: Section,
+    /// Modal damping ratio of the structure's modes (-), 0 allowed.
+    pub damping_ratio: f64,
+    /// Units of this structure in a row (>= 1).
+    pub repeat: usize,
+}
+
+/// One independent beam of the route as a [`GuidewaySpec`] lays it out.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BeamLayout {
+    /// Spans (global indices) of the beam.
+    pub spans: std::ops::Range<usize>,
+    /// Section and material.
+    pub section: Section,
+    /// Modal damping ratio (-).
+    pub damping_ratio: f64,
+    /// Index of the [`GuidewaySpec::structures`] entry it comes from (`None`: from
+    /// `spans`/`support`).
+    pub entry: Option<usize>,
+}
+
 /// Everything that defines a guideway.
 #[derive(Debug, Clone, PartialEq)]
 pub struct GuidewaySpec {
-    /// Span lengths in travel order (m).
+    /// Span lengths in travel order (m), every span of the route.
     pub spans: Vec<f64>,
-    /// Support condition.
+    /// Support condition of the whole route when `structures` is empty (ignored otherwise).
     pub support: Support,
-    /// Section and material.
+    /// Section and material when `structures` is empty (otherwise the default each structure
+    /// was given).
     pub section: Section,
-    /// Modal damping ratio applied to every retained mode (-), 0 allowed.
+    /// Modal damping ratio applied to every retained mode (-), 0 allowed, when `structures` is
+    /// empty (otherwise the default each structure was given).
     pub damping_ratio: f64,
+    /// The route as a chain of structures between expansion joints, covering `spans` in order
+    /// (`sum(span_count * repeat) == spans.len()`); empty: the route is one structure, `spans`
+    /// under `support` with `section` (one continuous beam, or independent simple spans).
+    pub structures: Vec<StructureSpec>,
     /// Number of beam elements per span.
     pub elements_per_span: usize,
     /// Modes with natural frequency above this (Hz) are not retained for time integration.
@@ -88,10 +131,58 @@ pub struct GuidewaySpec {
 }
 
 impl GuidewaySpec {
+    /// The independent beams of the route in travel order: one per simply supported span, one
+    /// per continuous unit. Spans beyond those the structures cover (an invalid spec) are left
+    /// out; never panics.
+    pub fn beams(&self) -> Vec<BeamLayout> {
+        let n = self.spans.len();
+        let mut out = Vec::new();
+        if self.structures.is_empty() {
+            let (section, damping_ratio) = (self.section, self.damping_ratio);
+            let beam = |spans| BeamLayout {
+                spans,
+                section,
+                damping_ratio,
+                entry: None,
+            };
+            match self.support {
+                Support::Continuous if n > 0 => out.push(beam(0..n)),
+                Support::Continuous => {}
+                Support::SimplySupported => out.extend((0..n).map(|i| beam(i..i + 1))),
+            }
+            return out;
+        }
+        let mut at = 0;
+        'entries: for (i, st) in self.structures.iter().enumerate() {
+            if st.span_count == 0 {
+                continue;
+            }
+            for _ in 0..st.repeat {
+                if at >= n {
+                    break 'entries;
+                }
+                let end = (at + st.span_count).min(n);
+                let beam = |spans| BeamLayout {
+                    spans,
+                    section: st.section,
+                    damping_ratio: st.damping_ratio,
+                    entry: Some(i),
+                };
+                match st.support {
+                    Support::Continuous => out.push(beam(at..end)),
+                    Support::SimplySupported => out.extend((at..end).map(|k| beam(k..k + 1))),
+                }
+                at = end;
+            }
+        }
+        out
+    }
+
     /// Check every physical quantity, adding each problem to `c`.
     pub fn validate(&self, c: &mut Checker) {
         if self.spans.is_empty() {
-            c.push("guideway.spans", "must list at least one span");
+            let key = if self.structures.is_empty() { "guideway.spans" } else { "guideway.structures" };
+            c.push(key, "must list at least one span");
         }
         for (i, &l) in self.spans.iter().enumerate() {
             c.positive(format!("guideway.spans[{i}]"), l);
@@ -104,16 +195,44 @@ impl GuidewaySpec {
         if self.elements_per_span == 0 {
             c.push("guideway.elements_per_span", "must be at least 1");
         }
-        let per_beam = match self.support {
-            Support::Continuous => self.spans.len(),
-            Support::SimplySupported => 1,
+        let mut covered = 0usize;
+        for (i, st) in self.structures.iter().enumerate() {
+            let key = |k: &str| format!("guideway.structures[{i}].{k}");
+            if st.span_count == 0 {
+                c.push(key("spans"), "must list at least one span");
+            }
+            if st.repeat == 0 {
+                c.push(key("repeat"), "must be a whole number >= 1 (got 0)");
+            }
+            c.positive(key("youngs_modulus"), st.section.youngs_modulus);
+            c.positive(key("density"), st.section.density);
+            c.positive(key("area"), st.section.area);
+            c.positive(key("second_moment"), st.section.second_moment);
+            if !(st.damping_ratio.is_finite() && (0.0..1.0).contains(&st.damping_ratio)) {
+                c.push(key("damping_ratio"), format!("must be in [0, 1) (got {})", st.damping_ratio));
+            }
+            covered = covered.saturating_add(st.span_count.saturating_mul(st.repeat));
         }
-        .saturating_mul(self.elements_per_span);
-        if per_beam > MAX_ELEMENTS_PER_BEAM {
+        if !self.structures.is_empty() && covered != self.spans.len() {
             c.push(
-                "guideway.elements_per_span",
+                "guideway.structures",
+                format!("cover {covered} spans but guideway.spans lists {}", self.spans.len()),
+            );
+        }
+        let mut reported = std::collections::HashSet::new();
+        for b in self.beams() {
+            let per_beam = b.spans.len().saturating_mul(self.elements_per_span);
+            if per_beam <= MAX_ELEMENTS_PER_BEAM || !reported.insert(b.entry) {
+                continue;
+            }
+            let key = match b.entry {
+                Some(i) => format!("guideway.structures[{i}].spans"),
+                None => "guideway.elements_per_span".into(),
+            };
+            c.push(
+                key,
                 format!(
-                    "gives {per_beam} elements in one beam (spans x elements per span for a continuous guideway), more than {MAX_ELEMENTS_PER_BEAM}: its modes come from a dense eigenproblem (hours and GBs at that size); use fewer elements per span or guideway.support = \"simply_supported\""
+                    "gives {per_beam} elements in one beam (spans x elements per span for a continuous beam), more than {MAX_ELEMENTS_PER_BEAM}: its modes come from a dense eigenproblem (hours and GBs at that size); use fewer elements per span, or continuous units of fewer spans separated by expansion joints (guideway.structures), or simply supported spans"
                 ),
             );
         }
@@ -158,6 +277,8 @@ pub struct Structure {
     pub start: f64,
     /// Spans (global indices) of this structure.
     pub spans: std::ops::Range<usize>,
+    /// Modal damping ratio of its modes (-).
+    pub damping_ratio: f64,
     /// The finite-element model and modes, shared by identical beams.
     model: Arc<BeamModel>,
 }
@@ -247,7 +368,8 @@ pub struct Guideway {
     pub spec: GuidewaySpec,
     /// Spans in travel order.
     pub spans: Vec<SpanInfo>,
-    /// Independent beams (one for a continuous guideway, one per span otherwise).
+    /// Independent beams in travel order (one per continuous unit, one per simply supported
+    /// span).
     pub structures: Vec<Structure>,
     /// Start of every span (m), for locating points by bisection.
     span_starts: Vec<f64>,
@@ -264,14 +386,12 @@ impl Guideway {
         c.first()?;
         let mut spans = Vec::with_capacity(spec.spans.len());
         let mut x = 0.0;
-        let groups: Vec<std::ops::Range<usize>> = match spec.support {
-            Support::Continuous => std::iter::once(0..spec.spans.len()).collect(),
-            Support::SimplySupported => (0..spec.spans.len()).map(|i| i..i + 1).collect(),
-        };
-        let mut structures = Vec::with_capacity(groups.len());
-        // Simply supported spans of equal length share their model: computed once.
-        let mut cache: std::collections::HashMap<u64, Arc<BeamModel>> = Default::default();
-        for (s, group) in groups.into_iter().enumerate() {
+        let beams = spec.beams();
+        let mut structures = Vec::with_capacity(beams.len());
+        // Identical beams (same span lengths and section) share their model: computed once.
+        let mut cache: std::collections::HashMap<Vec<u64>, Arc<BeamModel>> = Default::default();
+        for (s, beam) in beams.into_iter().enumerate() {
+            let group = beam.spans;
             let start = x;
             let mut first_element = 0;
             for i in group.clone() {
@@ -287,21 +407,26 @@ impl Guideway {
                 x += l;
             }
             let lengths = &spec.spans[group.clone()];
-            // Keyed by the length's bits: lengths are positive, so equal bits is equal length.
-            let key = (lengths.len() == 1).then(|| lengths[0].to_bits());
-            let model = match key.and_then(|k| cache.get(&k)) {
+            let sec = beam.section;
+            // Keyed by the bits of the lengths and the section: positive numbers, so equal
+            // bits is equal value.
+            let key: Vec<u64> = lengths
+                .iter()
+                .chain(&[sec.youngs_modulus, sec.density, sec.area, sec.second_moment])
+                .map(|v| v.to_bits())
+                .collect();
+            let model = match cache.get(&key) {
                 Some(m) => Arc::clone(m),
                 None => {
-                    let m = Arc::new(build_structure(&spec, lengths)?);
-                    if let Some(k) = key {
-                        cache.insert(k, Arc::clone(&m));
-                    }
+                    let m = Arc::new(build_structure(&spec, lengths, &sec)?);
+                    cache.insert(key, Arc::clone(&m));
                     m
                 }
             };
             structures.push(Structure {
                 start,
                 spans: group,
+                damping_ratio: beam.damping_ratio,
                 model,
             });
         }
@@ -578,14 +703,14 @@ pub struct StaticSolution {
     pub dofs: Vec<DVector<f64>>,
 }
 
-/// Assemble one beam over consecutive spans `lengths`, pinned at every support, and compute
+/// Assemble one beam of `section` over consecutive spans `lengths`, pinned at every support, and compute
 /// its modes below the cutoff.
-fn build_structure(spec: &GuidewaySpec, lengths: &[f64]) -> Result<BeamModel> {
+fn build_structure(spec: &GuidewaySpec, lengths: &[f64], section: &Section) -> Result<BeamModel> {
     let ne = spec.elements_per_span;
     let n_el = ne * lengths.len();
     let n_nodes = n_el + 1;
-    let ei = spec.section.bending_stiffness();
-    let mu = spec.section.mass_per_length();
+    let ei = section.bending_stiffness();
+    let mu = section.mass_per_length();
     // Pinned supports: deflection DOF fixed at every span boundary node.
     let mut fixed = vec![false; 2 * n_nodes];
     for s in 0..=lengths.len() {
@@ -718,6 +843,7 @@ mod tests {
             elements_per_span: ne,
             max_mode_frequency: 1e4,
             profile: Default::default(),
+            structures: Vec::new(),
         }
     }
 

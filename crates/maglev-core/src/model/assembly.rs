@@ -42,7 +42,7 @@ impl Model {
             .iter()
             .map(|s| BlockSpec::Modal {
                 omega: s.omega.clone(),
-                zeta: scenario.guideway.damping_ratio,
+                zeta: s.damping_ratio,
             })
             .collect();
         let vehicle_offset = guideway.n_modes();

@@ -17,7 +17,7 @@
 
 use super::signals::{catalog, Quantity};
 use super::REST_DEFLECTION;
-use crate::guideway::{GuidewaySpec, Support};
+use crate::guideway::{BeamLayout, GuidewaySpec};
 use crate::scenario::Scenario;
 use crate::vehicle::{Vehicle, G};
 
@@ -110,11 +110,11 @@ impl RunEstimate {
         // A profile that builds flat records no surface: the count is then one column high.
         let vehicle_channels = catalog(scenario, 0, !g.profile.is_flat());
         let columns = vehicle_channels.len() + spans;
-        let beams = beams(g);
+        let beams = g.beams();
         let structures = beams.len();
         let ne = g.elements_per_span as f64;
         let dofs = |n_spans: usize| (2.0 * (ne * n_spans as f64 + 1.0) - (n_spans as f64 + 1.0)).max(0.0);
-        let largest = beams.iter().map(|b| b.len()).max().unwrap_or(0);
+        let largest = beams.iter().map(|b| b.spans.len()).max().unwrap_or(0);
         let nf_max = dofs(largest);
         // Kept once per distinct beam: dense matrices and the element mode table.
         let mut kept = 0.0;
@@ -122,19 +122,26 @@ impl RunEstimate {
         let mut distinct_structures = 0;
         let mut modes_total = 0.0;
         for b in &beams {
-            let nf = dofs(b.len());
-            let nm = modes_below(g, &g.spans[b.clone()]).min(nf);
+            let nf = dofs(b.spans.len());
+            let nm = modes_below(g, b).min(nf);
             modes_total += nm;
-            if b.len() == 1 && !seen.insert(g.spans[b.start].to_bits()) {
+            // Identical beams share one model (the key of `Guideway::new`).
+            let sec = &b.section;
+            let key: Vec<u64> = g.spans[b.spans.clone()]
+                .iter()
+                .chain(&[sec.youngs_modulus, sec.density, sec.area, sec.second_moment])
+                .map(|v| v.to_bits())
+                .collect();
+            if !seen.insert(key) {
                 continue;
             }
             distinct_structures += 1;
-            kept += KEPT_MATRICES * nf * nf * F64 + ne * b.len() as f64 * 4.0 * nm * F64 + 48.0 * nf;
+            kept += KEPT_MATRICES * nf * nf * F64 + ne * b.spans.len() as f64 * 4.0 * nm * F64 + 48.0 * nf;
         }
         let model_bytes = kept
             + structures as f64 * PER_STRUCTURE
             + modes_total * PER_MODE
-            + spans as f64 * (PER_SPAN + 8.0 * max_modes(g))
+            + spans as f64 * (PER_SPAN + 8.0 * max_modes(g, &beams))
             + columns as f64 * PER_CHANNEL;
         let build_bytes = model_bytes + BUILD_MATRICES * nf_max * nf_max * F64;
         let live = moving_rows(scenario, &beams, rows);
@@ -182,23 +189,15 @@ impl RunEstimate {
     }
 }
 
-/// The spans of each independent beam.
-fn beams(g: &GuidewaySpec) -> Vec<std::ops::Range<usize>> {
-    match g.support {
-        Support::Continuous if !g.spans.is_empty() => std::iter::once(0..g.spans.len()).collect(),
-        Support::Continuous => Vec::new(),
-        Support::SimplySupported => (0..g.spans.len()).map(|i| i..i + 1).collect(),
-    }
-}
-
-/// Modes below the cutoff of a beam over `lengths` (an upper bound: the finite elements'
-/// frequencies lie above the exact ones, `n^2 f_1` per span of a simply supported beam, and a
-/// continuous beam has one mode per span in each band).
-fn modes_below(g: &GuidewaySpec, lengths: &[f64]) -> f64 {
+/// Modes below the cutoff of `beam` (an upper bound: the finite elements' frequencies lie
+/// above the exact ones, `n^2 f_1` per span of a simply supported beam, and a continuous beam
+/// has one mode per span in each band).
+fn modes_below(g: &GuidewaySpec, beam: &BeamLayout) -> f64 {
+    let lengths = g.spans.get(beam.spans.clone()).unwrap_or(&[]);
     lengths
         .iter()
         .map(|&l| {
-            let f1 = g.section.simply_supported_frequency(l, 1);
+            let f1 = beam.section.simply_supported_frequency(l, 1);
             let n = (g.max_mode_frequency / f1).sqrt().floor();
             if n.is_finite() {
                 n.max(1.0) + (lengths.len() > 1) as u8 as f64
@@ -210,16 +209,12 @@ fn modes_below(g: &GuidewaySpec, lengths: &[f64]) -> f64 {
 }
 
 /// Most modes of one structure (the length of each span's mode values at mid-span).
-fn max_modes(g: &GuidewaySpec) -> f64 {
+fn max_modes(g: &GuidewaySpec, beams: &[BeamLayout]) -> f64 {
     let ne = g.elements_per_span as f64;
-    match g.support {
-        Support::Continuous => modes_below(g, &g.spans).min(2.0 * ne * g.spans.len() as f64),
-        Support::SimplySupported => g
-            .spans
-            .iter()
-            .map(|&l| modes_below(g, &[l]).min(2.0 * ne))
-            .fold(0.0, f64::max),
-    }
+    beams
+        .iter()
+        .map(|b| modes_below(g, b).min(2.0 * ne * b.spans.len() as f64))
+        .fold(0.0, f64::max)
 }
 
 /// Characters of a time value: the integer digits of the duration, the point and the decimals
@@ -242,7 +237,7 @@ fn digits(n: usize) -> f64 {
 
 /// Rows during which each span's mid-span deflection moves (is not `0`): from the first load
 /// point reaching its beam until the beam has come to rest after the last one left it.
-fn moving_rows(s: &Scenario, beams: &[std::ops::Range<usize>], rows: f64) -> Vec<f64> {
+fn moving_rows(s: &Scenario, beams: &[BeamLayout], rows: f64) -> Vec<f64> {
     let g = &s.guideway;
     let (rear, front) = crate::interaction::load_offset_range(&s.vehicle);
     let mut out = vec![0.0; g.spans.len()];
@@ -255,7 +250,6 @@ fn moving_rows(s: &Scenario, beams: &[std::ops::Range<usize>], rows: f64) -> Vec
         Vehicle::Maglev(v, _) => v.total_mass() * G,
     };
     let (duration, oi) = (s.run.duration, s.run.output_interval);
-    let ei = g.section.bending_stiffness();
     let mut start = 0.0;
     let starts: Vec<f64> = g
         .spans
@@ -266,12 +260,14 @@ fn moving_rows(s: &Scenario, beams: &[std::ops::Range<usize>], rows: f64) -> Vec
             x
         })
         .collect();
-    for b in beams {
+    for beam in beams {
+        let b = &beam.spans;
+        let ei = beam.section.bending_stiffness();
         let (x0, x1) = (starts[b.start], starts[b.end - 1] + g.spans[b.end - 1]);
         let longest = g.spans[b.clone()].iter().copied().fold(0.0, f64::max);
-        let omega1 = 2.0 * std::f64::consts::PI * g.section.simply_supported_frequency(longest, 1);
+        let omega1 = 2.0 * std::f64::consts::PI * beam.section.simply_supported_frequency(longest, 1);
         let amplitude = 0.1 * load * longest.powi(3) / (48.0 * ei);
-        let settle = (amplitude / REST_DEFLECTION).max(1.0).ln() / (g.damping_ratio * omega1);
+        let settle = (amplitude / REST_DEFLECTION).max(1.0).ln() / (beam.damping_ratio * omega1);
         let p0 = s.motion.start;
         // Every load point already past the beam at t = 0: it is never loaded.
         if p0 + rear > x1 {
@@ -297,7 +293,7 @@ fn moving_rows(s: &Scenario, beams: &[std::ops::Range<usize>], rows: f64) -> Vec
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::guideway::Section;
+    use crate::guideway::{Section, Support};
     use crate::motion::SpeedProfile;
     use crate::scenario::RunSettings;
     use crate::vehicle::PointForce;
@@ -318,6 +314,7 @@ mod tests {
                 elements_per_span: 12,
                 max_mode_frequency: 300.0,
                 profile: Default::default(),
+                structures: Vec::new(),
             },
             vehicle: Vehicle::MovingForce(vec![PointForce {
                 offset: 0.0,

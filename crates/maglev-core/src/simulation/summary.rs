@@ -222,19 +222,21 @@ pub fn static_midspan_deflections(model: &Model) -> Vec<f64> {
         .map(|s| s.element_length)
         .fold(f64::INFINITY, f64::min)
         / 8.0;
-    // Identical structures (a route of equal simply supported spans) have the same
-    // references: computed once, for all spans of a structure together.
-    let mut done: Vec<(Vec<u64>, Vec<f64>)> = Vec::new();
+    // Identical structures (one shared model: equal simply supported spans, repeated
+    // continuous units) have the same references: computed once, for all spans of a
+    // structure together.
+    let mut done: Vec<(usize, Vec<f64>)> = Vec::new();
     let mut out = vec![0.0; g.spans.len()];
     for st in &g.structures {
-        let key: Vec<u64> = g.spans[st.spans.clone()]
+        let i = done
             .iter()
-            .map(|s| s.length.to_bits())
-            .collect();
-        let i = done.iter().position(|(k, _)| *k == key).unwrap_or_else(|| {
-            done.push((key, static_midspan_deflections_of(model, st, &loads, lo, hi, h)));
-            done.len() - 1
-        });
+            .position(|(first, _)| g.structures[*first].shares_model_with(st))
+            .unwrap_or_else(|| {
+                let first = st.spans.start;
+                let s = g.spans[first].structure;
+                done.push((s, static_midspan_deflections_of(model, st, &loads, lo, hi, h)));
+                done.len() - 1
+            });
         out[st.spans.clone()].copy_from_slice(&done[i].1);
     }
     out

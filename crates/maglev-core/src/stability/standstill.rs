@@ -155,7 +155,7 @@ impl Standstill {
                 for (k, &w) in st.omega.iter().enumerate() {
                     local[o + k] = parts.len();
                     parts.push(Part::Guideway);
-                    modal.push(w);
+                    modal.push((w, st.damping_ratio));
                 }
             }
         }
@@ -165,14 +165,13 @@ impl Standstill {
             parts.push(Part::Vehicle);
         }
         let n = parts.len();
-        let zeta = m.scenario.guideway.damping_ratio;
         let mut mech = Mechanics {
             m: nalgebra::DMatrix::zeros(n, n),
             c: nalgebra::DMatrix::zeros(n, n),
             k: nalgebra::DMatrix::zeros(n, n),
             parts,
         };
-        for (i, &w) in modal.iter().enumerate() {
+        for (i, &(w, zeta)) in modal.iter().enumerate() {
             mech.m[(i, i)] = 1.0;
             mech.c[(i, i)] = 2.0 * zeta * w;
             mech.k[(i, i)] = w * w;
