@@ -215,8 +215,9 @@ fn recorded_columns(loaded: &Loaded, channels: &[maglev_core::model::Channel]) -
     })?;
     if loaded.record.is_none() && written.len() < channels.len() {
         eprintln!(
-            "note: {spans} spans (more than {}): the mid-span deflection histories deflection_mid_* are not written to the time series; their envelopes are in spans.csv and summary.json (run.record = [\"*\"] writes them)",
-            select::SPAN_HISTORIES
+            "note: {spans} spans (more than {}): the time series has the columns {:?} (the default of a long line); the mid-span deflection histories, currents and forces are not written, the span envelopes are in spans.csv and summary.json (run.record = [\"*\"] writes every column)",
+            select::SPAN_HISTORIES,
+            select::LONG_LINE_DEFAULT
         );
     }
     Ok(written)

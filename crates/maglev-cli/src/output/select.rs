@@ -9,13 +9,20 @@
 //! patterns.
 //!
 //! Without `run.record` every column is written, except on a route of more than
-//! [`SPAN_HISTORIES`] spans, where the mid-span deflection histories are left out (their
-//! envelopes are in `spans.csv` and `summary.json`); `run.record = ["*"]` writes them too.
+//! [`SPAN_HISTORIES`] spans (a long line, whose run is long too), where the default is
+//! [`LONG_LINE_DEFAULT`]: the vehicle's motions and gaps, not the mid-span deflection histories
+//! (their envelopes are in `spans.csv` and `summary.json`) nor the magnets' currents, voltages,
+//! forces and surface elevations. That keeps a 1000-span line crossed by a 3-car train at
+//! 100 m/s under 100 MB; `run.record = ["*"]` writes everything.
 
 use maglev_core::model::{Channel, Quantity};
 
-/// Routes of more spans than this do not write the per-span deflection histories by default.
+/// Routes of more spans than this write [`LONG_LINE_DEFAULT`] by default.
 pub const SPAN_HISTORIES: usize = 100;
+
+/// The default columns of a route of more than [`SPAN_HISTORIES`] spans (any car prefix
+/// included).
+pub const LONG_LINE_DEFAULT: [&str; 5] = ["*position", "*speed", "*gap_*", "*body_*", "*bogie_*"];
 
 #[derive(Debug, Clone, PartialEq)]
 enum Token {
@@ -129,11 +136,16 @@ fn matches_at(p: &[Token], s: &[char]) -> bool {
 /// `patterns`, every column one of them matches (a pattern that matches nothing is an error:
 /// its index and the reason); without, the default of the module documentation.
 pub fn columns(patterns: Option<&[Pattern]>, channels: &[Channel], spans: usize) -> Result<Vec<usize>, (usize, String)> {
+    let long: Vec<Pattern> = LONG_LINE_DEFAULT
+        .iter()
+        .map(|p| Pattern::parse(p).expect("a pattern"))
+        .collect();
     let keep = |c: &Channel| -> bool {
         c.quantity == Quantity::Time
             || match patterns {
                 Some(ps) => ps.iter().any(|p| p.matches(&c.name)),
-                None => !(default_leaves_out_spans(spans) && c.quantity == Quantity::MidspanDeflection),
+                None if default_leaves_out_spans(spans) => long.iter().any(|p| p.matches(&c.name)),
+                None => true,
             }
     };
     if let Some(ps) = patterns {
@@ -146,7 +158,7 @@ pub fn columns(patterns: Option<&[Pattern]>, channels: &[Channel], spans: usize)
     Ok((0..channels.len()).filter(|&i| keep(&channels[i])).collect())
 }
 
-/// Whether the default leaves out the per-span histories of a route of `spans` spans.
+/// Whether the default of a route of `spans` spans is [`LONG_LINE_DEFAULT`].
 pub fn default_leaves_out_spans(spans: usize) -> bool {
     spans > SPAN_HISTORIES
 }
@@ -218,6 +230,12 @@ mod tests {
         let c = chans(SPAN_HISTORIES + 1);
         let kept = columns(None, &c, SPAN_HISTORIES + 1).unwrap();
         assert_eq!(kept.len(), 2 + 4);
+        let mut c = c;
+        c.push(Channel::new(Quantity::Current, 0));
+        c.push(Channel::new(Quantity::BodyAccel, 0));
+        let kept = columns(None, &c, SPAN_HISTORIES + 1).unwrap();
+        let names: Vec<&str> = kept.iter().map(|&i| c[i].name.as_str()).collect();
+        assert_eq!(names, ["time", "position", "gap_1", "gap_2", "gap_3", "gap_4", "body_accel"]);
         assert!(kept.iter().all(|&i| c[i].quantity != Quantity::MidspanDeflection));
         let all = columns(Some(&[Pattern::parse("*").unwrap()]), &c, SPAN_HISTORIES + 1).unwrap();
         assert_eq!(all.len(), c.len());

@@ -31,6 +31,9 @@ pub struct Drawn {
     pub lines: Vec<Vec<(f64, f64)>>,
 }
 
+/// Pixel path length, in figure widths, beyond which a dashed line is drawn solid.
+const DENSE_PATH: f64 = 20.0;
+
 /// Keeps at most `2 * buckets` points: the minimum and maximum of each run of consecutive
 /// points, in order, so that peaks survive (the line looks the same at figure resolution).
 pub fn decimate(points: &[(f64, f64)], buckets: usize) -> Vec<(f64, f64)> {
@@ -429,9 +432,22 @@ pub(super) fn draw<DB: DrawingBackend>(
     let mut drawn_lines = Vec::new();
     for (_, l) in &lines {
         let style = ShapeStyle::from(&l.color).stroke_width((l.width * s).round() as u32);
-        for piece in &l.pieces {
-            drawn_lines.push(piece.iter().map(|&p| to_px(&chart, p)).collect());
-            if l.dashed {
+        // A line whose path runs many times across the figure (a long record's envelope, a
+        // dense band) is drawn solid: its dashes would be hundreds of thousands of shapes
+        // that look like the solid band.
+        let pieces: Vec<Vec<(f64, f64)>> = l
+            .pieces
+            .iter()
+            .map(|piece| piece.iter().map(|&p| to_px(&chart, p)).collect())
+            .collect();
+        let path: f64 = pieces
+            .iter()
+            .flat_map(|px| px.windows(2).map(|w| (w[1].0 - w[0].0).hypot(w[1].1 - w[0].1)))
+            .sum();
+        let dense = path > DENSE_PATH * w;
+        for (piece, px) in l.pieces.iter().zip(pieces) {
+            drawn_lines.push(px);
+            if l.dashed && !dense {
                 chart
                     .draw_series(DashedLineSeries::new(
                         piece.iter().copied(),
