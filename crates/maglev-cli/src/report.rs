@@ -42,6 +42,8 @@ pub fn write_run_extras(
         files.push("timeseries.parquet".to_string());
     }
     files.push("summary.json".to_string());
+    write_spans_csv(&staging.path("spans.csv"), &loaded.scenario.guideway, &res.summary)?;
+    files.push("spans.csv".to_string());
     if let Some(a) = ride.assessment() {
         // frequency (Hz), one-sided PSD in (m/s^2)^2/Hz and in g^2/Hz.
         let data: Vec<f64> = (a
@@ -571,6 +573,50 @@ pub(crate) fn shown_spans(spans: &[Value]) -> Vec<usize> {
 }
 
 /// The span lengths in words: each one up to [`plots::MANY_SPANS`] spans, else a summary.
+/// `spans.csv`: one row per span, the envelope of its mid-span deflection without its
+/// history: `span` (from 1), `start_m`, `length_m`, `structure` (the independent beam, from 1),
+/// `midspan_max_deflection_m`, `midspan_min_deflection_m` (downward positive),
+/// `static_midspan_deflection_m`, `dynamic_amplification` (NaN unless crossed) and `crossed`
+/// (1 or 0).
+fn write_spans_csv(
+    path: &std::path::Path,
+    g: &maglev_core::guideway::GuidewaySpec,
+    s: &maglev_core::simulation::Summary,
+) -> Result<()> {
+    let mut structure = vec![0usize; g.spans.len()];
+    for (b, beam) in g.beams().iter().enumerate() {
+        structure[beam.spans.clone()].iter_mut().for_each(|x| *x = b + 1);
+    }
+    let mut start = 0.0;
+    let mut data = Vec::with_capacity(9 * s.spans.len());
+    for (k, (sp, &l)) in s.spans.iter().zip(&g.spans).enumerate() {
+        data.extend([
+            (k + 1) as f64,
+            start,
+            l,
+            structure[k] as f64,
+            sp.midspan_max_deflection,
+            sp.midspan_min_deflection,
+            sp.static_midspan_deflection,
+            sp.dynamic_amplification,
+            f64::from(u8::from(sp.crossed)),
+        ]);
+        start += l;
+    }
+    let names = [
+        "span",
+        "start_m",
+        "length_m",
+        "structure",
+        "midspan_max_deflection_m",
+        "midspan_min_deflection_m",
+        "static_midspan_deflection_m",
+        "dynamic_amplification",
+        "crossed",
+    ];
+    crate::output::write_table(path, &names, &data)
+}
+
 /// The chain of structures in words, at most [`plots::MANY_SPANS`] entries listed:
 /// `500 x continuous over 24.8 / 24.8 m (E = ...)`.
 fn structures_text(g: &maglev_core::guideway::GuidewaySpec) -> String {

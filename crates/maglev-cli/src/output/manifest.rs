@@ -253,7 +253,7 @@ fn is_run_summary(v: &serde_json::Value) -> bool {
 fn is_legacy_run_file(p: &str) -> bool {
     matches!(
         p,
-        "summary.json" | "timeseries.csv" | "timeseries.parquet" | "psd.csv" | "report.html"
+        "summary.json" | "timeseries.csv" | "timeseries.parquet" | "psd.csv" | "spans.csv" | "report.html"
     ) || LEGACY_FIGURES
         .iter()
         .any(|f| p == format!("{f}.svg") || p == format!("{f}.png"))
