@@ -55,6 +55,23 @@ fn bench(c: &mut Criterion) {
             )
         });
     }
+    // Issue 19: the 1000-span line of `long_line.toml` (continuous units of two, 100 m/s, 250 s
+    // simulated), against `odu_maglev_5.5s` per simulated second. Its rows are counted into
+    // the summary and dropped, as `maglev run` drops the columns it does not write (a record
+    // in memory of its 1000 span columns would be 420 MB).
+    struct Dropped;
+    impl maglev_core::simulation::Recorder for Dropped {
+        fn record(&mut self, row: &[f64]) {
+            std::hint::black_box(row);
+        }
+    }
+    g.bench_function("odu_maglev_long_line_1000_spans_250s", |b| {
+        b.iter_batched(
+            || checked(Some("long_line.toml"), &[]),
+            |m| Simulation::new(m).run_into(&mut Dropped, |_| {}),
+            BatchSize::LargeInput,
+        )
+    });
     // The ODU run on the portable code path: the gain of the AVX2 path (one dispatch per step,
     // `solver::kernels::Simd`) shows as the difference, so that losing it cannot go unseen.
     g.bench_function("odu_maglev_5.5s_portable", |b| {

@@ -228,7 +228,12 @@ fn picked(rec: &maglev_core::simulation::Record, written: &[usize]) -> maglev_co
     use maglev_core::simulation::Recorder;
     let n = rec.channels.len();
     let mut out = maglev_core::simulation::Record::default();
-    out.start(&written.iter().map(|&i| rec.channels[i].clone()).collect::<Vec<_>>());
+    out.start(
+        &written
+            .iter()
+            .map(|&i| rec.channels[i].clone())
+            .collect::<Vec<_>>(),
+    );
     for row in rec.data.chunks_exact(n.max(1)) {
         out.record(&written.iter().map(|&i| row[i]).collect::<Vec<_>>());
     }

@@ -42,7 +42,11 @@ pub fn write_run_extras(
         files.push("timeseries.parquet".to_string());
     }
     files.push("summary.json".to_string());
-    write_spans_csv(&staging.path("spans.csv"), &loaded.scenario.guideway, &res.summary)?;
+    write_spans_csv(
+        &staging.path("spans.csv"),
+        &loaded.scenario.guideway,
+        &res.summary,
+    )?;
     files.push("spans.csv".to_string());
     if let Some(a) = ride.assessment() {
         // frequency (Hz), one-sided PSD in (m/s^2)^2/Hz and in g^2/Hz.

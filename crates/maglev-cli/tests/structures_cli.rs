@@ -38,30 +38,65 @@ fn bad_structures_are_named_by_key() {
     let d = tmp("structures", "bad");
     let unit = "[[guideway.structures]]\nspans = [27.0, 27.0]\nsupport = \"continuous\"\n";
     let cases = [
-        (format!("{unit}\n[[guideway.structures]]\nspans = []\n"), "guideway.structures[1].spans: must list at least one span"),
-        (format!("{unit}\n[[guideway.structures]]\nspans = [27.0, -3.0]\n"), "guideway.structures[1].spans[1]: must be"),
-        (format!("{unit}repeat = 0\n"), "guideway.structures[0].repeat: must be a whole number from 1"),
-        (format!("{unit}repeat = 2.5\n"), "guideway.structures[0].repeat: invalid type"),
-        ("[[guideway.structures]]\nspans = [27.0]\nsupport = \"cantilever\"\n".into(), "guideway.structures[0].support: `cantilever` is not a support"),
-        (format!("{unit}stiffness = 3.0\n"), "guideway.structures[0].stiffness: unknown key"),
-        ("[[guideway.structures]]\nrepeat = 2\n".into(), "guideway.structures[0].spans: is required"),
-        (format!("{unit}youngs_modulus = -1.0\n"), "guideway.structures[0].youngs_modulus: must be"),
+        (
+            format!("{unit}\n[[guideway.structures]]\nspans = []\n"),
+            "guideway.structures[1].spans: must list at least one span",
+        ),
+        (
+            format!("{unit}\n[[guideway.structures]]\nspans = [27.0, -3.0]\n"),
+            "guideway.structures[1].spans[1]: must be",
+        ),
+        (
+            format!("{unit}repeat = 0\n"),
+            "guideway.structures[0].repeat: must be a whole number from 1",
+        ),
+        (
+            format!("{unit}repeat = 2.5\n"),
+            "guideway.structures[0].repeat: invalid type",
+        ),
+        (
+            "[[guideway.structures]]\nspans = [27.0]\nsupport = \"cantilever\"\n".into(),
+            "guideway.structures[0].support: `cantilever` is not a support",
+        ),
+        (
+            format!("{unit}stiffness = 3.0\n"),
+            "guideway.structures[0].stiffness: unknown key",
+        ),
+        (
+            "[[guideway.structures]]\nrepeat = 2\n".into(),
+            "guideway.structures[0].spans: is required",
+        ),
+        (
+            format!("{unit}youngs_modulus = -1.0\n"),
+            "guideway.structures[0].youngs_modulus: must be",
+        ),
     ];
     for (k, (text, message)) in cases.iter().enumerate() {
         let file = with_structures(&d, &format!("s{k}"), text, "");
         for cmd in ["run", "check"] {
             let o = maglev(&[cmd, "--scenario", &file], &d);
             assert_eq!(o.status.code(), Some(2), "{file} {cmd}: {}", stderr(&o));
-            assert!(stderr(&o).contains(message), "{file}: want {message:?} in\n{}", stderr(&o));
+            assert!(
+                stderr(&o).contains(message),
+                "{file}: want {message:?} in\n{}",
+                stderr(&o)
+            );
             assert!(!stderr(&o).contains("panicked"), "{}", stderr(&o));
         }
         assert_nothing_written(&d, "moving_force");
     }
     // Both ways of giving the route at once.
     let file = with_structures(&d, "both", unit, "");
-    let o = maglev(&["run", "--scenario", &file, "--set", "guideway.spans=[27.0]"], &d);
+    let o = maglev(
+        &["run", "--scenario", &file, "--set", "guideway.spans=[27.0]"],
+        &d,
+    );
     assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("guideway.structures: give the route either as guideway.spans"), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("guideway.structures: give the route either as guideway.spans"),
+        "{}",
+        stderr(&o)
+    );
     assert_nothing_written(&d, "moving_force");
 }
 
@@ -71,15 +106,28 @@ fn bad_structures_are_named_by_key() {
 #[test]
 fn a_structure_of_simple_spans_is_the_plain_route() {
     let d = tmp("structures", "same");
-    let plain = run(&d, &scenario_path("moving_force.toml"), "plain", &["guideway.spans=[27.0, 27.0, 27.0]"]);
+    let plain = run(
+        &d,
+        &scenario_path("moving_force.toml"),
+        "plain",
+        &["guideway.spans=[27.0, 27.0, 27.0]"],
+    );
     assert_eq!(plain.status.code(), Some(0), "{}", stderr(&plain));
-    let file = with_structures(&d, "chain", "[[guideway.structures]]\nspans = [27.0]\nrepeat = 3\n", "");
+    let file = with_structures(
+        &d,
+        "chain",
+        "[[guideway.structures]]\nspans = [27.0]\nrepeat = 3\n",
+        "",
+    );
     let chain = run(&d, &file, "chain", &[]);
     assert_eq!(chain.status.code(), Some(0), "{}", stderr(&chain));
     let a = std::fs::read(d.join("plain/timeseries.csv")).unwrap();
     let b = std::fs::read(d.join("chain/timeseries.csv")).unwrap();
     assert!(a == b, "time series differ");
-    let (sa, sb) = (read_json(&d.join("plain/summary.json")), read_json(&d.join("chain/summary.json")));
+    let (sa, sb) = (
+        read_json(&d.join("plain/summary.json")),
+        read_json(&d.join("chain/summary.json")),
+    );
     assert_eq!(sa["spans"], sb["spans"]);
 }
 
@@ -96,7 +144,10 @@ fn record_patterns_choose_the_columns_and_not_the_summary() {
         &d,
         &mf,
         "some",
-        &["guideway.spans=[27.0, 27.0, 27.0]", "run.record=[\"deflection_mid_[2-3]\", \"pos*\"]"],
+        &[
+            "guideway.spans=[27.0, 27.0, 27.0]",
+            "run.record=[\"deflection_mid_[2-3]\", \"pos*\"]",
+        ],
     );
     assert_eq!(some.status.code(), Some(0), "{}", stderr(&some));
     let (h, rows) = csv_rows(&d.join("some/timeseries.csv"));
@@ -113,10 +164,17 @@ fn record_patterns_choose_the_columns_and_not_the_summary() {
         v.as_object_mut().unwrap().remove("run_time");
         v["spans"].clone()
     };
-    assert_eq!(strip(read_json(&d.join("all/summary.json"))), strip(read_json(&d.join("some/summary.json"))));
+    assert_eq!(
+        strip(read_json(&d.join("all/summary.json"))),
+        strip(read_json(&d.join("some/summary.json")))
+    );
     let o = run(&d, &mf, "none", &["run.record=[\"pos*\", \"gap_*\"]"]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    assert!(stderr(&o).contains("run.record[1]: `gap_*` matches no column"), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("run.record[1]: `gap_*` matches no column"),
+        "{}",
+        stderr(&o)
+    );
     assert_nothing_written(&d, "none");
     let o = run(&d, &mf, "bad", &["run.record=[\"deflection_mid_[3-1]\"]"]);
     assert_eq!(o.status.code(), Some(2));
@@ -135,7 +193,16 @@ fn many_spans_write_envelopes_not_histories() {
         "[[guideway.structures]]\nspans = [27.0, 27.0]\nsupport = \"continuous\"\nrepeat = 60\n",
         "",
     );
-    let o = run(&d, &file, "many", &["run.duration=\"auto\"", "motion.speed=100.0", "guideway.elements_per_span=4"]);
+    let o = run(
+        &d,
+        &file,
+        "many",
+        &[
+            "run.duration=\"auto\"",
+            "motion.speed=100.0",
+            "guideway.elements_per_span=4",
+        ],
+    );
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     assert!(stderr(&o).contains("note: 120 spans"), "{}", stderr(&o));
     let (h, _) = csv_rows(&d.join("many/timeseries.csv"));
@@ -143,7 +210,10 @@ fn many_spans_write_envelopes_not_histories() {
     let s = read_json(&d.join("many/summary.json"));
     let daf = s["dynamic_amplification"].as_array().unwrap();
     assert_eq!(daf.len(), 120);
-    assert!(daf.iter().all(|v| v.as_f64().is_some_and(|x| x > 0.5 && x < 3.0)), "{daf:?}");
+    assert!(
+        daf.iter().all(|v| v.as_f64().is_some_and(|x| x > 0.5 && x < 3.0)),
+        "{daf:?}"
+    );
     let (sh, srows) = csv_rows(&d.join("many/spans.csv"));
     assert_eq!(srows.len(), 120);
     assert!(sh.contains(&"dynamic_amplification".to_string()), "{sh:?}");

@@ -18,7 +18,14 @@ use maglev_core::vehicle::{PointForce, Vehicle};
 
 /// A route of `structures` (span lengths of one unit, support, section, repeat).
 fn chain(units: &[(Vec<f64>, Support, Section, usize)], elements: usize, max_f: f64) -> GuidewaySpec {
-    let mut spec = guideway(vec![], Support::SimplySupported, odu_section(), elements, max_f, 0.0);
+    let mut spec = guideway(
+        vec![],
+        Support::SimplySupported,
+        odu_section(),
+        elements,
+        max_f,
+        0.0,
+    );
     for (lengths, support, section, repeat) in units {
         for _ in 0..*repeat {
             spec.spans.extend_from_slice(lengths);
@@ -84,7 +91,10 @@ fn continuous_units_reproduce_the_continuous_beam_frequencies() {
     for n in 1..=3 {
         let f = g.structures[1].omega[n - 1] / (2.0 * PI);
         let reference = ss_frequency(&o, 20.0, n);
-        assert!((f / reference - 1.0).abs() < 1e-4, "simple span mode {n}: {f} vs {reference}");
+        assert!(
+            (f / reference - 1.0).abs() < 1e-4,
+            "simple span mode {n}: {f} vs {reference}"
+        );
     }
 }
 
@@ -119,7 +129,10 @@ fn continuous_units_reproduce_the_continuous_beam_statics() {
         let sol = g.static_solution(&[(x, p)]);
         let w = g.static_deflection_at(&sol, x);
         let reference = frac * p * ODU_L.powi(3) / stiffness;
-        assert!((w / reference - 1.0).abs() < 1e-6, "span {span}: {w} vs {reference}");
+        assert!(
+            (w / reference - 1.0).abs() < 1e-6,
+            "span {span}: {w} vs {reference}"
+        );
         for (k, sp) in g.spans.iter().enumerate() {
             if sp.structure != unit {
                 assert_eq!(g.static_deflection_at(&sol, sp.middle()), 0.0, "span {k} moved");
@@ -254,11 +267,21 @@ fn parked_loads_on_a_chain_give_the_fe_static_solution() {
             .unwrap();
         let fe = g.static_deflection_at(&sol, sp.middle());
         if fe == 0.0 {
-            assert!(row[col].abs() < 1e-15, "span {}: {} off the loads", k + 1, row[col]);
+            assert!(
+                row[col].abs() < 1e-15,
+                "span {}: {} off the loads",
+                k + 1,
+                row[col]
+            );
             continue;
         }
         loaded += 1;
-        assert!((row[col] / fe - 1.0).abs() < 1e-6, "span {}: {} vs FE {fe}", k + 1, row[col]);
+        assert!(
+            (row[col] / fe - 1.0).abs() < 1e-6,
+            "span {}: {} vs FE {fe}",
+            k + 1,
+            row[col]
+        );
     }
     assert!(loaded >= 4, "{loaded} spans loaded");
 }

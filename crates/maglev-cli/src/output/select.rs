@@ -116,10 +116,11 @@ fn matches_at(p: &[Token], s: &[char]) -> bool {
     match first {
         Token::Char(c) => s.first() == Some(c) && matches_at(rest, &s[1..]),
         Token::One => !s.is_empty() && matches_at(rest, &s[1..]),
-        Token::Set(set) => s
-            .first()
-            .is_some_and(|c| set.iter().any(|(a, b)| (a..=b).contains(&c)))
-            && matches_at(rest, &s[1..]),
+        Token::Set(set) => {
+            s.first()
+                .is_some_and(|c| set.iter().any(|(a, b)| (a..=b).contains(&c)))
+                && matches_at(rest, &s[1..])
+        }
         Token::Any => (0..=s.len()).any(|k| matches_at(rest, &s[k..])),
         Token::Number(lo, hi) => {
             let n = s.iter().take_while(|c| c.is_ascii_digit()).count();
@@ -135,7 +136,11 @@ fn matches_at(p: &[Token], s: &[char]) -> bool {
 /// The columns written: their indices into `channels`, ascending, time first. With
 /// `patterns`, every column one of them matches (a pattern that matches nothing is an error:
 /// its index and the reason); without, the default of the module documentation.
-pub fn columns(patterns: Option<&[Pattern]>, channels: &[Channel], spans: usize) -> Result<Vec<usize>, (usize, String)> {
+pub fn columns(
+    patterns: Option<&[Pattern]>,
+    channels: &[Channel],
+    spans: usize,
+) -> Result<Vec<usize>, (usize, String)> {
     let long: Vec<Pattern> = LONG_LINE_DEFAULT
         .iter()
         .map(|p| Pattern::parse(p).expect("a pattern"))
@@ -149,10 +154,16 @@ pub fn columns(patterns: Option<&[Pattern]>, channels: &[Channel], spans: usize)
             }
     };
     if let Some(ps) = patterns {
-        if let Some(i) = ps.iter().position(|p| !channels.iter().any(|c| p.matches(&c.name))) {
+        if let Some(i) = ps
+            .iter()
+            .position(|p| !channels.iter().any(|c| p.matches(&c.name)))
+        {
             let names: Vec<&str> = channels.iter().map(|c| c.name.as_str()).take(12).collect();
             let more = if channels.len() > 12 { ", ..." } else { "" };
-            return Err((i, format!("matches no column (the columns are {}{more})", names.join(", "))));
+            return Err((
+                i,
+                format!("matches no column (the columns are {}{more})", names.join(", ")),
+            ));
         }
     }
     Ok((0..channels.len()).filter(|&i| keep(&channels[i])).collect())
@@ -197,14 +208,22 @@ mod tests {
 
     #[test]
     fn bad_patterns_say_why() {
-        for (p, why) in [("gap_[1-", "without its"), ("gap_[]", "empty set"), ("gap_[9-2]", "empty range"), ("", "empty")] {
+        for (p, why) in [
+            ("gap_[1-", "without its"),
+            ("gap_[]", "empty set"),
+            ("gap_[9-2]", "empty range"),
+            ("", "empty"),
+        ] {
             let e = Pattern::parse(p).unwrap_err();
             assert!(e.contains(why), "{p}: {e}");
         }
     }
 
     fn chans(spans: usize) -> Vec<Channel> {
-        let mut c = vec![Channel::new(Quantity::Time, 0), Channel::new(Quantity::Position, 0)];
+        let mut c = vec![
+            Channel::new(Quantity::Time, 0),
+            Channel::new(Quantity::Position, 0),
+        ];
         c.extend((0..spans).map(|i| Channel::new(Quantity::MidspanDeflection, i)));
         c.extend((0..4).map(|i| Channel::new(Quantity::Gap, i)));
         c
@@ -213,7 +232,10 @@ mod tests {
     #[test]
     fn selection_keeps_time_and_catalog_order() {
         let c = chans(3);
-        let ps = [Pattern::parse("gap_[2-3]").unwrap(), Pattern::parse("deflection_mid_1").unwrap()];
+        let ps = [
+            Pattern::parse("gap_[2-3]").unwrap(),
+            Pattern::parse("deflection_mid_1").unwrap(),
+        ];
         let cols = columns(Some(&ps), &c, 3).unwrap();
         let names: Vec<&str> = cols.iter().map(|&i| c[i].name.as_str()).collect();
         assert_eq!(names, ["time", "deflection_mid_1", "gap_2", "gap_3"]);
@@ -235,7 +257,18 @@ mod tests {
         c.push(Channel::new(Quantity::BodyAccel, 0));
         let kept = columns(None, &c, SPAN_HISTORIES + 1).unwrap();
         let names: Vec<&str> = kept.iter().map(|&i| c[i].name.as_str()).collect();
-        assert_eq!(names, ["time", "position", "gap_1", "gap_2", "gap_3", "gap_4", "body_accel"]);
+        assert_eq!(
+            names,
+            [
+                "time",
+                "position",
+                "gap_1",
+                "gap_2",
+                "gap_3",
+                "gap_4",
+                "body_accel"
+            ]
+        );
         assert!(kept.iter().all(|&i| c[i].quantity != Quantity::MidspanDeflection));
         let all = columns(Some(&[Pattern::parse("*").unwrap()]), &c, SPAN_HISTORIES + 1).unwrap();
         assert_eq!(all.len(), c.len());

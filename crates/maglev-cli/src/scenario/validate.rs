@@ -5,11 +5,11 @@
 
 use super::keys::{default_of, number_default, KeyDefault};
 use super::raw::*;
-use crate::ride::settings::{load_criterion_file, parse_window, Criterion, RideOptions, RideSettings};
 use crate::output::select::{columns, Pattern};
+use crate::ride::settings::{load_criterion_file, parse_window, Criterion, RideOptions, RideSettings};
 use maglev_core::guideway::{GuidewaySpec, Section, StructureSpec, Support};
-use maglev_core::model::signals::catalog;
 use maglev_core::levitation::{ForceLaw, Levitation};
+use maglev_core::model::signals::catalog;
 use maglev_core::motion::SpeedProfile;
 use maglev_core::problem::Checker;
 use maglev_core::ride::{LimitCurve, RideError};
@@ -471,7 +471,10 @@ impl Validator {
     pub fn record(&mut self, raw: Option<Vec<String>>, scenario: Option<&Scenario>) -> Option<Vec<Pattern>> {
         let raw = raw?;
         if raw.is_empty() {
-            self.bad("run.record", "must list at least one pattern (leave it out to record the default columns)");
+            self.bad(
+                "run.record",
+                "must list at least one pattern (leave it out to record the default columns)",
+            );
             return None;
         }
         let mut out = Vec::new();
@@ -532,7 +535,10 @@ impl Validator {
                 None => 1,
                 Some(n) if (1..=100_000).contains(&n) => n as usize,
                 Some(n) => {
-                    self.bad(key("repeat"), format!("must be a whole number from 1 to 100000 (got {n})"));
+                    self.bad(
+                        key("repeat"),
+                        format!("must be a whole number from 1 to 100000 (got {n})"),
+                    );
                     continue;
                 }
             };
@@ -581,7 +587,11 @@ impl Validator {
     /// expanded; the file's key of each is pushed to `span_keys`.
     fn spans(&mut self, raw: Option<Vec<RawSpan>>, key: &str) -> Vec<f64> {
         let Some(raw) = raw else {
-            let or = if key == "guideway.spans" { ", or [[guideway.structures]]" } else { "" };
+            let or = if key == "guideway.spans" {
+                ", or [[guideway.structures]]"
+            } else {
+                ""
+            };
             self.bad(key, format!("is required (list of span lengths in m{or})"));
             return vec![];
         };

@@ -181,7 +181,11 @@ impl GuidewaySpec {
     /// Check every physical quantity, adding each problem to `c`.
     pub fn validate(&self, c: &mut Checker) {
         if self.spans.is_empty() {
-            let key = if self.structures.is_empty() { "guideway.spans" } else { "guideway.structures" };
+            let key = if self.structures.is_empty() {
+                "guideway.spans"
+            } else {
+                "guideway.structures"
+            };
             c.push(key, "must list at least one span");
         }
         for (i, &l) in self.spans.iter().enumerate() {
@@ -209,14 +213,20 @@ impl GuidewaySpec {
             c.positive(key("area"), st.section.area);
             c.positive(key("second_moment"), st.section.second_moment);
             if !(st.damping_ratio.is_finite() && (0.0..1.0).contains(&st.damping_ratio)) {
-                c.push(key("damping_ratio"), format!("must be in [0, 1) (got {})", st.damping_ratio));
+                c.push(
+                    key("damping_ratio"),
+                    format!("must be in [0, 1) (got {})", st.damping_ratio),
+                );
             }
             covered = covered.saturating_add(st.span_count.saturating_mul(st.repeat));
         }
         if !self.structures.is_empty() && covered != self.spans.len() {
             c.push(
                 "guideway.structures",
-                format!("cover {covered} spans but guideway.spans lists {}", self.spans.len()),
+                format!(
+                    "cover {covered} spans but guideway.spans lists {}",
+                    self.spans.len()
+                ),
             );
         }
         let mut reported = std::collections::HashSet::new();
