@@ -216,6 +216,7 @@ fn every_documented_key_is_accepted_and_every_accepted_key_is_documented() {
             duration: Some(RawDuration::Seconds(1.0)),
             time_step: Some(1.0),
             output_interval: Some(1.0),
+            record: Some(vec!["x".into()]),
         }),
         ride: Some(RawRide {
             window: Some("x".into()),

@@ -366,7 +366,7 @@ mod tests {
     fn spans_move_while_loaded_and_settling() {
         let s = route(60, Support::SimplySupported, 60.0);
         let rows = 30_001.0;
-        let live = moving_rows(&s, &beams(&s.guideway), rows);
+        let live = moving_rows(&s, &s.guideway.beams(), rows);
         // 60 s at 20 m/s: 1200 m, spans 1..45 reached; span 60 (from 1593 m) never.
         assert!(live[0] > 0.0 && live[44] > 0.0 && live[59] == 0.0);
         // The first span moves from t = 0 until 1.35 s (the crossing) plus its settling: from
@@ -383,7 +383,7 @@ mod tests {
         assert_eq!(live[45], 0.0);
         let mut s0 = s.clone();
         s0.guideway.damping_ratio = 0.0;
-        let live0 = moving_rows(&s0, &beams(&s0.guideway), rows);
+        let live0 = moving_rows(&s0, &s0.guideway.beams(), rows);
         assert_eq!(live0[0], rows);
     }
 

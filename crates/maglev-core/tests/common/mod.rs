@@ -49,9 +49,11 @@ pub fn ss_frequency(s: &Section, l: f64, n: usize) -> f64 {
 /// `lambda_n L` of equal-span continuous beams pinned at every support (notes B4 table,
 /// "2 spans" and "3 spans" columns, from the exact dynamic-stiffness roots; cf. Blevins 1979,
 /// multispan beams). `f_n = (lambda_n L)^2 / (2 pi L^2) sqrt(EI / mu)`.
+#[allow(clippy::approx_constant)] // table values, 7 significant digits
 pub const LAMBDA_L_2_SPANS: [f64; 9] = [
     3.141593, 3.926602, 6.283185, 7.068583, 9.424778, 10.210176, 12.566371, 13.351769, 15.707963,
 ];
+#[allow(clippy::approx_constant)]
 pub const LAMBDA_L_3_SPANS: [f64; 9] = [
     3.141593, 3.556408, 4.297529, 6.283185, 6.707596, 7.429541, 9.424778, 9.848793, 10.571561,
 ];
