@@ -579,10 +579,23 @@ fn defaults_come_from_the_key_table() {
     let irregular = format!("{MF}\n[guideway.irregularity]\nspectrum = \"german_low\"\nseed = 1\n");
     // A voltage coil takes the coil's figures from the table.
     let voltage = MAGLEV_MIN.replace("[motion]", "[levitation]\ncoil = \"voltage\"\n[motion]");
-    let parsed: Vec<Loaded> = [MF, SPRUNG_MIN, MAGLEV_MIN, &rows, &irregular, &voltage]
-        .iter()
-        .map(|t| parse(t, "t.toml", "t", &[]).unwrap())
-        .collect();
+    // A structure takes its support and repeat from the table.
+    let structures = MF
+        .replace("spans = [27.0]", "")
+        .replace("[vehicle]", "[[guideway.structures]]\nspans = [27.0]\n[vehicle]");
+    assert_ne!(structures, MF);
+    let parsed: Vec<Loaded> = [
+        MF,
+        SPRUNG_MIN,
+        MAGLEV_MIN,
+        &rows,
+        &irregular,
+        &voltage,
+        &structures,
+    ]
+    .iter()
+    .map(|t| parse(t, "t.toml", "t", &[]).unwrap())
+    .collect();
     let d = super::keys::number_default;
     let mf = &parsed[0].scenario;
     assert_eq!(mf.guideway.damping_ratio, d("guideway.damping_ratio"));

@@ -532,7 +532,10 @@ impl Validator {
             let unit = self.spans(st.spans, &key("spans"));
             let unit_keys = self.span_keys.split_off(keys_before);
             let repeat = match st.repeat {
-                None => 1,
+                None => {
+                    self.used_default("guideway.structures[].repeat", "1");
+                    1
+                }
                 Some(n) if (1..=100_000).contains(&n) => n as usize,
                 Some(n) => {
                     self.bad(
