@@ -42,6 +42,12 @@ pub fn write_run_extras(
         files.push("timeseries.parquet".to_string());
     }
     files.push("summary.json".to_string());
+    write_spans_csv(
+        &staging.path("spans.csv"),
+        &loaded.scenario.guideway,
+        &res.summary,
+    )?;
+    files.push("spans.csv".to_string());
     if let Some(a) = ride.assessment() {
         // frequency (Hz), one-sided PSD in (m/s^2)^2/Hz and in g^2/Hz.
         let data: Vec<f64> = (a
@@ -414,6 +420,9 @@ fn row(h: &mut String, k: &str, v: &str) {
 fn key_figures(h: &mut String, sc: &Scenario, s: &Value) {
     h.push_str("<h2>Scenario key figures</h2>\n<table>\n");
     let g = &sc.guideway;
+    if !g.structures.is_empty() {
+        row(h, "structures", &structures_text(g));
+    }
     row(
         h,
         "guideway",
@@ -421,9 +430,10 @@ fn key_figures(h: &mut String, sc: &Scenario, s: &Value) {
             "{} span(s) of {} m, {}; E = {:.4e} Pa, &rho; = {} kg/m<sup>3</sup>, A = {} m<sup>2</sup>, I = {} m<sup>4</sup>; modal damping ratio {}; {} elements per span; modes up to {} Hz",
             g.spans.len(),
             span_lengths(&g.spans),
-            match g.support {
-                Support::Continuous => "continuous over the supports",
-                Support::SimplySupported => "simply supported",
+            match (g.structures.is_empty(), g.support) {
+                (false, _) => "in the structures above, expansion joints between them (sections and damping: the structures' own, these are the defaults)",
+                (true, Support::Continuous) => "continuous over the supports",
+                (true, Support::SimplySupported) => "simply supported",
             },
             g.section.youngs_modulus,
             g.section.density,
@@ -655,6 +665,79 @@ pub(crate) fn shown_spans(spans: &[Value]) -> Vec<usize> {
 }
 
 /// The span lengths in words: each one up to [`plots::MANY_SPANS`] spans, else a summary.
+/// `spans.csv`: one row per span, the envelope of its mid-span deflection without its
+/// history: `span` (from 1), `start_m`, `length_m`, `structure` (the independent beam, from 1),
+/// `midspan_max_deflection_m`, `midspan_min_deflection_m` (downward positive),
+/// `static_midspan_deflection_m`, `dynamic_amplification` (NaN unless crossed) and `crossed`
+/// (1 or 0).
+fn write_spans_csv(
+    path: &std::path::Path,
+    g: &maglev_core::guideway::GuidewaySpec,
+    s: &maglev_core::simulation::Summary,
+) -> Result<()> {
+    let mut structure = vec![0usize; g.spans.len()];
+    for (b, beam) in g.beams().iter().enumerate() {
+        structure[beam.spans.clone()].iter_mut().for_each(|x| *x = b + 1);
+    }
+    let mut start = 0.0;
+    let mut data = Vec::with_capacity(9 * s.spans.len());
+    for (k, (sp, &l)) in s.spans.iter().zip(&g.spans).enumerate() {
+        data.extend([
+            (k + 1) as f64,
+            start,
+            l,
+            structure[k] as f64,
+            sp.midspan_max_deflection,
+            sp.midspan_min_deflection,
+            sp.static_midspan_deflection,
+            sp.dynamic_amplification,
+            f64::from(u8::from(sp.crossed)),
+        ]);
+        start += l;
+    }
+    let names = [
+        "span",
+        "start_m",
+        "length_m",
+        "structure",
+        "midspan_max_deflection_m",
+        "midspan_min_deflection_m",
+        "static_midspan_deflection_m",
+        "dynamic_amplification",
+        "crossed",
+    ];
+    crate::output::write_table(path, &names, &data)
+}
+
+/// The chain of structures in words, at most [`plots::MANY_SPANS`] entries listed:
+/// `500 x continuous over 24.8 / 24.8 m (E = ...)`.
+fn structures_text(g: &maglev_core::guideway::GuidewaySpec) -> String {
+    let mut at = 0;
+    let mut parts = Vec::new();
+    for st in &g.structures {
+        let unit = g.spans.get(at..at + st.span_count).unwrap_or(&[]);
+        at += st.span_count * st.repeat;
+        if parts.len() == plots::MANY_SPANS {
+            parts.push(format!("and {} more", g.structures.len() - plots::MANY_SPANS));
+            break;
+        }
+        let support = match st.support {
+            Support::Continuous => "continuous over",
+            Support::SimplySupported => "simply supported",
+        };
+        parts.push(format!(
+            "{} &times; {support} {} m (E = {:.4e} Pa, &rho;A = {} kg/m, EI = {:.4e} N m<sup>2</sup>, damping {})",
+            st.repeat,
+            span_lengths(unit),
+            st.section.youngs_modulus,
+            st.section.mass_per_length(),
+            st.section.bending_stiffness(),
+            st.damping_ratio
+        ));
+    }
+    parts.join("; ")
+}
+
 fn span_lengths(spans: &[f64]) -> String {
     if spans.len() <= plots::MANY_SPANS {
         return spans

@@ -101,6 +101,16 @@ fn every_documented_key_is_accepted_and_every_accepted_key_is_documented() {
                 depth: Some(1.0),
                 height: Some(1.0),
             }]),
+            structures: Some(vec![RawStructure {
+                spans: Some(vec![RawSpan::Length(1.0)]),
+                support: Some("x".into()),
+                youngs_modulus: Some(1.0),
+                density: Some(1.0),
+                area: Some(1.0),
+                second_moment: Some(1.0),
+                damping_ratio: Some(1.0),
+                repeat: Some(1),
+            }]),
         }),
         vehicle: Some(RawVehicle {
             kind: Some("x".into()),
@@ -206,6 +216,7 @@ fn every_documented_key_is_accepted_and_every_accepted_key_is_documented() {
             duration: Some(RawDuration::Seconds(1.0)),
             time_step: Some(1.0),
             output_interval: Some(1.0),
+            record: Some(vec!["x".into()]),
         }),
         ride: Some(RawRide {
             window: Some("x".into()),
@@ -586,10 +597,24 @@ fn defaults_come_from_the_key_table() {
     let voltage = MAGLEV_MIN.replace("[motion]", "[levitation]\ncoil = \"voltage\"\n[motion]");
     // A train of two cars with a coupler of stiffness only.
     let train = format!("{MAGLEV_MIN}\n[[train.cars]]\noffset = 0.0\n[[train.cars]]\noffset = 10.0\n[[train.couplers]]\nfront = 1\nrear = 2\nstiffness = 1e6\n");
-    let parsed: Vec<Loaded> = [MF, SPRUNG_MIN, MAGLEV_MIN, &rows, &irregular, &voltage, &train]
-        .iter()
-        .map(|t| parse(t, "t.toml", "t", &[]).unwrap())
-        .collect();
+    // A structure takes its support and repeat from the table.
+    let structures = MF
+        .replace("spans = [27.0]", "")
+        .replace("[vehicle]", "[[guideway.structures]]\nspans = [27.0]\n[vehicle]");
+    assert_ne!(structures, MF);
+    let parsed: Vec<Loaded> = [
+        MF,
+        SPRUNG_MIN,
+        MAGLEV_MIN,
+        &rows,
+        &irregular,
+        &voltage,
+        &train,
+        &structures,
+    ]
+    .iter()
+    .map(|t| parse(t, "t.toml", "t", &[]).unwrap())
+    .collect();
     let d = super::keys::number_default;
     let mf = &parsed[0].scenario;
     assert_eq!(mf.guideway.damping_ratio, d("guideway.damping_ratio"));
