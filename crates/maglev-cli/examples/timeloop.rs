@@ -3,7 +3,8 @@
 //! the machine's load: `valgrind --tool=callgrind --toggle-collect='*timed_run*'
 //! target/release/examples/timeloop [irregular] [KEY=VALUE ...]` (see BENCHMARKS.md). With
 //! `irregular`, the same run over a `german_low` guideway (independent rails, seed 1); each
-//! `KEY=VALUE` is a `--set` (`levitation.coil="voltage"`: the voltage-driven coils).
+//! `KEY=VALUE` is a `--set` (`levitation.coil="voltage"`: the voltage-driven coils); a
+//! `PATH.toml` argument runs that scenario instead of the built-in one.
 
 use maglev_cli::scenario;
 use maglev_core::guideway::profile::{Irregularity, Sides, Spectrum};
@@ -17,7 +18,9 @@ fn timed_run(m: Model) -> usize {
 
 fn main() {
     let sets: Vec<String> = std::env::args().skip(1).filter(|a| a.contains('=')).collect();
-    let mut l = scenario::load(None, &sets).unwrap();
+    // A scenario file (an argument ending in .toml) instead of the built-in ODU scenario.
+    let path = std::env::args().skip(1).find(|a| a.ends_with(".toml"));
+    let mut l = scenario::load(path.as_deref().map(std::path::Path::new), &sets).unwrap();
     if std::env::args().any(|a| a == "irregular") {
         let mut irr = Irregularity::new(Spectrum::GermanLow, 1);
         irr.sides = Sides::Independent;

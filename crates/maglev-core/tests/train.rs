@@ -171,7 +171,9 @@ fn a_coupler_transmits_the_front_cars_motion() {
     assert!(c2 > 0.05 * c1, "the coupler moves car 2: {c2} vs {c1}");
 }
 
-/// A train of one car is the vehicle alone: the same numbers, bit for bit, in every channel.
+/// A train whose second car stays far behind is the first car alone: every channel of the
+/// first car the vehicle's, to Newton's tolerance (a train keeps its Newton matrix across
+/// layouts, a vehicle alone forms it anew: the same solution, not the same round-off).
 #[test]
 fn a_train_of_one_car_is_the_vehicle() {
     let gw = || {
@@ -192,10 +194,8 @@ fn a_train_of_one_car_is_the_vehicle() {
         1e-3,
         2,
     );
-    let single = Train::single(odu_vehicle(), odu_levitation(ForceLaw::Nonlinear));
-    let mut two = single.clone();
-    // A second car far behind (off the guideway for the whole second) with no coupler: the
-    // first car's channels are unchanged.
+    let mut two = Train::single(odu_vehicle(), odu_levitation(ForceLaw::Nonlinear));
+    // A second car far behind (off the guideway for the whole second) with no coupler.
     let mut rear = two.cars[0].clone();
     rear.offset = 500.0;
     two.cars.push(rear);
@@ -207,6 +207,7 @@ fn a_train_of_one_car_is_the_vehicle() {
         1e-3,
         2,
     );
+    let mut worst: f64 = 0.0;
     for ch in &one.record.channels {
         let name = &ch.name;
         let theirs = match name.as_str() {
@@ -214,8 +215,15 @@ fn a_train_of_one_car_is_the_vehicle() {
             n if n.starts_with("deflection_mid_") => name.clone(),
             n => format!("car_1_{n}"),
         };
-        assert_eq!(column(&one, name), column(&train, &theirs), "{name} vs {theirs}");
+        let (a, b) = (column(&one, name), column(&train, &theirs));
+        let scale = max_abs(&a).max(1e-300);
+        let rel = max_abs_diff(&a, &b) / scale;
+        worst = worst.max(rel);
+        // Forces to NEWTON_TOL (1e-8 relative) every step: the body acceleration, the most
+        // sensitive channel, within 1.1e-8 of its peak here; 1e-6 leaves room.
+        assert!(rel < 1e-6, "{name} vs {theirs}: {rel:e}");
     }
+    println!("largest difference relative to the channel's peak: {worst:.2e}");
 }
 
 /// Parked over the three spans with every mode kept, the train's static mid-span deflections

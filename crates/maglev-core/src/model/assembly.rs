@@ -116,6 +116,9 @@ impl Model {
             }
         };
         let mut system = CoupledSystem::new(blocks, laws, run.time_step, run.stride());
+        // A train's magnets cross joints one after another: the Newton matrix is kept across
+        // those layouts (a vehicle alone keeps today's policy, and its results bit for bit).
+        system.keep_newton_matrix_across_layouts(matches!(scenario.vehicle, Vehicle::Train(_)));
         for (i, g) in gravity.iter().enumerate() {
             system.f_ext[vehicle_offset + i] = *g;
         }

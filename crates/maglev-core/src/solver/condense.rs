@@ -53,6 +53,9 @@ pub(crate) struct Layout {
     /// Arena offsets of the coefficients on dense blocks, value runs then rate runs, entry by
     /// entry (what [`DenseSchur`] is formed from).
     dense_index: Vec<usize>,
+    /// `(part, connector, first DOF, length)` of every run on a dense block, in the order of
+    /// `dense_index`: with the coefficients, what the dense part is formed from.
+    dense_shape: Vec<(usize, usize, usize, usize)>,
     /// Every connector's direct indices when all have the common shape, else empty.
     simple: Vec<Simple>,
     /// Each connector's law.
@@ -86,8 +89,10 @@ pub(crate) struct ModalSchur {
 /// The dense-block part of the Schur complement.
 #[derive(Debug, Default, Clone)]
 pub(crate) struct DenseSchur {
-    /// Coefficients on dense blocks as last seen (the part is kept while they stay the same).
+    /// Coefficients on dense blocks as last seen, and the runs they are on (the part is kept
+    /// while both stay the same, whatever happens on the modal blocks).
     coefs: Vec<f64>,
+    shape: Vec<(usize, usize, usize, usize)>,
     valid: bool,
     /// `Gd_jk = ad_j . S^{-1} ad_k`, `Hd_jk = addot_j . S^{-1} ad_k` (row-major), by columns of
     /// quads, and their products with the trial forces.
@@ -145,9 +150,16 @@ impl Layout {
             }
         }
         self.dense_index.clear();
+        self.dense_shape.clear();
         for part in [VALUE, RATE] {
             let runs = self.dense_list[part].iter().map(|&i| &conn.runs[part][i]);
             self.dense_index.extend(runs.flat_map(|sg| sg.at..sg.at + sg.len));
+            for (j, &(lo, hi)) in self.conn_dense[part].iter().enumerate() {
+                for &i in &self.dense_list[part][lo..hi] {
+                    let sg = &conn.runs[part][i];
+                    self.dense_shape.push((part, j, sg.start, sg.len));
+                }
+            }
         }
         // Each value row's connectors, ascending (for the row forces).
         self.row_conn_list.clear();
@@ -472,27 +484,27 @@ impl Layout {
 }
 
 impl DenseSchur {
-    /// Keep the dense part while its coefficients stay the same (compared in one pass over
-    /// their arena indices); form it anew otherwise.
+    /// Keep the dense part while its runs and coefficients stay the same (compared in one pass
+    /// over their arena indices): a new layout of the modal blocks (a load point onto another
+    /// structure) keeps it; form it anew otherwise.
     pub fn refresh(&mut self, layout: &Layout, blocks: &Blocks, conn: &Connectors) {
         let same = self.valid
+            && self.gd.len() == conn.len() * conn.len()
+            && self.shape == layout.dense_shape
+            && self.coefs.len() == layout.dense_index.len()
             && layout
                 .dense_index
                 .iter()
                 .zip(&self.coefs)
                 .fold(true, |same, (&i, &c)| same & (conn.coefs[i] == c));
         if !same {
+            self.shape.clone_from(&layout.dense_shape);
             self.coefs.clear();
             self.coefs
                 .extend(layout.dense_index.iter().map(|&i| conn.coefs[i]));
             self.form(blocks, conn);
             self.valid = true;
         }
-    }
-
-    /// Forget the dense part (a new layout).
-    pub fn invalidate(&mut self) {
-        self.valid = false;
     }
 
     /// The dense-block part of the Schur complement, `Gd`, `Hd`, and the columns `S^{-1} ad_k`.

@@ -47,6 +47,14 @@ pub(crate) struct Newton {
     /// The inverse of the Newton matrix for the current layout, by column quads, if formed;
     /// and `jinv res` of the current update.
     jinv: Option<ColumnQuads>,
+    /// Connectors of the formed inverse.
+    jinv_n: usize,
+    /// Keep the inverse when the layout changes (re-formed when convergence slows): see
+    /// [`super::CoupledSystem::keep_newton_matrix_across_layouts`].
+    pub keep_across_layouts: bool,
+    /// Updates with a kept inverse beyond the usual two after which it is formed anew (0
+    /// unless kept across layouts).
+    pub extra_updates: usize,
     step_l: Vec<Quad>,
     /// Connector forces of the step before the last, and of the one before that.
     lambda_prev: Vec<f64>,
@@ -107,9 +115,10 @@ impl Newton {
         conn.layout_changed = false;
         if !same_layout {
             self.seen.copy_from(conn);
-            self.jinv = None;
+            if !self.keep_across_layouts || self.jinv_n != conn.len() {
+                self.jinv = None;
+            }
             self.layout.analyse(blocks, conn, &mut self.rv);
-            self.ds.invalidate();
         }
         self.ds.refresh(&self.layout, blocks, conn);
     }
@@ -213,7 +222,7 @@ impl Newton {
                     connector: worst.1,
                 });
             }
-            if self.jinv.is_none() || (it >= 2 && !fresh) {
+            if self.jinv.is_none() || (it >= 2 + self.extra_updates && !fresh) {
                 layout.condense(blocks, conn, &mut self.ms);
                 let jm = layout.newton_matrix(bdt2, gdt, &self.kr, &self.kv, &self.ms, &self.ds);
                 let Some(inv) = jm.try_inverse() else {
@@ -224,6 +233,7 @@ impl Newton {
                 let q = ColumnQuads::from_row_major(nc, nc, &row_major(&inv));
                 self.step_l.resize(q.groups, [0.0; 4]);
                 self.jinv = Some(q);
+                self.jinv_n = nc;
                 fresh = true;
             }
             if let Some(jinv) = &self.jinv {
