@@ -303,7 +303,7 @@ fn standstill_at_start(l: &Loaded) -> Option<Value> {
     };
     (0..v.magnets.len()).find(|&j| v.levitation_of(j, lev).coil.model == CoilModel::Voltage)?;
     let length: f64 = l.scenario.guideway.spans.iter().sum();
-    let x = l.scenario.motion.start.clamp(0.0, length);
+    let x = l.scenario.motion.start().clamp(0.0, length);
     let analysed = Standstill::new(l.scenario.clone())
         .and_then(|mut s| s.at(x, false, DEFAULT_PADE_ORDER))
         .map_err(|e| e.to_string())

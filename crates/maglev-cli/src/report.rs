@@ -99,6 +99,30 @@ pub fn write_run_extras(
     std::fs::write(&path, html).with_context(|| format!("cannot write {}", path.display()))
 }
 
+/// The speed profile in words, for the report's settings table.
+fn motion_words(motion: &maglev_core::motion::Motion) -> String {
+    use maglev_core::motion::Motion;
+    match motion {
+        Motion::HoldRampCruise(m) => format!(
+            "start at {} m, hold {} s, ramp {} s, cruise {} m/s",
+            m.start, m.hold_time, m.ramp_time, m.speed
+        ),
+        Motion::Piecewise(p) => {
+            let end = p.end_time();
+            let then = match p.final_speed() {
+                v if v > 0.0 => format!("then {v} m/s"),
+                _ => format!("then at rest at {:.3} m", motion.position(end)),
+            };
+            format!(
+                "start at {} m, piecewise-linear speed ({} pieces, top speed {:.3} m/s) to t = {end:.3} s, {then}",
+                p.start(),
+                p.pieces().len() - 1,
+                p.max_speed()
+            )
+        }
+    }
+}
+
 /// Positions of the guideway supports from the start of the first span (m).
 pub fn support_positions(s: &Scenario) -> Vec<f64> {
     let mut x = 0.0;
@@ -446,15 +470,7 @@ fn key_figures(h: &mut String, sc: &Scenario, s: &Value) {
             }
         }
     }
-    let m = &sc.motion;
-    row(
-        h,
-        "motion",
-        &format!(
-            "start at {} m, hold {} s, ramp {} s, cruise {} m/s",
-            m.start, m.hold_time, m.ramp_time, m.speed
-        ),
-    );
+    row(h, "motion", &motion_words(&sc.motion));
     row(
         h,
         "run",

@@ -2,6 +2,7 @@
 //! built [`Model`] and its derived figures ([`Derived`]); nothing is integrated in time.
 
 use crate::model::{Derived, Model};
+use crate::motion::Motion;
 use crate::ride::{ISO_F_HI_HZ, ISO_F_LO_HZ};
 use crate::scenario::Scenario;
 use crate::vehicle::Vehicle;
@@ -141,7 +142,8 @@ pub fn warnings_for(model: &Model, d: &Derived, psd: &PsdRequest) -> Vec<Warning
     }
     // A moving vehicle should leave the guideway before the run ends: otherwise the last spans
     // are not crossed (no DAF) and the exit, often the largest body acceleration, is missed.
-    if sc.motion.speed > 0.0 {
+    // A profile that brings the vehicle to rest on the guideway for good is not warned about.
+    if sc.motion.final_speed() > 0.0 || sc.exit_time().is_some() {
         let leaves = sc.exit_time().filter(|t| t.is_finite());
         if leaves.is_none_or(|t| t > run.duration * (1.0 + 1e-9)) {
             let when = leaves.map_or("never, at this speed profile".to_string(), |t| {
@@ -285,7 +287,11 @@ fn unresolved_irregularity(sc: &Scenario) -> Vec<(&'static str, String)> {
     else {
         return out;
     };
-    let v = sc.motion.speed.abs();
+    let v = sc.motion.max_speed().abs();
+    let which = match sc.motion {
+        Motion::HoldRampCruise(_) => "motion.speed",
+        Motion::Piecewise(_) => "the profile's top speed",
+    };
     let f = v / irr.wavelength_min;
     if !(f.is_finite() && f > 0.0) {
         return out;
@@ -293,7 +299,7 @@ fn unresolved_irregularity(sc: &Scenario) -> Vec<(&'static str, String)> {
     let run = &sc.run;
     let nyquist = 0.5 / run.output_interval;
     let head = format!(
-        "the irregularity's shortest wavelength, {} m, passes at {f:.4} Hz at {v} m/s (motion.speed)",
+        "the irregularity's shortest wavelength, {} m, passes at {f:.4} Hz at {v} m/s ({which})",
         irr.wavelength_min
     );
     if f > nyquist {

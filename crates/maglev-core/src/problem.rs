@@ -49,3 +49,32 @@ impl Checker {
         self.problems.into_iter().next().map_or(Ok(()), Err)
     }
 }
+
+/// A bad row of a table (a PSD table, a measured profile, a speed profile).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{}{}{reason}", row.map_or(String::new(), |r| format!("row {r}: ")), column.map_or(String::new(), |c| format!("{c}: ")))]
+pub struct TableError {
+    /// 0-based index among the data rows (`None`: the table as a whole).
+    pub row: Option<usize>,
+    /// Column name, when one column is at fault.
+    pub column: Option<&'static str>,
+    /// Why.
+    pub reason: String,
+}
+
+impl TableError {
+    pub(crate) fn at(row: usize, column: &'static str, reason: String) -> Self {
+        Self {
+            row: Some(row),
+            column: Some(column),
+            reason,
+        }
+    }
+    pub(crate) fn table(reason: String) -> Self {
+        Self {
+            row: None,
+            column: None,
+            reason,
+        }
+    }
+}

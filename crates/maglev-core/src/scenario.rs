@@ -2,7 +2,7 @@
 //! time stepping. Files and defaults are the CLI's business; this is the library's input.
 
 use crate::guideway::GuidewaySpec;
-use crate::motion::SpeedProfile;
+use crate::motion::Motion;
 use crate::problem::{Checker, Problem};
 use crate::vehicle::Vehicle;
 
@@ -27,7 +27,7 @@ pub struct Scenario {
     /// Vehicle.
     pub vehicle: Vehicle,
     /// Motion of the vehicle's reference point.
-    pub motion: SpeedProfile,
+    pub motion: Motion,
     /// Time stepping.
     pub run: RunSettings,
 }
@@ -80,13 +80,14 @@ impl Scenario {
         if !rear.is_finite() {
             return None;
         }
-        self.motion.time_at((end - rear).max(self.motion.start))
+        self.motion.time_at((end - rear).max(self.motion.start()))
     }
 
-    /// The duration `run.duration = "auto"` stands for: [`Scenario::exit_time`] plus
-    /// [`AUTO_SETTLE_TIME`], as a whole number of output intervals.
+    /// The duration `run.duration = "auto"` stands for: [`Scenario::exit_time`] (or, for a
+    /// piecewise profile that comes to rest for good on the guideway, the time it does:
+    /// [`Motion::rest_time`]) plus [`AUTO_SETTLE_TIME`], as a whole number of output intervals.
     pub fn auto_duration(&self) -> Option<f64> {
-        let t = self.exit_time()? + AUTO_SETTLE_TIME;
+        let t = self.exit_time().or_else(|| self.motion.rest_time())? + AUTO_SETTLE_TIME;
         let oi = self.run.output_interval;
         Some(if oi > 0.0 && oi.is_finite() {
             (t / oi).ceil() * oi

@@ -324,7 +324,7 @@ fn odu_scenario(l: Levitation, duration: f64, dt: f64, out_every: usize) -> Scen
             0.02,
         ),
         vehicle: Vehicle::Maglev(Box::new(odu_vehicle()), l),
-        motion: constant_speed(-10.0, 20.0),
+        motion: constant_speed(-10.0, 20.0).into(),
         run: RunSettings {
             duration,
             time_step: dt,

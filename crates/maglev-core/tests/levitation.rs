@@ -44,7 +44,7 @@ fn scenario(gw: GuidewaySpec, motion: SpeedProfile, duration: f64, dt: f64, out_
         name: "levitation".into(),
         guideway: gw,
         vehicle: odu_maglev(),
-        motion,
+        motion: motion.into(),
         run: RunSettings {
             duration,
             time_step: dt,

@@ -372,7 +372,7 @@ fn ideal_pd_on_rigid_ground_equals_vehicle_modes() {
             0.02,
         ),
         vehicle: Vehicle::Maglev(Box::new(v.clone()), lev),
-        motion: constant_speed(40.5, 0.0),
+        motion: constant_speed(40.5, 0.0).into(),
         run: RunSettings {
             duration: 1.0,
             time_step: 0.001,
@@ -479,7 +479,7 @@ fn flexible_span_self_excitation_of_the_odu_vehicle_at_rest() {
                 0.02,
             ),
             vehicle: Vehicle::Maglev(Box::new(odu_vehicle()), lev),
-            motion: constant_speed(0.0, 20.0),
+            motion: constant_speed(0.0, 20.0).into(),
             run: RunSettings {
                 duration: 1.0,
                 time_step: 0.001,
@@ -530,7 +530,7 @@ fn self_excitation_in_the_time_domain_matches_the_least_stable_eigenvalue() {
                 0.02,
             ),
             vehicle: Vehicle::Maglev(Box::new(vehicle), lev),
-            motion: constant_speed(13.5, 0.0),
+            motion: constant_speed(13.5, 0.0).into(),
             run: RunSettings {
                 duration: 16.0,
                 time_step: 1e-4,
@@ -595,7 +595,7 @@ fn derived_vehicle_modes_use_the_electrical_model() {
             0.02,
         ),
         vehicle: Vehicle::Maglev(Box::new(odu_vehicle()), lev),
-        motion: constant_speed(0.0, 20.0),
+        motion: constant_speed(0.0, 20.0).into(),
         run: RunSettings {
             duration: 0.01,
             time_step: 0.001,

@@ -64,7 +64,7 @@ fn scenario(
         name: "surface".into(),
         guideway,
         vehicle,
-        motion,
+        motion: motion.into(),
         run: RunSettings {
             duration,
             time_step: dt,

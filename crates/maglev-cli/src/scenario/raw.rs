@@ -303,6 +303,20 @@ pub(super) struct RawMotion {
     pub(super) speed: Option<f64>,
     pub(super) hold_time: Option<f64>,
     pub(super) ramp_time: Option<f64>,
+    pub(super) initial_speed: Option<f64>,
+    pub(super) segments: Option<Vec<RawSegment>>,
+    pub(super) file: Option<String>,
+}
+
+/// `[[motion.segments]]`: one segment of a piecewise speed profile.
+#[derive(Debug, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct RawSegment {
+    pub(super) kind: Option<String>,
+    pub(super) speed: Option<f64>,
+    pub(super) rate: Option<f64>,
+    pub(super) duration: Option<f64>,
+    pub(super) distance: Option<f64>,
 }
 
 #[derive(Debug, Default, Deserialize, Serialize)]

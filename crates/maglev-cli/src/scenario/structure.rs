@@ -46,7 +46,7 @@ pub(super) fn type_problem(doc: &toml::Table, e: &toml::de::Error) -> (String, S
         return ("(scenario)".into(), reason);
     };
     type FindBad = fn(&[toml::Value]) -> Option<(usize, toml::de::Error)>;
-    let arrays: [(&str, FindBad); 9] = [
+    let arrays: [(&str, FindBad); 10] = [
         ("guideway.spans", first_bad::<RawSpan>),
         ("guideway.settlement", first_bad::<RawSupportOffset>),
         ("guideway.steps", first_bad::<RawSupportOffset>),
@@ -56,6 +56,7 @@ pub(super) fn type_problem(doc: &toml::Table, e: &toml::de::Error) -> (String, S
         ("vehicle.magnets", first_bad::<RawMagnet>),
         ("vehicle.magnet_rows", first_bad::<RawMagnetRow>),
         ("vehicle.springs", first_bad::<RawSpring>),
+        ("motion.segments", first_bad::<RawSegment>),
     ];
     for (array, find) in arrays {
         if path != array && !path.starts_with(&format!("{array}.")) {

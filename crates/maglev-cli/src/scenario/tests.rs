@@ -201,6 +201,7 @@ fn every_documented_key_is_accepted_and_every_accepted_key_is_documented() {
             speed: Some(1.0),
             hold_time: Some(0.0),
             ramp_time: Some(0.0),
+            ..Default::default()
         }),
         run: Some(RawRun {
             duration: Some(RawDuration::Seconds(1.0)),

@@ -8,7 +8,6 @@ use super::raw::*;
 use crate::ride::settings::{load_criterion_file, parse_window, Criterion, RideOptions, RideSettings};
 use maglev_core::guideway::{GuidewaySpec, Section, Support};
 use maglev_core::levitation::{ForceLaw, Levitation};
-use maglev_core::motion::SpeedProfile;
 use maglev_core::problem::Checker;
 use maglev_core::ride::{LimitCurve, RideError};
 use maglev_core::scenario::{RunSettings, Scenario};
@@ -18,6 +17,7 @@ use maglev_core::vehicle::{
 use std::collections::HashMap;
 
 mod levitation;
+mod motion;
 mod surface;
 
 /// The fields of a magnet, in the order of [`MagnetInput::keys`].
@@ -303,13 +303,7 @@ impl Validator {
             profile,
         };
         let vehicle = self.vehicle(raw.vehicle, raw.levitation);
-        let m = raw.motion.unwrap_or_default();
-        let motion = SpeedProfile {
-            start: self.or_default("motion.start", m.start),
-            speed: self.required("motion.speed", m.speed),
-            hold_time: self.or_default("motion.hold_time", m.hold_time),
-            ramp_time: self.or_default("motion.ramp_time", m.ramp_time),
-        };
+        let motion = self.motion(raw.motion.unwrap_or_default(), base);
         let r = raw.run.unwrap_or_default();
         let auto = matches!(r.duration, Some(RawDuration::Auto(_)));
         let duration = match r.duration {
@@ -359,7 +353,7 @@ impl Validator {
                 }
                 None => self.bad(
                     "run.duration",
-                    "\"auto\" runs until the vehicle has left the guideway, which it never does here (motion.speed = 0 or the guideway is not ahead): give the duration in s",
+                    "\"auto\" runs until the vehicle has left the guideway (or a speed profile has brought it to rest for good), which it never does here (motion.speed = 0 or the guideway is not ahead): give the duration in s",
                 ),
             }
         }

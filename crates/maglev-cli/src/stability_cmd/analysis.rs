@@ -195,7 +195,7 @@ impl Request {
                 Some(v) => format!("--vary {}: value {}: ", v.key, v.values[k].literal),
                 None => String::new(),
             };
-            let positions = self.positions.clone().unwrap_or_else(|| vec![sc.motion.start]);
+            let positions = self.positions.clone().unwrap_or_else(|| vec![sc.motion.start()]);
             if let Vehicle::Maglev(v, lev) = &sc.vehicle {
                 delays |= (0..v.magnets.len()).any(|j| v.levitation_of(j, lev).controller.delay > 0.0);
             }

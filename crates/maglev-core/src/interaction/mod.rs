@@ -25,7 +25,7 @@ pub mod surface;
 
 use crate::guideway::{Guideway, Location};
 use crate::levitation::{CoilBank, Levitation, MagnetBank};
-use crate::motion::SpeedProfile;
+use crate::motion::Motion;
 use crate::solver::{ConnectorLaw, ConnectorLaws, CoupledSystem, Force, SpringDamper};
 use crate::vehicle::{MaglevVehicle, PointForce, Vehicle};
 pub use surface::{Flat, Rail, Surface, SurfaceProfile};
@@ -317,7 +317,7 @@ impl Interaction {
     pub fn prepare<L: ConnectorLaws>(
         &mut self,
         t: f64,
-        motion: &SpeedProfile,
+        motion: &Motion,
         g: &Guideway,
         sys: &mut CoupledSystem<L>,
     ) {

@@ -158,7 +158,7 @@ impl Model {
             rows_written: 0,
             derived: std::cell::OnceCell::new(),
         };
-        let motion = model.scenario.motion;
+        let motion = model.scenario.motion.clone();
         model
             .interaction
             .prepare(0.0, &motion, &model.guideway, &mut model.system);

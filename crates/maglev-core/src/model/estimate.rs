@@ -272,7 +272,7 @@ fn moving_rows(s: &Scenario, beams: &[std::ops::Range<usize>], rows: f64) -> Vec
         let omega1 = 2.0 * std::f64::consts::PI * g.section.simply_supported_frequency(longest, 1);
         let amplitude = 0.1 * load * longest.powi(3) / (48.0 * ei);
         let settle = (amplitude / REST_DEFLECTION).max(1.0).ln() / (g.damping_ratio * omega1);
-        let p0 = s.motion.start;
+        let p0 = s.motion.start();
         // Every load point already past the beam at t = 0: it is never loaded.
         if p0 + rear > x1 {
             continue;
@@ -328,7 +328,8 @@ mod tests {
                 speed: 20.0,
                 hold_time: 0.0,
                 ramp_time: 0.0,
-            },
+            }
+            .into(),
             run: RunSettings {
                 duration,
                 time_step: 0.0005,

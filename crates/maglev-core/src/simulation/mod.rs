@@ -26,7 +26,7 @@ pub use summary::{place, static_midspan_deflections, Peak, SpanSummary, Summary}
 use crate::guideway::Guideway;
 use crate::interaction::{Interaction, Laws};
 use crate::model::Model;
-use crate::motion::SpeedProfile;
+use crate::motion::Motion;
 use crate::solver::kernels::{Kernel, Simd};
 use crate::solver::{CoupledSystem, StepError};
 use summary::Extremes;
@@ -57,7 +57,7 @@ pub struct Progress {
 /// then the solver steps.
 struct Step<'a> {
     t: f64,
-    motion: &'a SpeedProfile,
+    motion: &'a Motion,
     interaction: &'a mut Interaction,
     guideway: &'a Guideway,
     system: &'a mut CoupledSystem<Laws>,
@@ -135,7 +135,7 @@ impl Simulation {
         let stride = model.stride();
         let report_every = (n_steps / 100).max(1);
         let duration = model.scenario.run.duration;
-        let motion = model.scenario.motion;
+        let motion = model.scenario.motion.clone();
         let simd = self.simd;
         let mut step = 0;
         // Steps to the next output row and the next progress report (no division per step).

@@ -12,7 +12,7 @@
 use super::{MagnetForce, MagnetLoop, Mechanics, Part, Plant, PlantError};
 use crate::levitation::ForceLaw;
 use crate::model::{Model, ModelError};
-use crate::motion::SpeedProfile;
+use crate::motion::{Motion, SpeedProfile};
 use crate::scenario::Scenario;
 use crate::solver::{BlockSpec, ConnectorLaws, CoupledSystem, StepError, VALUE};
 use crate::vehicle::Vehicle;
@@ -110,12 +110,12 @@ impl Standstill {
         let (v, lev) = (v.clone(), *lev);
         let mats = v.matrices().map_err(ModelError::from)?;
         let m = &mut self.model;
-        let rest = SpeedProfile {
+        let rest = Motion::from(SpeedProfile {
             start: position,
             speed: 0.0,
             hold_time: 0.0,
             ramp_time: 0.0,
-        };
+        });
         m.interaction.prepare(0.0, &rest, &m.guideway, &mut m.system);
         let vo = m.vehicle_offset;
         let nv = v.n_dofs();

@@ -10,7 +10,7 @@ use std::f64::consts::PI;
 use maglev_core::guideway::{GuidewaySpec, Section, Support};
 use maglev_core::levitation::{ForceLaw, Levitation};
 use maglev_core::model::Model;
-use maglev_core::motion::SpeedProfile;
+use maglev_core::motion::{Motion, SpeedProfile};
 use maglev_core::scenario::{RunSettings, Scenario};
 use maglev_core::simulation::{RunOutput, Simulation};
 use maglev_core::vehicle::{Bogie, CarBody, MaglevVehicle, Magnet, SecondarySpring, SpringDamping, Vehicle};
@@ -98,7 +98,7 @@ pub fn constant_speed(start: f64, speed: f64) -> SpeedProfile {
 pub fn run(
     guideway: GuidewaySpec,
     vehicle: Vehicle,
-    motion: SpeedProfile,
+    motion: impl Into<Motion>,
     duration: f64,
     time_step: f64,
     output_every: usize,
@@ -107,7 +107,7 @@ pub fn run(
         name: "verification".into(),
         guideway,
         vehicle,
-        motion,
+        motion: motion.into(),
         run: RunSettings {
             duration,
             time_step,

@@ -34,34 +34,7 @@ use crate::interaction::{Rail, SurfaceProfile};
 use crate::problem::{Checker, Problem};
 use crate::ride::{welch, Detrend, RideError, WelchOptions, Window};
 
-/// A bad row of a table (a PSD table or a measured profile).
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("{}{}{reason}", row.map_or(String::new(), |r| format!("row {r}: ")), column.map_or(String::new(), |c| format!("{c}: ")))]
-pub struct TableError {
-    /// 0-based index among the data rows (`None`: the table as a whole).
-    pub row: Option<usize>,
-    /// Column name, when one column is at fault.
-    pub column: Option<&'static str>,
-    /// Why.
-    pub reason: String,
-}
-
-impl TableError {
-    pub(crate) fn at(row: usize, column: &'static str, reason: String) -> Self {
-        Self {
-            row: Some(row),
-            column: Some(column),
-            reason,
-        }
-    }
-    pub(crate) fn table(reason: String) -> Self {
-        Self {
-            row: None,
-            column: None,
-            reason,
-        }
-    }
-}
+pub use crate::problem::TableError;
 
 /// Everything that shapes the surface, as the scenario gives it. `Default` is flat.
 #[derive(Debug, Clone, PartialEq, Default)]
