@@ -122,7 +122,11 @@ fn braking_to_a_stop_ends_in_the_parked_static_equilibrium() {
     let braked = run(scenario(motion, t_end));
     let parked = run(scenario(constant_speed(STOP, 0.0).into(), 2e-3));
     let (end, rest) = (row(&braked, -1), row(&parked, 0));
-    assert!((end[0].1 - t_end).abs() < 1e-9, "the run ends at {}, not {t_end}", end[0].1);
+    assert!(
+        (end[0].1 - t_end).abs() < 1e-9,
+        "the run ends at {}, not {t_end}",
+        end[0].1
+    );
     let value = |r: &[(String, f64)], name: &str| r.iter().find(|(n, _)| n == name).unwrap().1;
     assert_eq!(value(&end, "position"), STOP);
     assert_eq!(value(&end, "speed"), 0.0);
