@@ -23,7 +23,7 @@
 //! | [`stability`] | the levitated vehicle (and guideway) linearised at rest: coils, controllers, eigenvalues |
 //! | [`diagnostics`] | warnings about settings that make results suspect |
 //! | [`ride`] | ride quality: Welch PSD, ISO 2631-1, Sperling, limit curves |
-//! | [`motion`], [`problem`], [`paper`], [`linear`] | speed profile; input problems; the paper's numbers; eigenpairs of non-symmetric matrices |
+//! | [`motion`], [`problem`], [`paper`], [`linear`] | speed profiles (hold-ramp-cruise, segments, tables); input problems; the paper's numbers; eigenpairs of non-symmetric matrices |
 //!
 //! Units are SI throughout. Signs: guideway deflections are positive downward, vehicle
 //! displacements positive upward, surface elevations positive upward (see [`interaction`]).

@@ -201,7 +201,15 @@ fn every_documented_key_is_accepted_and_every_accepted_key_is_documented() {
             speed: Some(1.0),
             hold_time: Some(0.0),
             ramp_time: Some(0.0),
-            ..Default::default()
+            initial_speed: Some(0.0),
+            segments: Some(vec![RawSegment {
+                kind: Some("x".into()),
+                speed: Some(1.0),
+                rate: Some(1.0),
+                duration: Some(1.0),
+                distance: Some(1.0),
+            }]),
+            file: Some("x".into()),
         }),
         run: Some(RawRun {
             duration: Some(RawDuration::Seconds(1.0)),
@@ -569,7 +577,13 @@ fn defaults_come_from_the_key_table() {
     let irregular = format!("{MF}\n[guideway.irregularity]\nspectrum = \"german_low\"\nseed = 1\n");
     // A voltage coil takes the coil's figures from the table.
     let voltage = MAGLEV_MIN.replace("[motion]", "[levitation]\ncoil = \"voltage\"\n[motion]");
-    let parsed: Vec<Loaded> = [MF, SPRUNG_MIN, MAGLEV_MIN, &rows, &irregular, &voltage]
+    // A segmented profile starts at motion.initial_speed's default.
+    let segments = MF.replace(
+        "speed = 20.0",
+        "[[motion.segments]]\nkind = \"accelerate\"\nspeed = 20.0\nrate = 1.0",
+    );
+    assert_ne!(segments, MF);
+    let parsed: Vec<Loaded> = [MF, SPRUNG_MIN, MAGLEV_MIN, &rows, &irregular, &voltage, &segments]
         .iter()
         .map(|t| parse(t, "t.toml", "t", &[]).unwrap())
         .collect();
@@ -586,9 +600,12 @@ fn defaults_come_from_the_key_table() {
         default_of("guideway.support"),
         KeyDefault::Word("simply_supported")
     );
-    assert_eq!(mf.motion.start, d("motion.start"));
-    assert_eq!(mf.motion.hold_time, d("motion.hold_time"));
-    assert_eq!(mf.motion.ramp_time, d("motion.ramp_time"));
+    let maglev_core::motion::Motion::HoldRampCruise(m) = &mf.motion else {
+        panic!("hold-ramp-cruise")
+    };
+    assert_eq!(m.start, d("motion.start"));
+    assert_eq!(m.hold_time, d("motion.hold_time"));
+    assert_eq!(m.ramp_time, d("motion.ramp_time"));
     assert_eq!(mf.run.time_step, d("run.time_step"));
     assert_eq!(mf.run.output_interval, d("run.output_interval"));
     let Vehicle::SprungMass(s) = &parsed[1].scenario.vehicle else {

@@ -19,7 +19,12 @@ const CRUISE_KEYS: [&str; 3] = ["motion.speed", "motion.hold_time", "motion.ramp
 impl Validator {
     /// The motion of `m`; a file is found relative to `base`. With problems, a vehicle at rest
     /// at the start stands in (so that no other check fails because of it).
-    pub(super) fn motion(&mut self, m: RawMotion, base: &Path) -> Motion {
+    pub(super) fn motion(&mut self, mut m: RawMotion, base: &Path) -> Motion {
+        // No segments at all is no segmented profile (`--set 'motion.segments=[]'` removes
+        // a file's).
+        if m.segments.as_ref().is_some_and(|s| s.is_empty()) {
+            m.segments = None;
+        }
         let stand_in = |start: f64| {
             Motion::from(SpeedProfile {
                 start: if start.is_finite() { start } else { 0.0 },
