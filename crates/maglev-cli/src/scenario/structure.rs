@@ -46,7 +46,7 @@ pub(super) fn type_problem(doc: &toml::Table, e: &toml::de::Error) -> (String, S
         return ("(scenario)".into(), reason);
     };
     type FindBad = fn(&[toml::Value]) -> Option<(usize, toml::de::Error)>;
-    let arrays: [(&str, FindBad); 12] = [
+    let arrays: [(&str, FindBad); 13] = [
         ("train.cars", first_bad::<RawCar>),
         ("train.couplers", first_bad::<RawCoupler>),
         ("guideway.spans", first_bad::<RawSpan>),
@@ -59,6 +59,7 @@ pub(super) fn type_problem(doc: &toml::Table, e: &toml::de::Error) -> (String, S
         ("vehicle.magnets", first_bad::<RawMagnet>),
         ("vehicle.magnet_rows", first_bad::<RawMagnetRow>),
         ("vehicle.springs", first_bad::<RawSpring>),
+        ("motion.segments", first_bad::<RawSegment>),
     ];
     for (array, find) in arrays {
         if path != array && !path.starts_with(&format!("{array}.")) {
