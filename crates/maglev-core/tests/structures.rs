@@ -248,7 +248,7 @@ fn parked_loads_on_a_chain_give_the_fe_static_solution() {
         name: "parked".into(),
         guideway: spec,
         vehicle: Vehicle::MovingForce(forces),
-        motion: constant_speed(x0, 0.0),
+        motion: constant_speed(x0, 0.0).into(),
         run: RunSettings {
             duration: 1e-3,
             time_step: 1e-3,

@@ -279,7 +279,7 @@ fn peak_daf(n: usize, d: f64, v: f64, l: f64) -> f64 {
         name: "fryba".into(),
         guideway: ss_span(odu_section(), l, 16, 200.0, 0.0),
         vehicle: Vehicle::MovingForce(forces.clone()),
-        motion: constant_speed(0.0, v),
+        motion: constant_speed(0.0, v).into(),
         run: RunSettings {
             duration,
             time_step: 2e-4,
@@ -334,4 +334,106 @@ fn moving_force_train_resonances_follow_fryba() {
         // A resonance, not a plateau: above the DAF 12 % away (the k = 3 peak is the weakest, 7 %).
         assert!(y1 > 1.05 * dafs[0].max(dafs[dafs.len() - 1]), "k = {k}: {dafs:?}");
     }
+}
+
+/// The train braking to a stop with its middle car over mid-span 2 (its reference point at
+/// 53.5 m, cars over the three spans) ends in the static equilibrium of the train parked there:
+/// every mid-span deflection within 2e-5 of the largest static one and every gap within 1e-8 m
+/// after a 12 s dwell (the residual of the stop decays with the guideway's first mode, about
+/// 0.3-0.4 1/s, as for one car in tests/motion.rs; the heavier train needs the longer dwell:
+/// 2.3e-5 after 8 s).
+#[test]
+fn a_train_braking_to_a_stop_ends_parked() {
+    use maglev_core::motion::{Piecewise, Segment, SegmentKind::*};
+    let stop = 53.5;
+    let seg = |kind| Segment {
+        kind,
+        speed: None,
+        rate: None,
+        duration: None,
+        distance: None,
+    };
+    let segments = [
+        Segment {
+            speed: Some(7.5),
+            rate: Some(1.5),
+            ..seg(Accelerate)
+        },
+        Segment {
+            distance: Some(5.0),
+            ..seg(Cruise)
+        },
+        Segment {
+            speed: Some(0.0),
+            distance: Some(16.75),
+            ..seg(Brake)
+        },
+        Segment {
+            duration: Some(12.0),
+            ..seg(Dwell)
+        },
+    ];
+    let motion: maglev_core::motion::Motion = Piecewise::from_segments(stop - 40.5, 0.0, &segments)
+        .unwrap()
+        .into();
+    let t_end = (motion.rest_time().unwrap() / 1e-3).ceil() * 1e-3;
+    assert!((motion.position(t_end) - stop).abs() < 1e-9);
+    let gw = || {
+        guideway(
+            vec![ODU_L; 3],
+            Support::Continuous,
+            odu_section(),
+            12,
+            300.0,
+            0.02,
+        )
+    };
+    let sc = |motion: maglev_core::motion::Motion, duration: f64| Scenario {
+        name: "train".into(),
+        guideway: gw(),
+        vehicle: Vehicle::Train(Box::new(odu_train(3, Some(2), 1000.0))),
+        motion,
+        run: RunSettings {
+            duration,
+            time_step: 1e-3,
+            output_interval: 1e-3,
+        },
+    };
+    let braked = Simulation::new(Model::new(sc(motion, t_end)).unwrap()).run();
+    assert!(braked.failure.is_none());
+    let parked = Simulation::new(Model::new(sc(constant_speed(stop, 0.0).into(), 1e-3)).unwrap()).run();
+    let last = |out: &RunOutput, name: &str| *column(out, name).last().unwrap();
+    let first = |out: &RunOutput, name: &str| column(out, name)[0];
+    let w = (1..=3)
+        .map(|k| first(&parked, &format!("deflection_mid_{k}")).abs())
+        .fold(0.0, f64::max);
+    let mut worst = (0.0f64, 0.0f64);
+    for k in 1..=3 {
+        let n = format!("deflection_mid_{k}");
+        let d = (last(&braked, &n) - first(&parked, &n)).abs();
+        worst.0 = worst.0.max(d / w);
+        assert!(
+            d <= 2e-5 * w,
+            "{n}: {} after braking, {} parked",
+            last(&braked, &n),
+            first(&parked, &n)
+        );
+    }
+    for c in 1..=3 {
+        for j in 1..=12 {
+            let n = format!("car_{c}_gap_{j}");
+            let d = (last(&braked, &n) - first(&parked, &n)).abs();
+            worst.1 = worst.1.max(d);
+            assert!(
+                d <= 1e-8,
+                "{n}: {} after braking, {} parked",
+                last(&braked, &n),
+                first(&parked, &n)
+            );
+        }
+    }
+    println!(
+        "after the stop: deflections within {:.2e} of the static peak, gaps within {:.2e} m",
+        worst.0, worst.1
+    );
 }
