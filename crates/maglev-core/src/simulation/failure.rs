@@ -151,25 +151,22 @@ pub(crate) fn step_failure(model: &Model, e: &StepError, t: f64) -> Failure {
 
 pub(crate) fn check_failure(model: &Model) -> Option<Failure> {
     // Each magnet's limits (its car's levitation) and the tightest of them for the quick test.
-    let (limit_of, tightest): (Box<dyn Fn(usize) -> (f64, f64) + '_>, (f64, f64)) =
-        match &model.scenario.vehicle {
-            Vehicle::Maglev(_, lev) => (
-                Box::new(|_| (lev.max_gap, lev.max_current)),
-                (lev.max_gap, lev.max_current),
-            ),
-            Vehicle::Train(tr) => {
-                let lim = |c: &crate::vehicle::Car| (c.levitation.max_gap, c.levitation.max_current);
-                let tight = tr
-                    .cars
-                    .iter()
-                    .map(lim)
-                    .fold((f64::INFINITY, f64::INFINITY), |a, b| {
-                        (a.0.min(b.0), a.1.min(b.1))
-                    });
-                (Box::new(move |j| lim(&tr.cars[tr.magnet_car(j).0])), tight)
-            }
-            _ => return None,
-        };
+    let vehicle = &model.scenario.vehicle;
+    let limit_of = |j: usize| match vehicle {
+        Vehicle::Train(tr) => {
+            let l = &tr.cars[tr.magnet_car(j).0].levitation;
+            (l.max_gap, l.max_current)
+        }
+        Vehicle::Maglev(_, l) => (l.max_gap, l.max_current),
+        _ => (f64::INFINITY, f64::INFINITY),
+    };
+    let tightest = match vehicle {
+        Vehicle::Maglev(_, l) => (l.max_gap, l.max_current),
+        Vehicle::Train(tr) => tr.cars.iter().fold((f64::INFINITY, f64::INFINITY), |a, c| {
+            (a.0.min(c.levitation.max_gap), a.1.min(c.levitation.max_current))
+        }),
+        _ => return None,
+    };
     let t = model.system().time();
     let fail = |j: usize, quantity, value, what: String| {
         Some(Failure {
