@@ -72,6 +72,15 @@ fn bench(c: &mut Criterion) {
             BatchSize::LargeInput,
         )
     });
+    // The same line crossed by the 3-car ODU train of `long_train.toml` (issue 19: per car and
+    // simulated second at most 1.5 times `odu_maglev_5.5s`).
+    g.bench_function("odu_train_3_cars_long_line_1000_spans_250s", |b| {
+        b.iter_batched(
+            || checked(Some("long_train.toml"), &[]),
+            |m| Simulation::new(m).run_into(&mut Dropped, |_| {}),
+            BatchSize::LargeInput,
+        )
+    });
     // The ODU run on the portable code path: the gain of the AVX2 path (one dispatch per step,
     // `solver::kernels::Simd`) shows as the difference, so that losing it cannot go unseen.
     g.bench_function("odu_maglev_5.5s_portable", |b| {
