@@ -39,7 +39,7 @@ mod error;
 pub mod kernels;
 pub mod law;
 pub mod newmark;
-pub(crate) mod newton;
+pub mod newton;
 mod statics;
 #[cfg(test)]
 mod tests;
