@@ -6,23 +6,9 @@ use std::process::Output;
 
 mod common;
 
-use common::{assert_nothing_written, csv_rows, maglev, read_json, scenario_path, stderr, stdout, tmp};
-
-fn assert_refused(o: &Output, key: &str, reason: &str) {
-    assert_eq!(
-        o.status.code(),
-        Some(2),
-        "stdout:\n{}\nstderr:\n{}",
-        stdout(o),
-        stderr(o)
-    );
-    let e = stderr(o);
-    assert!(!e.contains("panicked"), "{e}");
-    assert!(
-        e.contains(&format!("{key}: ")) && e.contains(reason),
-        "expected `{key}: ...{reason}` in:\n{e}"
-    );
-}
+use common::{
+    assert_nothing_written, assert_refused, csv_rows, maglev, read_json, scenario_path, stderr, stdout, tmp,
+};
 
 fn run(dir: &std::path::Path, scenario: &str, sets: &[&str], out: &str) -> Output {
     let mut args = vec!["run", "--scenario", scenario, "--out", out, "--quiet"];

@@ -42,6 +42,23 @@ pub fn stdout(o: &Output) -> String {
     String::from_utf8_lossy(&o.stdout).into_owned()
 }
 
+/// `o` is a refusal of bad input: exit 2, no panic, and stderr names `key: ...reason`.
+pub fn assert_refused(o: &Output, key: &str, reason: &str) {
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "stdout:\n{}\nstderr:\n{}",
+        stdout(o),
+        stderr(o)
+    );
+    let e = stderr(o);
+    assert!(!e.contains("panicked"), "{e}");
+    assert!(
+        e.contains(&format!("{key}: ")) && e.contains(reason),
+        "expected `{key}: ...{reason}` in:\n{e}"
+    );
+}
+
 /// A JSON file, parsed.
 pub fn read_json(p: &Path) -> Value {
     let text = std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
