@@ -198,6 +198,9 @@ fn bad_trains_are_refused_by_key() {
         assert_refused(&o, key, why);
         assert_nothing_written(&dir, &out);
     }
+    // The standstill analysis takes one car.
+    let o = maglev(&["stability", "--scenario", &t], &dir);
+    assert_refused(&o, "train.cars", "maglev stability takes one car");
     // A car's own table: its problems are named under the car.
     std::fs::write(
         dir.join("inline.toml"),

@@ -162,6 +162,13 @@ impl Request {
                     ),
                     _ => e,
                 })?;
+            if matches!(loaded.scenario.vehicle, Vehicle::Train(_)) {
+                return Err(keyed(
+                    &source,
+                    "train.cars",
+                    "maglev stability takes one car: analyse each car alone (its vehicle as the scenario's [vehicle] and [levitation], without [train])".into(),
+                ));
+            }
             if !matches!(loaded.scenario.vehicle, Vehicle::Maglev(..)) {
                 return Err(keyed(
                     &source,
