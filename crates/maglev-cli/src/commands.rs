@@ -14,6 +14,7 @@ use maglev_core::model::{Model, ModelError};
 use maglev_core::paper;
 use maglev_core::simulation::{Peak, RunOutput, Simulation};
 use maglev_core::vehicle::modes::VehicleModes;
+use maglev_core::vehicle::Vehicle;
 use serde_json::{json, Value};
 use std::path::PathBuf;
 
@@ -345,7 +346,6 @@ fn with_standstill(l: &Loaded, mut summary: Value) -> Value {
 fn standstill_at_start(l: &Loaded) -> Option<Value> {
     use maglev_core::levitation::CoilModel;
     use maglev_core::stability::{standstill::Standstill, DEFAULT_PADE_ORDER};
-    use maglev_core::vehicle::Vehicle;
     let Vehicle::Maglev(v, lev) = &l.scenario.vehicle else {
         return None;
     };
@@ -429,6 +429,14 @@ pub(crate) fn summary_with_ride(
     ] {
         if let Some(p) = peak {
             v[key] = peak_json(p);
+            // A train's magnet numbered within its car as well (`magnet` counts over the train).
+            if let (Some(m), Vehicle::Train(t)) = (p.magnet, &l.scenario.vehicle) {
+                if (1..=t.n_magnets()).contains(&m) {
+                    let (c, j) = t.magnet_car(m - 1);
+                    v[key]["car"] = json!(c + 1);
+                    v[key]["car_magnet"] = json!(j + 1);
+                }
+            }
         }
     }
     if let Some((lo, hi)) = s.gap_range {
@@ -497,8 +505,15 @@ fn peak_json(p: &Peak) -> Value {
 }
 
 /// `t = 4.880 s, x = 84.000 m, leaving the guideway`.
-fn peak_words(p: &Peak) -> String {
-    let magnet = p.magnet.map_or(String::new(), |m| format!("magnet {m}, "));
+fn peak_words(p: &Peak, vehicle: &Vehicle) -> String {
+    let magnet = match (p.magnet, vehicle) {
+        (Some(m), Vehicle::Train(t)) if m >= 1 && m <= t.n_magnets() => {
+            let (c, l) = t.magnet_car(m - 1);
+            format!("car {} magnet {}, ", c + 1, l + 1)
+        }
+        (Some(m), _) => format!("magnet {m}, "),
+        (None, _) => String::new(),
+    };
     format!(
         "{magnet}t = {:.3} s, x = {:.3} m, {}",
         p.time, p.position, p.place
@@ -521,7 +536,7 @@ fn print_summary(l: &Loaded, res: &RunOutput, wall: f64, dir: &std::path::Path, 
         println!("air gap: {:.3} .. {:.3} mm", lo * 1e3, hi * 1e3);
         for (what, p) in [("smallest", &s.min_gap_at), ("largest", &s.max_gap_at)] {
             if let Some(p) = p {
-                println!("  {what} at {}", peak_words(p));
+                println!("  {what} at {}", peak_words(p, &l.scenario.vehicle));
             }
         }
         // At rest at the end: whether the levitation settles or vibrates by itself.
@@ -552,7 +567,7 @@ fn print_summary(l: &Loaded, res: &RunOutput, wall: f64, dir: &std::path::Path, 
             }
         );
         if let Some(p) = &s.max_abs_body_accel_at {
-            println!("  at {}", peak_words(p));
+            println!("  at {}", peak_words(p, &l.scenario.vehicle));
         }
     }
     for (c, car) in s.cars.iter().enumerate() {
@@ -561,7 +576,7 @@ fn print_summary(l: &Loaded, res: &RunOutput, wall: f64, dir: &std::path::Path, 
             c + 1,
             car.max_abs_body_accel,
             car.max_abs_body_accel / maglev_core::vehicle::G,
-            peak_words(&car.max_abs_body_accel_at),
+            peak_words(&car.max_abs_body_accel_at, &l.scenario.vehicle),
             car.gap_range.0 * 1e3,
             car.gap_range.1 * 1e3
         );

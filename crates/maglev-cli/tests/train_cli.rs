@@ -70,6 +70,15 @@ fn the_shipped_train_writes_every_car() {
         "the train's peak is the worst car's"
     );
     assert_eq!(s["ride"]["channel"], format!("car_{worst}_body_accel"));
+    // The smallest gap's magnet counts over the train and within its car.
+    let m = &s["min_gap_at"];
+    let (c, j) = (m["car"].as_u64().unwrap(), m["car_magnet"].as_u64().unwrap());
+    assert_eq!(m["magnet"].as_u64().unwrap(), 12 * (c - 1) + j);
+    let col: f64 = rows
+        .iter()
+        .map(|r| r[&format!("car_{c}_gap_{j}")].parse::<f64>().unwrap())
+        .fold(f64::INFINITY, f64::min);
+    assert_eq!(col, m["value"].as_f64().unwrap());
     for (c, car) in cars.iter().enumerate() {
         assert_eq!(car["ride"]["status"], "assessed", "car {}", c + 1);
         assert_eq!(car["ride"]["max_abs_accel"].as_f64().unwrap(), peaks[c]);

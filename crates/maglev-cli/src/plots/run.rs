@@ -70,10 +70,44 @@ fn side(y: f64) -> &'static str {
     }
 }
 
+/// A train's air-gap lines: one per magnet (mm), coloured by car, one legend entry per car;
+/// then the nominal gap.
+fn train_gap_series(rec: &Record, time: &[f64], t: &maglev_core::vehicle::Train) -> Option<Vec<Series>> {
+    let mut out = Vec::new();
+    for (c, car) in t.cars.iter().enumerate() {
+        let (j0, n) = (t.first_magnet(c), car.vehicle.magnets.len());
+        for l in 0..n {
+            let g = rec.column_of(Quantity::Gap, j0 + l)?;
+            out.push(Series {
+                label: if l == 0 {
+                    format!("car {}: magnets 1 to {n}", c + 1)
+                } else {
+                    String::new()
+                },
+                points: time.iter().zip(&g).map(|(&t, &g)| (t, g * 1e3)).collect(),
+                color: Some(palette(c)),
+                ..Series::default()
+            });
+        }
+    }
+    let g0 = t.cars[0].levitation.nominal_gap * 1e3;
+    if let (Some(&t0), Some(&t1)) = (time.first(), time.last()) {
+        out.push(Series::reference(
+            format!("nominal gap {g0:.2} mm"),
+            vec![(t0, g0), (t1, g0)],
+            Some(GREY),
+        ));
+    }
+    Some(out)
+}
+
 /// The air-gap lines: one per magnet (mm), coloured by bogie, solid on the left and dashed
 /// on the right, one legend entry per bogie and side naming its magnets; then the nominal
 /// gap.
 fn gap_series(rec: &Record, time: &[f64], scenario: &Scenario) -> Option<Vec<Series>> {
+    if let Vehicle::Train(t) = &scenario.vehicle {
+        return train_gap_series(rec, time, t);
+    }
     let Vehicle::Maglev(v, lev) = &scenario.vehicle else {
         return None;
     };
