@@ -171,7 +171,8 @@ def test_run_releases_the_gil_for_other_threads():
     import threading
     import time
 
-    sc = maglev.Scenario.builtin().with_set({"run.duration": 20.0})
+    # 200 s simulated: about 0.4 s on an idle machine (20 s was 0.05 s, too short to tell).
+    sc = maglev.Scenario.builtin().with_set({"run.duration": 200.0, "run.output_interval": 0.01})
     done = threading.Event()
     t0 = time.perf_counter()
     th = threading.Thread(target=lambda: (maglev.run(sc), done.set()))
