@@ -496,5 +496,4 @@ impl Validator {
         }
         out
     }
-
 }

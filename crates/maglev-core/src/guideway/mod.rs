@@ -19,8 +19,13 @@
 //! own modes, so the cost of a load on one simply supported span does not depend on how many
 //! other spans the route has.
 
+mod assembly;
 pub mod beam;
 pub mod profile;
+mod statics;
+
+use assembly::build_structure;
+pub use statics::StaticSolution;
 
 use crate::problem::{Checker, Problem};
 use nalgebra::{DMatrix, DVector};
@@ -643,192 +648,6 @@ impl Guideway {
         }
         (xs, vals, order.iter().map(|o| o.0).collect())
     }
-
-    /// Static deflection (m, downward) under point forces `(x, P)` (m, N downward), solved on
-    /// the full finite-element stiffness (no modal truncation).
-    pub fn static_solution(&self, loads: &[(f64, f64)]) -> StaticSolution {
-        let mut nodal: Vec<DVector<f64>> = self
-            .structures
-            .iter()
-            .map(|s| DVector::zeros(s.stiffness.nrows()))
-            .collect();
-        for &(x, p) in loads {
-            if let Some(loc) = self.locate(x) {
-                let st = &self.structures[loc.structure];
-                let n = beam::shape(loc.xi, loc.h);
-                for (a, na) in n.iter().enumerate() {
-                    if let Some(i) = st.free_index[2 * loc.element + a] {
-                        nodal[loc.structure][i] += p * na;
-                    }
-                }
-            }
-        }
-        let dofs = self
-            .structures
-            .iter()
-            .zip(nodal)
-            .map(|(st, f)| {
-                if f.iter().all(|v| *v == 0.0) {
-                    return f;
-                }
-                st.stiffness_factor.solve(&f)
-            })
-            .collect();
-        StaticSolution { dofs }
-    }
-
-    /// Deflection (m, downward) at `x` of a static solution.
-    pub fn static_deflection_at(&self, sol: &StaticSolution, x: f64) -> f64 {
-        let mut w = [0.0];
-        if let Some(loc) = self.locate(x) {
-            self.add_static_deflections_at(std::slice::from_ref(sol), &loc, 1.0, &mut w);
-        }
-        w[0]
-    }
-
-    /// Add `scale` times the deflection (m) at `loc` of every solution `sols[b]` to `out[b]`:
-    /// the point's shape functions and DOFs found once for all of them.
-    pub fn add_static_deflections_at(
-        &self,
-        sols: &[StaticSolution],
-        loc: &Location,
-        scale: f64,
-        out: &mut [f64],
-    ) {
-        let st = &self.structures[loc.structure];
-        let n = beam::shape(loc.xi, loc.h);
-        let dofs = [0, 1, 2, 3].map(|a| st.free_index[2 * loc.element + a]);
-        for (o, sol) in out.iter_mut().zip(sols) {
-            let d = &sol.dofs[loc.structure];
-            let w: f64 = (0..4).map(|a| dofs[a].map_or(0.0, |i| n[a] * d[i])).sum();
-            *o += scale * w;
-        }
-    }
-}
-
-/// Static nodal solution on the free DOFs of every structure.
-#[derive(Debug, Clone)]
-pub struct StaticSolution {
-    /// Free-DOF displacements per structure.
-    pub dofs: Vec<DVector<f64>>,
-}
-
-/// Assemble one beam of `section` over consecutive spans `lengths`, pinned at every support, and compute
-/// its modes below the cutoff.
-fn build_structure(spec: &GuidewaySpec, lengths: &[f64], section: &Section) -> Result<BeamModel> {
-    let ne = spec.elements_per_span;
-    let n_el = ne * lengths.len();
-    let n_nodes = n_el + 1;
-    let ei = section.bending_stiffness();
-    let mu = section.mass_per_length();
-    // Pinned supports: deflection DOF fixed at every span boundary node.
-    let mut fixed = vec![false; 2 * n_nodes];
-    for s in 0..=lengths.len() {
-        fixed[2 * s * ne] = true;
-    }
-    let mut free_index = vec![None; 2 * n_nodes];
-    let mut nf = 0;
-    for (d, f) in fixed.iter().enumerate() {
-        if !f {
-            free_index[d] = Some(nf);
-            nf += 1;
-        }
-    }
-    let mut k = DMatrix::zeros(nf, nf);
-    let mut m = DMatrix::zeros(nf, nf);
-    let mut element_length = Vec::with_capacity(n_el);
-    for (s, &l) in lengths.iter().enumerate() {
-        let h = l / ne as f64;
-        let ke = beam::stiffness(ei, h);
-        let me = beam::consistent_mass(mu, h);
-        for j in 0..ne {
-            let e = s * ne + j;
-            element_length.push(h);
-            for a in 0..4 {
-                let Some(ia) = free_index[2 * e + a] else { continue };
-                for b in 0..4 {
-                    let Some(ib) = free_index[2 * e + b] else { continue };
-                    k[(ia, ib)] += ke[a][b];
-                    m[(ia, ib)] += me[a][b];
-                }
-            }
-        }
-    }
-    // Generalised eigenproblem K phi = w^2 M phi via Cholesky M = L L^T.
-    let chol = m.clone().cholesky().ok_or(Problem {
-        key: "guideway".into(),
-        reason: "mass matrix is not positive definite".into(),
-    })?;
-    let l = chol.l();
-    let linv = l.clone().try_inverse().ok_or(Problem {
-        key: "guideway".into(),
-        reason: "mass matrix is singular".into(),
-    })?;
-    let mut a: DMatrix<f64> = &linv * &k * linv.transpose();
-    a = (&a + a.transpose()) * 0.5;
-    // Bounded iterations: nalgebra's default is unbounded and never ends on extreme entries.
-    let eig = nalgebra::SymmetricEigen::try_new(a, f64::EPSILON, 100 * nf + 10_000).ok_or(Problem {
-        key: "guideway".into(),
-        reason: "the natural frequencies could not be computed (eigenvalues did not converge): look for extreme values among the guideway.* keys".into(),
-    })?;
-    if !(eig.eigenvalues.iter().all(|v| v.is_finite()) && eig.eigenvectors.iter().all(|v| v.is_finite())) {
-        return Err(Problem {
-            key: "guideway".into(),
-            reason: "the natural frequencies are not finite numbers: look for extreme values among the guideway.* keys".into(),
-        });
-    }
-    let mut order: Vec<usize> = (0..nf).collect();
-    order.sort_by(|&i, &j| eig.eigenvalues[i].total_cmp(&eig.eigenvalues[j]));
-    let w_max = 2.0 * PI * spec.max_mode_frequency;
-    let mut omega = Vec::new();
-    let mut shapes: Vec<DVector<f64>> = Vec::new();
-    let lt_inv = linv.transpose();
-    for &i in &order {
-        let w = eig.eigenvalues[i].max(0.0).sqrt();
-        if w > w_max {
-            break;
-        }
-        let mut phi = &lt_inv * eig.eigenvectors.column(i);
-        // Deterministic sign: the largest deflection entry is positive.
-        let (mut big, mut sgn) = (0.0, 1.0);
-        for d in (0..n_nodes).filter_map(|n| free_index[2 * n]) {
-            if phi[d].abs() > big + 1e-12 * big {
-                big = phi[d].abs();
-                sgn = phi[d].signum();
-            }
-        }
-        phi *= sgn;
-        omega.push(w);
-        shapes.push(phi);
-    }
-    if omega.is_empty() {
-        return Err(Problem {
-            key: "guideway.max_mode_frequency".into(),
-            reason: "is below the guideway's first natural frequency: no mode would be retained".into(),
-        });
-    }
-    let nm = omega.len();
-    let mut element_modes = vec![0.0; n_el * nm * 4];
-    for e in 0..n_el {
-        for (mi, phi) in shapes.iter().enumerate() {
-            for a in 0..4 {
-                element_modes[(e * 4 + a) * nm + mi] = free_index[2 * e + a].map_or(0.0, |i| phi[i]);
-            }
-        }
-    }
-    let stiffness_factor = k.clone().cholesky().ok_or(Problem {
-        key: "guideway".into(),
-        reason: "stiffness matrix is not positive definite".into(),
-    })?;
-    Ok(BeamModel {
-        stiffness_factor,
-        stiffness: k,
-        mass: m,
-        free_index,
-        omega,
-        element_modes,
-        element_length,
-    })
 }
 
 #[cfg(test)]
