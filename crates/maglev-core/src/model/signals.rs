@@ -302,11 +302,12 @@ impl Model {
                         if index == 0 {
                             bank.currents(&sys.r()[..len], sys.rdot(), out)
                         } else {
-                            // A later car's magnets: the bank's currents of every magnet, then its own.
-                            let n = bank.len();
-                            let mut all = vec![0.0; n];
-                            bank.currents(&sys.r()[..n], sys.rdot(), &mut all);
-                            out.copy_from_slice(&all[index..index + len]);
+                            // A later car's magnets, law by law (no copy of the whole bank).
+                            let (r, rdot) = (sys.r(), sys.rdot());
+                            for (k, o) in out.iter_mut().enumerate() {
+                                let j = index + k;
+                                *o = bank.laws()[j].current(r[j], rdot[j]);
+                            }
                         }
                     }
                     Laws::Coils(bank) => {
