@@ -214,7 +214,7 @@ fn realisation_is_the_documented_sum() {
     let p = RandomProfile::generate(&irr, x_range).unwrap();
     let period = p.period();
     assert!(period >= 32.0 * lmax && period >= x_range.1 - x_range.0 + lmax);
-    assert!(p.spacing() <= lmin / 16.0);
+    assert!(p.spacing() <= lmin / 64.0);
     let d = 2.0 * PI / period;
     let (lo, hi) = (2.0 * PI / lmax, 2.0 * PI / lmin);
     let lines: Vec<(f64, f64)> = (((lo / d).round() as usize).max(1)..=(hi / d).round() as usize)

@@ -541,3 +541,46 @@ fn creeping_vehicle_follows_the_static_solution_of_settled_and_cambered_guideway
         );
     }
 }
+
+/// Newton's setting for fast-moving offsets (a cubic start and a kept matrix corrected for the
+/// laws' change, on by default over a surface that is not flat) steers the iteration only: the
+/// ODU run (nonlinear magnets, flexible guideway) over a `german_low` guideway with partly
+/// coherent rails gives the same histories with it off. The forces converge to 1e-8 of their
+/// size either way, so the gaps, deflections and body accelerations agree far below anything
+/// a run reports.
+#[test]
+fn newton_setting_for_a_rough_surface_does_not_move_the_solution() {
+    use maglev_core::guideway::profile::{Irregularity, Sides, Spectrum};
+    let mut irr = Irregularity::new(Spectrum::GermanLow, 1);
+    irr.sides = Sides::Independent;
+    let spec = ProfileSpec {
+        irregularity: Some(irr),
+        ..Default::default()
+    };
+    let sc = scenario(
+        odu_guideway(spec),
+        Vehicle::Maglev(Box::new(odu_vehicle()), odu_levitation(ForceLaw::Nonlinear)),
+        constant_speed(-10.0, 20.0),
+        5.5,
+        1e-3,
+    );
+    let on = Model::new(sc.clone()).expect("model builds");
+    let mut off = Model::new(sc).expect("model builds");
+    off.expect_fast_offsets(false);
+    let (a, b) = (Simulation::new(on).run(), Simulation::new(off).run());
+    assert!(a.failure.is_none() && b.failure.is_none());
+    let worst = |name: &str| {
+        let (x, y) = (column(&a, name), column(&b, name));
+        let scale = x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let diff = x.iter().zip(&y).fold(0.0f64, |m, (p, q)| m.max((p - q).abs()));
+        (diff, scale)
+    };
+    // Measured: 9e-10, 1.9e-8 and 2e-10 of the scale.
+    for (name, rel) in [("gap_1", 1e-8), ("body_accel", 2e-7), ("deflection_mid_2", 1e-8)] {
+        let (d, scale) = worst(name);
+        assert!(
+            d < rel * scale,
+            "{name} differs by {d:e} (largest value {scale:e})"
+        );
+    }
+}

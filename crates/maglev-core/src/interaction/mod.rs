@@ -306,6 +306,19 @@ impl Interaction {
         &self.surface
     }
 
+    /// [`Interaction::surface_under_magnet`] of magnets `first..first + out.len()`.
+    pub fn surface_under_magnets(&self, first: usize, x_ref: f64, out: &mut [f64]) {
+        let (x_last, h_last) = &self.under_magnets;
+        match h_last.get(first..first + out.len()) {
+            Some(h) if *x_last == x_ref => out.copy_from_slice(h),
+            _ => {
+                for (j, o) in out.iter_mut().enumerate() {
+                    *o = self.surface_under_magnet(first + j, x_ref);
+                }
+            }
+        }
+    }
+
     /// The surface elevation under magnet `j` (m, up), the mean over its points, with the
     /// reference point at `x_ref` (m).
     pub fn surface_under_magnet(&self, j: usize, x_ref: f64) -> f64 {

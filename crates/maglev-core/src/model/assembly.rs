@@ -119,6 +119,9 @@ impl Model {
         // A train's magnets cross joints one after another: the Newton matrix is kept across
         // those layouts (a vehicle alone keeps today's policy, and its results bit for bit).
         system.keep_newton_matrix_across_layouts(matches!(scenario.vehicle, Vehicle::Train(_)));
+        // Over a surface that is not flat the laws see its short waves: Newton is set for
+        // offsets that move fast (flat runs keep their policy, and their results bit for bit).
+        system.expect_fast_offsets(!surface.is_flat());
         for (i, g) in gravity.iter().enumerate() {
             system.f_ext[vehicle_offset + i] = *g;
         }

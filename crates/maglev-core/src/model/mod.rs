@@ -94,6 +94,14 @@ impl Model {
         &self.system
     }
 
+    /// Override Newton's setting for connector offsets that move fast, chosen when the model
+    /// is built (on over a surface that is not flat; see
+    /// [`CoupledSystem::expect_fast_offsets`]). It steers the iteration only: the solution is
+    /// the same to the Newton tolerance either way, at a different cost.
+    pub fn expect_fast_offsets(&mut self, on: bool) {
+        self.system.expect_fast_offsets(on);
+    }
+
     /// Where the vehicle meets the guideway.
     pub fn interaction(&self) -> &Interaction {
         &self.interaction

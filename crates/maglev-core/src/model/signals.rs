@@ -331,9 +331,7 @@ impl Model {
                     if ia.magnets().is_empty() {
                         out[0] = ia.surface_at(crate::interaction::Rail::Centre, x).0;
                     } else {
-                        for (j, o) in out.iter_mut().enumerate() {
-                            *o = ia.surface_under_magnet(index + j, x);
-                        }
+                        ia.surface_under_magnets(index, x, out);
                     }
                 }
                 BodyAccel => out[0] = st.a[vo + self.body_dofs[index]],

@@ -445,19 +445,10 @@ impl Layout {
         }
     }
 
-    /// Newton matrix `J = I + diag(kr) bdt2 G + diag(kv) (gdt G + bdt2 H)` of the connector
-    /// equations, with `G = P gm P^T + gd` and `H = Q hm P^T + hd` (`P`, `Q`: which value and
-    /// rate rows each connector uses), from the stiffness `kr` and damping `kv` of the laws at
-    /// the current iterate.
-    pub fn newton_matrix(
-        &self,
-        bdt2: f64,
-        gdt: f64,
-        kr: &[f64],
-        kv: &[f64],
-        ms: &ModalSchur,
-        ds: &DenseSchur,
-    ) -> DMatrix<f64> {
+    /// The condensed compliances `G = P gm P^T + gd` and `H = Q hm P^T + hd` of the Newton
+    /// matrix ([`newton_matrix_of`]; `P`, `Q`: which value and rate rows each connector uses),
+    /// connector by connector.
+    pub fn compliance_matrices(&self, ms: &ModalSchur, ds: &DenseSchur) -> (DMatrix<f64>, DMatrix<f64>) {
         let nc = self.law_of.len();
         let (nr, nq) = (self.rows[VALUE].len(), self.rows[RATE].len());
         let incidence = |n: usize, part: usize| {
@@ -476,11 +467,25 @@ impl Layout {
         let hm = DMatrix::from_column_slice(nr, nq, &ms.hm).transpose();
         let g: DMatrix<f64> = &p * gm * p.transpose() + DMatrix::from_row_slice(nc, nc, &ds.gd);
         let h: DMatrix<f64> = &q * hm * p.transpose() + DMatrix::from_row_slice(nc, nc, &ds.hd);
-        DMatrix::from_fn(nc, nc, |j, k| {
-            let djk = if j == k { 1.0 } else { 0.0 };
-            djk + (kr[j] * bdt2 + kv[j] * gdt) * g[(j, k)] + kv[j] * bdt2 * h[(j, k)]
-        })
+        (g, h)
     }
+}
+
+/// Newton matrix `J = I + diag(kr) bdt2 G + diag(kv) (gdt G + bdt2 H)` of the connector
+/// equations from the condensed compliances ([`Layout::compliance_matrices`]) and the stiffness
+/// `kr` and damping `kv` of the laws at the current iterate.
+pub fn newton_matrix_of(
+    bdt2: f64,
+    gdt: f64,
+    kr: &[f64],
+    kv: &[f64],
+    g: &DMatrix<f64>,
+    h: &DMatrix<f64>,
+) -> DMatrix<f64> {
+    DMatrix::from_fn(g.nrows(), g.ncols(), |j, k| {
+        let djk = if j == k { 1.0 } else { 0.0 };
+        djk + (kr[j] * bdt2 + kv[j] * gdt) * g[(j, k)] + kv[j] * bdt2 * h[(j, k)]
+    })
 }
 
 impl DenseSchur {

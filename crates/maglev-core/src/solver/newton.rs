@@ -5,10 +5,12 @@
 //! matrix only steers the iteration, so its inverse is kept from step to step while the
 //! connectors keep their layout, and formed afresh at the current iterate whenever a step needs
 //! more than two updates. Iterations start from the forces extrapolated quadratically from the
-//! last three steps.
+//! last three steps. Where the connectors' offsets move fast (an irregular surface:
+//! [`super::CoupledSystem::expect_fast_offsets`]) they start from a cubic extrapolation, and
+//! each update with a kept matrix is corrected for the laws' change since it was formed.
 
 use super::blocks::{Blocks, Predictor};
-use super::condense::{DenseSchur, Layout, ModalSchur, RowValues};
+use super::condense::{newton_matrix_of, DenseSchur, Layout, ModalSchur, RowValues};
 use super::connectors::{Connectors, SeenLayout};
 use super::kernels::{row_major, ColumnQuads, Quad};
 use super::law::ConnectorLaws;
@@ -55,10 +57,19 @@ pub(crate) struct Newton {
     /// Updates with a kept inverse beyond the usual two after which it is formed anew (0
     /// unless kept across layouts).
     pub extra_updates: usize,
+    /// Correct every update of a kept inverse to first order for the change of the laws'
+    /// stiffness since it was formed (see [`LawCorrection`]).
+    pub correct_laws: bool,
+    /// Start from the forces extrapolated cubically from the last four steps instead of
+    /// quadratically from three.
+    pub cubic_predictor: bool,
+    /// The compliances and law coefficients the kept inverse was formed with.
+    kept: LawCorrection,
     step_l: Vec<Quad>,
-    /// Connector forces of the step before the last, and of the one before that.
+    /// Connector forces of the step before the last, and of the two before that.
     lambda_prev: Vec<f64>,
     lambda_prev2: Vec<f64>,
+    lambda_prev3: Vec<f64>,
     /// Newton's iterates of `lambda`, `r`, `rdot` (swapped in when a step converges).
     trial: Accepted,
     /// Residuals, and the laws' forces, stiffnesses and dampings at the current iterate.
@@ -72,6 +83,77 @@ pub(crate) struct Newton {
     /// Predicted displacements and velocities with the connector forces zero.
     xp: Vec<f64>,
     vp: Vec<f64>,
+}
+
+/// What a kept Newton matrix `J0 = I + diag(a0) G + diag(b0) H` was formed with: the product
+/// `K = G J0^-1` by column quads and `a0 = kr bdt2 + kv gdt` of the laws then. At a later
+/// iterate with coefficients `a`, the matrix is about `J = J0 + diag(a - a0) G` (the change of
+/// the damping term `diag(b - b0) H` is left out: it moves no update count measurably), and
+/// the update
+///
+/// ```text
+/// J^-1 res ~ (I - J0^-1 diag(a - a0) G) J0^-1 res = J0^-1 (res - (a - a0) .* (K res))
+/// ```
+///
+/// is exact to first order in `a - a0`, for one more product of `nc x nc`. The laws'
+/// coefficients move with the gaps from step to step (over an irregular surface, about 1 % in
+/// a few steps), the compliances only with the magnets' positions along the modes, so the kept
+/// matrix converges about as fast as a fresh one would.
+#[derive(Debug, Default, Clone)]
+struct LawCorrection {
+    k: Option<ColumnQuads>,
+    a0: Vec<f64>,
+    /// Scratch: `K res`, and `res - (a - a0) .* (K res)`.
+    t: Vec<Quad>,
+    w: Vec<f64>,
+}
+
+impl LawCorrection {
+    /// Keep `K = G J0^-1` and the coefficients of the laws at the iterate `kr`, `kv`.
+    fn keep(
+        &mut self,
+        g: &nalgebra::DMatrix<f64>,
+        jinv: &nalgebra::DMatrix<f64>,
+        kr: &[f64],
+        kv: &[f64],
+        bdt2: f64,
+        gdt: f64,
+    ) {
+        let nc = kr.len();
+        self.k = Some(ColumnQuads::from_row_major(nc, nc, &row_major(&(g * jinv))));
+        self.a0.clear();
+        self.a0
+            .extend(kr.iter().zip(kv).map(|(&r, &v)| r * bdt2 + v * gdt));
+        self.t.resize(nc.div_ceil(4), [0.0; 4]);
+        self.w.resize(nc, 0.0);
+    }
+
+    /// The corrected update `step = J0^-1 (res - (a - a0) .* (K res))`, with `a` from the
+    /// laws' coefficients `kr`, `kv` now.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn update(
+        &mut self,
+        jinv: &ColumnQuads,
+        res: &[f64],
+        kr: &[f64],
+        kv: &[f64],
+        bdt2: f64,
+        gdt: f64,
+        step: &mut [Quad],
+    ) {
+        let Some(k) = &self.k else {
+            return jinv.mul_into(res, step);
+        };
+        k.mul_into(res, &mut self.t);
+        let y = self.t.as_flattened();
+        for (((((w, &r), &v), &a0), &y), &e) in
+            self.w.iter_mut().zip(kr).zip(kv).zip(&self.a0).zip(y).zip(res)
+        {
+            *w = e - (r * bdt2 + v * gdt - a0) * y;
+        }
+        jinv.mul_into(&self.w, step);
+    }
 }
 
 impl Newton {
@@ -94,6 +176,7 @@ impl Newton {
         let res = self.iterate(blocks, conn, laws, nm, pred, acc, &mut trial, t_new);
         if res.is_ok() {
             // History of the forces: (prev2, prev, lambda) <- (prev, lambda, new), by swaps.
+            std::mem::swap(&mut self.lambda_prev3, &mut self.lambda_prev2);
             std::mem::swap(&mut self.lambda_prev2, &mut self.lambda_prev);
             std::mem::swap(&mut self.lambda_prev, &mut acc.lambda);
             // The iterates become the accepted values; the old ones are the next step's
@@ -159,7 +242,7 @@ impl Newton {
             &mut self.rdhat,
         );
         // Newton on lambda, from the forces extrapolated quadratically from the last three
-        // steps (the last step's forces until there are three).
+        // steps, or cubically from four (the last step's forces until there are enough).
         if acc.lambda.len() != nc {
             acc.lambda = vec![0.0; nc];
         }
@@ -169,15 +252,20 @@ impl Newton {
         if self.lambda_prev2.len() != nc {
             self.lambda_prev2.clone_from(&self.lambda_prev);
         }
+        if self.lambda_prev3.len() != nc {
+            self.lambda_prev3.clone_from(&self.lambda_prev2);
+        }
         let Accepted { lambda, r, rdot } = trial;
         lambda.resize(nc, 0.0);
-        for (((l, &now), &p), &q) in lambda
-            .iter_mut()
-            .zip(&acc.lambda)
-            .zip(&self.lambda_prev)
-            .zip(&self.lambda_prev2)
-        {
-            *l = 3.0 * now - 3.0 * p + q;
+        let history = acc.lambda.iter().zip(&self.lambda_prev).zip(&self.lambda_prev2);
+        if self.cubic_predictor {
+            for ((l, ((&now, &p), &q)), &w) in lambda.iter_mut().zip(history).zip(&self.lambda_prev3) {
+                *l = 4.0 * now - 6.0 * p + 4.0 * q - w;
+            }
+        } else {
+            for (l, ((&now, &p), &q)) in lambda.iter_mut().zip(history) {
+                *l = 3.0 * now - 3.0 * p + q;
+            }
         }
         r.resize(nc, 0.0);
         rdot.resize(nc, 0.0);
@@ -188,6 +276,7 @@ impl Newton {
         let mut it = 0;
         let mut fresh = false;
         loop {
+            let mut formed_now = false;
             // z = S^{-1} A^T lambda: the accelerations the connector forces take away.
             layout.compliance(blocks, conn, lambda, &mut self.rv, &mut self.ds);
             // Three passes (coordinates, laws, residuals), so the first and last vectorise.
@@ -224,20 +313,31 @@ impl Newton {
             }
             if self.jinv.is_none() || (it >= 2 + self.extra_updates && !fresh) {
                 layout.condense(blocks, conn, &mut self.ms);
-                let jm = layout.newton_matrix(bdt2, gdt, &self.kr, &self.kv, &self.ms, &self.ds);
+                let (g, h) = layout.compliance_matrices(&self.ms, &self.ds);
+                let jm = newton_matrix_of(bdt2, gdt, &self.kr, &self.kv, &g, &h);
                 let Some(inv) = jm.try_inverse() else {
                     self.jinv = None;
                     return Err(StepError::Singular { time: t_new });
                 };
+                if self.correct_laws {
+                    self.kept.keep(&g, &inv, &self.kr, &self.kv, bdt2, gdt);
+                }
                 // By column quads, for one product per update.
                 let q = ColumnQuads::from_row_major(nc, nc, &row_major(&inv));
                 self.step_l.resize(q.groups, [0.0; 4]);
                 self.jinv = Some(q);
                 self.jinv_n = nc;
                 fresh = true;
+                formed_now = true;
             }
             if let Some(jinv) = &self.jinv {
-                jinv.mul_into(&self.res, &mut self.step_l);
+                if self.correct_laws && !formed_now {
+                    let (kr, kv) = (&self.kr, &self.kv);
+                    self.kept
+                        .update(jinv, &self.res, kr, kv, bdt2, gdt, &mut self.step_l);
+                } else {
+                    jinv.mul_into(&self.res, &mut self.step_l);
+                }
             }
             for (l, s) in lambda.iter_mut().zip(self.step_l.as_flattened()) {
                 *l -= s;

@@ -233,7 +233,7 @@ impl GuidewayProfile {
 }
 
 impl SurfaceProfile for GuidewayProfile {
-    #[inline]
+    #[inline(always)]
     fn at(&self, rail: Rail, x: f64) -> (f64, f64) {
         let (e, s) = match &self.random {
             Some(r) => r.at(rail, x),

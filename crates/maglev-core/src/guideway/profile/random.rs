@@ -19,17 +19,21 @@
 //! (8 in its lowest third-octave), and the route never meets its own repetition. Phases refer to
 //! `x = 0` (the first support), so a longer approach with the same `P` leaves the profile
 //! where both are defined unchanged. The sum is evaluated by one complex inverse FFT of `N`
-//! points (the smallest `2^a 3^b 5^c` with `P / N <= wavelength_min / 16`; elevation in the
+//! points (the smallest `2^a 3^b 5^c` with `P / N <= wavelength_min / 64`; elevation in the
 //! real part, slope in the imaginary part, both from the same lines), with rustfft's scalar
 //! planner, so that the result does not depend on the CPU's SIMD features. Only the grid
 //! points covering the route are kept.
 //!
 //! **Between grid points** the elevation is the cubic Hermite interpolant of the elevations and
 //! slopes at the two neighbouring points and the slope is its derivative: O(1), no allocation.
-//! At `wavelength_min` (16 points per wavelength) this reproduces a sine to 6e-5 of its
-//! amplitude and its slope to 5e-4 of the slope's amplitude; longer waves better (as the
-//! 4th and 3rd powers of the points per wavelength). Outside the route the elevation is held
-//! at the end value, with zero slope.
+//! At `wavelength_min` (64 points per wavelength) this reproduces a sine to 2.4e-7 of its
+//! amplitude and its slope to 8e-6 of the slope's amplitude; longer waves better (as the
+//! 4th and 3rd powers of the points per wavelength). The grid is that fine less for these
+//! errors than for the curvature's jumps at the grid points: the gap rate carries the slope,
+//! so at 16 points the magnets' forces had a kink every few time steps, which the Newton
+//! predictor cannot extrapolate (the ODU run over `german_low` then cost 1.76 Newton updates
+//! a step instead of 1.10). Outside the route the elevation is held at the end value, with
+//! zero slope.
 //!
 //! **Seed.** ChaCha8 keyed by the seed's 8 little-endian bytes followed by 24 zero bytes; the
 //! left rail (and both rails when identical) uses stream 0, the right rail stream 1. Each line,
@@ -81,7 +85,7 @@ use crate::interaction::{Rail, SurfaceProfile};
 use crate::problem::Problem;
 
 /// Grid points per `wavelength_min`.
-pub const POINTS_PER_MIN_WAVELENGTH: f64 = 16.0;
+pub const POINTS_PER_MIN_WAVELENGTH: f64 = 64.0;
 /// The period is at least this many `wavelength_max`.
 pub const PERIODS_PER_MAX_WAVELENGTH: f64 = 32.0;
 /// Most FFT points of one realisation (2^22: 64 MiB of complex buffer).
