@@ -11,7 +11,9 @@
 //! | [`limits`] | the estimate of a run's memory and output, and the refusal of what exceeds the limits |
 //! | [`plots`], [`report`] | figures and `report.html` |
 //! | [`commands`], [`check`], [`sweep`], [`profile_cmd`], [`stability_cmd`] | `maglev run`, `modes`, `check`, `sweep`, `profile`, `stability` |
+//! | [`calibrate`] | `maglev calibrate`: scenario values fitted to targets by least squares |
 
+pub mod calibrate;
 pub mod check;
 pub mod commands;
 pub mod input;

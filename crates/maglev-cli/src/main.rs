@@ -6,7 +6,7 @@
 //! folder removed, see `output::Staging`).
 
 use maglev_cli::outcome::{Format, Outcome};
-use maglev_cli::{check, commands, profile_cmd, ride, scenario, stability_cmd, sweep, ScenarioArgs};
+use maglev_cli::{calibrate, check, commands, profile_cmd, ride, scenario, stability_cmd, sweep, ScenarioArgs};
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -18,6 +18,7 @@ const RIDE_EXIT_CODES: &str = "Exit codes: 0 success; 2 bad input or usage; 3 wi
 const INSPECT_EXIT_CODES: &str = "Exit codes: 0 success (the scenario is valid, even with warnings); 2 bad input or usage (an invalid scenario, or an unstable levitation loop without --allow-unstable for check).";
 const STABILITY_EXIT_CODES: &str = "Exit codes: 0 the analysis is complete, whatever its verdict (stable, marginal or unstable: see the output); 2 bad input or usage (nothing written); 130 / 143 stopped by SIGINT / SIGTERM (the unfinished output removed).";
 const PROFILE_EXIT_CODES: &str = "Exit codes: 0 success; 2 bad input or usage; 130 / 143 stopped by SIGINT / SIGTERM (the unfinished output removed).";
+const CALIBRATE_EXIT_CODES: &str = "Exit codes: 0 the fit is done (converged or not: see the output); 2 bad input or usage, or a point that could not be evaluated (nothing written); 130 / 143 stopped by SIGINT / SIGTERM (the unfinished output removed).";
 const EXIT_CODES: &str = "Exit codes: 0 success; 1 the simulation ran but failed physically (gap closed, levitation lost, current limit, divergence); 2 bad input or usage; 3 `maglev ride --fail-on-criterion` and the 0.05 g peak or a PSD criterion failed; 130 / 143 stopped by SIGINT / SIGTERM (the unfinished output removed).";
 
 #[derive(Parser)]
@@ -106,6 +107,12 @@ enum Command {
     /// figures) naming the worst position; with --vary a root locus.
     #[command(after_help = STABILITY_EXIT_CODES)]
     Stability(stability_cmd::StabilityArgs),
+    /// Fit scenario values (--param KEY=LO:HI) to measured figures (--target NAME=VALUE[:WEIGHT]:
+    /// vehicle and guideway modes, static figures, summary metrics) by least squares; write the
+    /// fitted values, residuals, sensitivities and identifiability (calibrate.json), every
+    /// evaluation (calibrate.csv) and the calibrated scenario (calibrated.toml) into --out.
+    #[command(after_help = CALIBRATE_EXIT_CODES)]
+    Calibrate(calibrate::CalibrateArgs),
     /// Print the scenario key reference (Markdown).
     Keys,
 }
@@ -145,6 +152,7 @@ fn main() -> ExitCode {
         } => check::check(&scenario, json, allow_unstable),
         Command::Profile(args) => profile_cmd::profile(&args),
         Command::Stability(args) => stability_cmd::stability(&args),
+        Command::Calibrate(args) => calibrate::calibrate(&args),
         Command::Keys => {
             print!("{}", scenario::keys_markdown());
             Ok(Outcome::Ok)

@@ -109,7 +109,7 @@ fn check_linked(axes: &[Axis]) -> Result<()> {
 
 /// Whether two `--set` keys reach a common value: the same path, or one inside the other, with
 /// `[*]` (or no index: the whole array) matching any index.
-fn overlap(a: &str, b: &str) -> bool {
+pub(crate) fn overlap(a: &str, b: &str) -> bool {
     let step = |p: &str| match p.split_once('[') {
         Some((name, idx)) => (name.to_string(), Some(idx.trim_end_matches(']').to_string())),
         None => (p.to_string(), None),
