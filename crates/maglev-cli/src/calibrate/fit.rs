@@ -62,7 +62,10 @@ impl Fit<'_> {
         let at = self.sets(t);
         self.setup
             .evaluate(&at, self.targets, known)
-            .map_err(|e| anyhow!("evaluation at {}: {e:#}", at.join(", ")))
+            .map_err(|e| match format!("{e:#}") {
+                m if m.starts_with("--target ") => e,
+                m => anyhow!("the point {} cannot be evaluated: {m}", at.join(", ")),
+            })
     }
 
     /// Weighted relative residuals of `values`.

@@ -172,15 +172,20 @@ pub fn calibrate(a: &CalibrateArgs) -> Result<Outcome> {
         pool: &pool,
         step: a.step,
     };
-    // The start, with the names checked (an unknown one lists those the scenario has).
-    fit.values(&t0, true)?;
+    // The start, with the names checked (an unknown one lists those the scenario has); a
+    // point that cannot be evaluated names the parameters.
+    let named = |e: anyhow::Error| match format!("{e:#}") {
+        m if m.starts_with("--target ") => e,
+        m => anyhow!("--param {}: {m}", a.param.join(" --param ")),
+    };
+    fit.values(&t0, true).map_err(named)?;
     let target_dir = a
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from(format!("{stem}-calibrate")));
-    let sol = solve(&fit, &t0, a.max_evaluations as usize)?;
-    let values = fit.values(&sol.t, false)?;
-    let jm = fit.jacobian(&sol.t, &values)?;
+    let sol = solve(&fit, &t0, a.max_evaluations as usize).map_err(named)?;
+    let values = fit.values(&sol.t, false).map_err(named)?;
+    let jm = fit.jacobian(&sol.t, &values).map_err(named)?;
     let id = identify(&fit.residual_jacobian(&jm));
     let command = command_line();
     let out = report::Report {

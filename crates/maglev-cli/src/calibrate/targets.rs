@@ -144,7 +144,15 @@ fn listed(names: &[String]) -> String {
 
 /// Why an evaluation failed, without the scenario's multi-line layout.
 fn flat(e: &anyhow::Error) -> String {
-    crate::sweep::one_line(&format!("{e:#}"))
+    match e.downcast_ref::<scenario::ScenarioErrors>() {
+        Some(se) => se
+            .problems
+            .iter()
+            .map(|(k, r)| format!("{k}: {r}"))
+            .collect::<Vec<_>>()
+            .join("; "),
+        None => crate::sweep::one_line(&format!("{e:#}")),
+    }
 }
 
 impl Setup {
@@ -179,7 +187,12 @@ impl Setup {
             }
         }
         if targets.iter().any(|t| t.source == Source::Run) {
-            let vary: Vec<String> = params.to_vec();
+            let mut vary: Vec<String> = params.to_vec();
+            if vary.is_empty() {
+                // A sweep point needs a varied key: the scenario's own name, unchanged.
+                let l = scenario::parse_in(&self.text, &self.source, &self.stem, &self.sets, &self.dir)?;
+                vary.push(format!("name={}", toml::Value::String(l.scenario.name)));
+            }
             let points = Points::new(
                 self.text.clone(),
                 self.source.clone(),
