@@ -205,3 +205,23 @@ fn bad_input_is_refused_with_nothing_written() {
         assert_nothing_written(&dir, "cal");
     }
 }
+
+/// The shipped calibrated ODU scenario gives the paper's MADYMO body frequencies it was fitted
+/// to (as `maglev modes --json` reports them beside ours) and keeps the vehicle's total mass.
+#[test]
+fn the_calibrated_odu_scenario_has_the_madymo_body_frequencies() {
+    let dir = tmp("calibrate", "odu");
+    let sc = scenario_path("odu_calibrated.toml");
+    let hz = body_hz(&dir, Some(&sc), &[]);
+    let o = maglev(&["modes", "--json", "--scenario", &sc], &dir);
+    let v: Value = serde_json::from_str(&stdout(&o)).unwrap();
+    let paper = &v["vehicle"]["paper_madymo_hz"];
+    for (f, l) in hz.iter().zip(["heave", "pitch", "roll"]) {
+        let p = paper[l].as_f64().unwrap();
+        assert!(((f - p) / p).abs() < 1e-6, "{l}: {f} against {p}");
+    }
+    let o = maglev(&["check", "--json", "--scenario", &sc], &dir);
+    let c: Value = serde_json::from_str(&stdout(&o)).unwrap();
+    let total = c["masses"]["total"].as_f64().unwrap_or(f64::NAN);
+    assert!((total - 10890.0).abs() < 1e-6, "{c}");
+}
