@@ -6,7 +6,9 @@
 //! folder removed, see `output::Staging`).
 
 use maglev_cli::outcome::{Format, Outcome};
-use maglev_cli::{calibrate, check, commands, profile_cmd, ride, scenario, stability_cmd, sweep, ScenarioArgs};
+use maglev_cli::{
+    calibrate, check, commands, profile_cmd, ride, scenario, stability_cmd, sweep, ScenarioArgs,
+};
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -111,6 +113,8 @@ enum Command {
     /// vehicle and guideway modes, static figures, summary metrics) by least squares; write the
     /// fitted values, residuals, sensitivities and identifiability (calibrate.json), every
     /// evaluation (calibrate.csv) and the calibrated scenario (calibrated.toml) into --out.
+    // The text is also the --help text, where `[:WEIGHT]` is literal, not a link.
+    #[allow(rustdoc::broken_intra_doc_links)]
     #[command(after_help = CALIBRATE_EXIT_CODES)]
     Calibrate(calibrate::CalibrateArgs),
     /// Print the scenario key reference (Markdown).

@@ -72,7 +72,10 @@ fn fitted(j: &Value, key: &str) -> (f64, bool) {
         .iter()
         .find(|p| p["key"] == key)
         .unwrap_or_else(|| panic!("no parameter {key}"));
-    (p["fitted"].as_f64().unwrap(), p["identifiable"].as_bool().unwrap())
+    (
+        p["fitted"].as_f64().unwrap(),
+        p["identifiable"].as_bool().unwrap(),
+    )
 }
 
 /// Targets computed with known values are fitted from the scenario's other values (105000,
@@ -107,7 +110,10 @@ fn known_inertias_and_stiffness_are_recovered() {
     let (header, rows) = csv_rows(&dir.join("cal/calibrate.csv"));
     assert_eq!(header[0], "evaluation");
     assert!(header.contains(&"cost".to_string()));
-    assert_eq!(rows[0]["vehicle.body.pitch_inertia"].parse::<f64>().unwrap(), 105000.0);
+    assert_eq!(
+        rows[0]["vehicle.body.pitch_inertia"].parse::<f64>().unwrap(),
+        105000.0
+    );
     assert_eq!(rows.len() as u64, j["evaluations"].as_u64().unwrap());
     // The calibrated scenario: complete, marked, and it reproduces the targets alone.
     let toml = dir.join("cal/calibrated.toml");
@@ -119,7 +125,16 @@ fn known_inertias_and_stiffness_are_recovered() {
         assert!(((a - b) / b).abs() < 1e-6, "{again:?} against {hz:?}");
     }
     let o = maglev(
-        &["run", "--scenario", toml.to_str().unwrap(), "--set", "run.duration=0.2", "--out", "run", "--quiet"],
+        &[
+            "run",
+            "--scenario",
+            toml.to_str().unwrap(),
+            "--set",
+            "run.duration=0.2",
+            "--out",
+            "run",
+            "--quiet",
+        ],
         &dir,
     );
     assert!(o.status.success(), "{}", stderr(&o));
@@ -133,18 +148,30 @@ fn known_inertias_and_stiffness_are_recovered() {
 fn a_parameter_the_targets_do_not_see_is_not_identifiable() {
     let dir = tmp("calibrate", "unseen");
     let (targets, _) = known_targets(&dir);
-    let o = calibrate(&dir, &["--param", "guideway.damping_ratio=0.01:0.05"], &targets[..]);
+    let o = calibrate(
+        &dir,
+        &["--param", "guideway.damping_ratio=0.01:0.05"],
+        &targets[..],
+    );
     assert!(o.status.success(), "{}", stderr(&o));
     let j = read_json(&dir.join("cal/calibrate.json"));
     let (d, identifiable) = fitted(&j, "guideway.damping_ratio");
     assert!(!identifiable, "{j}");
     assert_eq!(d, 0.02, "an unseen parameter stays at its start");
-    for k in ["vehicle.body.pitch_inertia", "vehicle.body.roll_inertia", "vehicle.springs[*].stiffness"] {
+    for k in [
+        "vehicle.body.pitch_inertia",
+        "vehicle.body.roll_inertia",
+        "vehicle.springs[*].stiffness",
+    ] {
         assert!(fitted(&j, k).1, "{k}");
     }
     assert!(stdout(&o).contains("NO: the targets do not determine it"));
     // Four parameters, three targets: warned, and the fourth direction is the unseen one.
-    assert!(stderr(&o).contains("4 parameters and 3 targets"), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("4 parameters and 3 targets"),
+        "{}",
+        stderr(&o)
+    );
     let sv = j["identifiability"]["singular_values"].as_array().unwrap();
     assert_eq!(sv.len(), 4);
     assert_eq!(sv[3].as_f64().unwrap(), 0.0);
@@ -157,7 +184,18 @@ fn a_summary_metric_is_fitted_through_runs() {
     let dir = tmp("calibrate", "summary");
     let sc = scenario_path("moving_force.toml");
     let o = maglev(
-        &["run", "--scenario", &sc, "--set", "vehicle.forces[0].force=150000.0", "--set", "run.duration=0.35", "--out", "run", "--quiet"],
+        &[
+            "run",
+            "--scenario",
+            &sc,
+            "--set",
+            "vehicle.forces[0].force=150000.0",
+            "--set",
+            "run.duration=0.35",
+            "--out",
+            "run",
+            "--quiet",
+        ],
         &dir,
     );
     assert!(o.status.success(), "{}", stderr(&o));
@@ -166,7 +204,19 @@ fn a_summary_metric_is_fitted_through_runs() {
         .unwrap();
     let target = format!("spans.1.midspan_max_deflection={w:?}");
     let o = maglev(
-        &["calibrate", "--scenario", &sc, "--set", "run.duration=0.35", "--param", "vehicle.forces[0].force=5e4:3e5", "--target", &target, "--out", "cal"],
+        &[
+            "calibrate",
+            "--scenario",
+            &sc,
+            "--set",
+            "run.duration=0.35",
+            "--param",
+            "vehicle.forces[0].force=5e4:3e5",
+            "--target",
+            &target,
+            "--out",
+            "cal",
+        ],
         &dir,
     );
     assert!(o.status.success(), "{}", stderr(&o));
@@ -185,17 +235,66 @@ fn bad_input_is_refused_with_nothing_written() {
     let t = "--target";
     let heave = "modes.heave=4.13";
     let cases: Vec<(Vec<&str>, &str, &str)> = vec![
-        (vec!["--param", "vehicle.body.mass=9000:8000", t, heave], "--param vehicle.body.mass=9000:8000", "LO must be below HI"),
-        (vec!["--param", "vehicle.body.mass=9000:9000", t, heave], "--param vehicle.body.mass=9000:9000", "LO must be below HI"),
-        (vec!["--param", "vehicle.body.mass=a:9000", t, heave], "--param vehicle.body.mass=a:9000", "`a` is not a finite number"),
-        (vec!["--param", "guideway.support=1:2", t, heave], "--param guideway.support=1:2", "does not take a number"),
-        (vec!["--param", "vehicle.body.mas=1:2", t, heave], "--param vehicle.body.mas=1:2", "does not take a number"),
-        (vec!["--param", "vehicle.body.mass=8000:9000", t, "modes.heav=4.13"], "--target modes.heav", "unknown target name; this scenario has modes.roll, modes.heave"),
-        (vec!["--param", "vehicle.body.mass=8000:9000", t, "max_abs_body_acel=0.3"], "--target max_abs_body_acel", "unknown target name"),
-        (vec!["--param", "vehicle.body.mass=8000:9000"], "--target", "nothing to fit"),
-        (vec!["--param", "vehicle.body.mass=8000:9000", t, "modes.heave=0"], "--target modes.heave=0", "a target of 0"),
-        (vec!["--param", "vehicle.body.mass=8000:9000", t, "modes.heave=4:0"], "--target modes.heave=4:0", "is not a positive number"),
-        (vec!["--param", "vehicle.body.mass=-20:-10", t, heave], "--param vehicle.body.mass=-20:-10", "cannot be evaluated: vehicle.body.mass: must be a positive"),
+        (
+            vec!["--param", "vehicle.body.mass=9000:8000", t, heave],
+            "--param vehicle.body.mass=9000:8000",
+            "LO must be below HI",
+        ),
+        (
+            vec!["--param", "vehicle.body.mass=9000:9000", t, heave],
+            "--param vehicle.body.mass=9000:9000",
+            "LO must be below HI",
+        ),
+        (
+            vec!["--param", "vehicle.body.mass=a:9000", t, heave],
+            "--param vehicle.body.mass=a:9000",
+            "`a` is not a finite number",
+        ),
+        (
+            vec!["--param", "guideway.support=1:2", t, heave],
+            "--param guideway.support=1:2",
+            "does not take a number",
+        ),
+        (
+            vec!["--param", "vehicle.body.mas=1:2", t, heave],
+            "--param vehicle.body.mas=1:2",
+            "does not take a number",
+        ),
+        (
+            vec!["--param", "vehicle.body.mass=8000:9000", t, "modes.heav=4.13"],
+            "--target modes.heav",
+            "unknown target name; this scenario has modes.roll, modes.heave",
+        ),
+        (
+            vec![
+                "--param",
+                "vehicle.body.mass=8000:9000",
+                t,
+                "max_abs_body_acel=0.3",
+            ],
+            "--target max_abs_body_acel",
+            "unknown target name",
+        ),
+        (
+            vec!["--param", "vehicle.body.mass=8000:9000"],
+            "--target",
+            "nothing to fit",
+        ),
+        (
+            vec!["--param", "vehicle.body.mass=8000:9000", t, "modes.heave=0"],
+            "--target modes.heave=0",
+            "a target of 0",
+        ),
+        (
+            vec!["--param", "vehicle.body.mass=8000:9000", t, "modes.heave=4:0"],
+            "--target modes.heave=4:0",
+            "is not a positive number",
+        ),
+        (
+            vec!["--param", "vehicle.body.mass=-20:-10", t, heave],
+            "--param vehicle.body.mass=-20:-10",
+            "cannot be evaluated: vehicle.body.mass: must be a positive",
+        ),
     ];
     for (args, key, reason) in cases {
         let mut a = vec!["calibrate", "--out", "cal"];

@@ -170,9 +170,12 @@ mod tests {
         assert_eq!(d.numbers("vehicle.springs[*].stiffness").unwrap(), [1.0, 2.0]);
         assert_eq!(d.numbers("guideway.spans[1]").unwrap(), [27.0]);
         assert!(d.numbers("vehicle.body.roll_inertia").unwrap().is_empty());
-        d.put("vehicle.body.mass", 12.5.into(), Some("calibrated")).unwrap();
-        d.put("vehicle.springs[*].stiffness", 3.0.into(), Some("calibrated")).unwrap();
-        d.put("vehicle.body.roll_inertia", 7.0.into(), Some("calibrated")).unwrap();
+        d.put("vehicle.body.mass", 12.5.into(), Some("calibrated"))
+            .unwrap();
+        d.put("vehicle.springs[*].stiffness", 3.0.into(), Some("calibrated"))
+            .unwrap();
+        d.put("vehicle.body.roll_inertia", 7.0.into(), Some("calibrated"))
+            .unwrap();
         d.set("guideway.spans[0]=30.0").unwrap();
         let t = d.text();
         assert!(t.starts_with("# head\n"), "{t}");

@@ -50,11 +50,7 @@ pub struct Fit<'a> {
 impl Fit<'_> {
     /// `--set` strings at `t`.
     pub fn sets(&self, t: &[f64]) -> Vec<String> {
-        self.params
-            .iter()
-            .zip(t)
-            .flat_map(|(p, &t)| p.sets(t))
-            .collect()
+        self.params.iter().zip(t).flat_map(|(p, &t)| p.sets(t)).collect()
     }
 
     /// Model values at `t`.
@@ -206,8 +202,7 @@ impl LeastSquaresProblem<f64, Dyn, Dyn> for Problem<'_, '_> {
         let cur = self.current.borrow();
         let e = cur.as_ref()?;
         let mut r = DVector::zeros(self.rows);
-        r.rows_mut(0, e.residuals.len())
-            .copy_from_slice(&e.residuals);
+        r.rows_mut(0, e.residuals.len()).copy_from_slice(&e.residuals);
         Some(r)
     }
 
@@ -343,7 +338,11 @@ mod tests {
     #[test]
     fn a_zero_column_and_a_degenerate_pair_are_not_identifiable() {
         // p0 seen alone; p1 never seen; p2 and p3 only through their sum.
-        let j = DMatrix::from_row_slice(3, 4, &[1.0, 0.0, 0.0, 0.0, 0.5, 0.0, 2.0, 2.0, 0.0, 0.0, 1.0, 1.0]);
+        let j = DMatrix::from_row_slice(
+            3,
+            4,
+            &[1.0, 0.0, 0.0, 0.0, 0.5, 0.0, 2.0, 2.0, 0.0, 0.0, 1.0, 1.0],
+        );
         let id = identify(&j);
         assert_eq!(id.identifiable, [true, false, false, false]);
         assert!((id.null_share[1] - 1.0).abs() < 1e-12);

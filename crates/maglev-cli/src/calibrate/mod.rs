@@ -90,7 +90,10 @@ pub fn calibrate(a: &CalibrateArgs) -> Result<Outcome> {
     let targets: Vec<Target> = a.target.iter().map(|t| Target::parse(t)).collect::<Result<_>>()?;
     for (i, t) in targets.iter().enumerate() {
         if targets[..i].iter().any(|u| u.name == t.name) {
-            bail!("--target {}: the target is given twice; give it once (with a weight if it counts more)", t.name);
+            bail!(
+                "--target {}: the target is given twice; give it once (with a weight if it counts more)",
+                t.name
+            );
         }
     }
     // The text must load as given; then every parameter key must take a number.
@@ -156,11 +159,7 @@ pub fn calibrate(a: &CalibrateArgs) -> Result<Outcome> {
         allow_unstable: a.allow_unstable,
     };
     let machine = std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get);
-    let threads = a
-        .jobs
-        .map_or(machine, usize::from)
-        .min(2 * params.len())
-        .max(1);
+    let threads = a.jobs.map_or(machine, usize::from).min(2 * params.len()).max(1);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
@@ -211,7 +210,10 @@ pub fn calibrate(a: &CalibrateArgs) -> Result<Outcome> {
     let again = check.evaluate(&[], &targets, false)?;
     for ((a, b), t) in again.iter().zip(&values).zip(&targets) {
         if (a - b).abs() > 1e-9 * b.abs().max(f64::MIN_POSITIVE) {
-            bail!("internal error: the calibrated scenario gives {a} for {}, the fit {b}; please report it", t.name);
+            bail!(
+                "internal error: the calibrated scenario gives {a} for {}, the fit {b}; please report it",
+                t.name
+            );
         }
     }
     let staging = Staging::new(&target_dir, a.force)?;
@@ -227,8 +229,7 @@ pub fn calibrate(a: &CalibrateArgs) -> Result<Outcome> {
 fn command_line() -> String {
     let quote = |s: String| {
         if !s.is_empty()
-            && s
-                .chars()
+            && s.chars()
                 .all(|c| c.is_ascii_alphanumeric() || "._-+=:/,@%".contains(c))
         {
             s

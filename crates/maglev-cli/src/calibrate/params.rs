@@ -135,10 +135,7 @@ pub fn check_distinct(params: &[Param]) -> Result<()> {
         .flat_map(|p| p.keys.iter().map(move |b| (b.key.as_str(), p.arg.as_str())))
         .collect();
     for (i, (k, arg)) in all.iter().enumerate() {
-        if let Some((k2, _)) = all[..i]
-            .iter()
-            .find(|(k2, _)| crate::sweep::overlap(k, k2))
-        {
+        if let Some((k2, _)) = all[..i].iter().find(|(k2, _)| crate::sweep::overlap(k, k2)) {
             bail!("--param {arg}: {k} sets the same value as {k2} of another --param (or of this one); fit each value once");
         }
     }
@@ -165,7 +162,10 @@ mod tests {
         assert!(err("a=1:2:3").contains("is not LO:HI"));
         assert!(err("a").contains("expected KEY=LO:HI"));
         assert!(err("a=1:2; b=4:4").contains("linked bounds are equal"));
-        let twice = [Param::parse("v.s[*].k=1:2").unwrap(), Param::parse("v.s[0].k=1:2").unwrap()];
+        let twice = [
+            Param::parse("v.s[*].k=1:2").unwrap(),
+            Param::parse("v.s[0].k=1:2").unwrap(),
+        ];
         assert!(format!("{:#}", check_distinct(&twice).unwrap_err()).contains("sets the same value"));
     }
 

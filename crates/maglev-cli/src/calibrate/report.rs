@@ -72,7 +72,11 @@ impl Report<'_> {
         head.push_str(&format!("# Command: {}\n", self.command));
         head.push_str("# Fitted (target: model value, relative error):");
         for (t, v) in self.fit.targets.iter().zip(self.values) {
-            head.push_str(&format!(" {}: {v:.6} ({:+.2e});", t.name, (v - t.value) / t.value));
+            head.push_str(&format!(
+                " {}: {v:.6} ({:+.2e});",
+                t.name,
+                (v - t.value) / t.value
+            ));
         }
         head.pop();
         head.push_str(".\n\n");
@@ -169,7 +173,12 @@ impl Report<'_> {
         let mut s = csv_line(header.iter().map(String::as_str));
         for (k, e) in self.sol.log.iter().enumerate() {
             let mut row = vec![k.to_string()];
-            row.extend(f.params.iter().zip(&e.t).map(|(p, &t)| format!("{:?}", p.value(t))));
+            row.extend(
+                f.params
+                    .iter()
+                    .zip(&e.t)
+                    .map(|(p, &t)| format!("{:?}", p.value(t))),
+            );
             row.extend(e.values.iter().map(|v| format!("{v:?}")));
             row.extend(e.residuals.iter().map(|v| format!("{v:?}")));
             row.push(format!("{:?}", e.cost));
@@ -192,20 +201,32 @@ impl Report<'_> {
         let f = self.fit;
         println!(
             "calibration: {} ({} evaluations, {})",
-            if self.sol.converged { "converged" } else { "NOT converged" },
+            if self.sol.converged {
+                "converged"
+            } else {
+                "NOT converged"
+            },
             self.sol.log.len(),
             self.sol.termination
         );
         println!("  parameter                                  start          fitted         identifiable");
         for (j, p) in f.params.iter().enumerate() {
             let t = self.sol.t[j];
-            let bound = if (ON_BOUND..=1.0 - ON_BOUND).contains(&t) { "" } else { " (on a bound)" };
+            let bound = if (ON_BOUND..=1.0 - ON_BOUND).contains(&t) {
+                ""
+            } else {
+                " (on a bound)"
+            };
             println!(
                 "  {:<40} {:>13.6e}  {:>13.6e}  {}{bound}",
                 p.name(),
                 p.value(self.sol.log[0].t[j]),
                 p.value(t),
-                if self.id.identifiable[j] { "yes" } else { "NO: the targets do not determine it" }
+                if self.id.identifiable[j] {
+                    "yes"
+                } else {
+                    "NO: the targets do not determine it"
+                }
             );
         }
         println!("  target                                     target         start          fitted         rel. error");
@@ -219,6 +240,9 @@ impl Report<'_> {
                 (self.values[i] - t.value) / t.value
             );
         }
-        println!("results written to {} (calibrate.json, calibrate.csv, {SCENARIO_FILE})", dir.display());
+        println!(
+            "results written to {} (calibrate.json, calibrate.csv, {SCENARIO_FILE})",
+            dir.display()
+        );
     }
 }

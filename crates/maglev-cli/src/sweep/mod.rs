@@ -34,10 +34,10 @@ mod study;
 mod table;
 
 pub use args::{Format, MergeArgs, SweepAction, SweepArgs};
+pub(crate) use grid::overlap;
 /// A `--vary KEY=SPEC` axis and its values, as `maglev stability --vary` reads them too.
 pub use grid::{Axis, Value as AxisValue};
 pub use merge::merge;
 pub(crate) use meta::FORMAT;
 pub use run::sweep;
-pub(crate) use grid::overlap;
 pub(crate) use table::{csv_line, one_line};
