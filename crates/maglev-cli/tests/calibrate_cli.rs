@@ -110,9 +110,14 @@ fn known_inertias_and_stiffness_are_recovered() {
     let (header, rows) = csv_rows(&dir.join("cal/calibrate.csv"));
     assert_eq!(header[0], "evaluation");
     assert!(header.contains(&"cost".to_string()));
+    let start = j["parameters"][0]["start"].as_f64().unwrap();
+    assert!(
+        ((start - 90000.0) / 90000.0).abs() > 0.05,
+        "the fit starts away from the answer"
+    );
     assert_eq!(
         rows[0]["vehicle.body.pitch_inertia"].parse::<f64>().unwrap(),
-        105000.0
+        start
     );
     assert_eq!(rows.len() as u64, j["evaluations"].as_u64().unwrap());
     // The calibrated scenario: complete, marked, and it reproduces the targets alone.
