@@ -10,12 +10,13 @@
 //! | [`scenario`] | scenario TOML to the library's input, and the key reference |
 //! | [`limits`] | the estimate of a run's memory and output, and the refusal of what exceeds the limits |
 //! | [`plots`], [`report`] | figures and `report.html` |
-//! | [`commands`], [`check`], [`sweep`], [`profile_cmd`], [`stability_cmd`] | `maglev run`, `modes`, `check`, `sweep`, `profile`, `stability` |
+//! | [`commands`], [`check`], [`sweep`], [`optimize`], [`profile_cmd`], [`stability_cmd`] | `maglev run`, `modes`, `check`, `sweep`, `optimize`, `profile`, `stability` |
 
 pub mod check;
 pub mod commands;
 pub mod input;
 pub mod limits;
+pub mod optimize;
 pub mod outcome;
 pub mod output;
 pub mod parquet_file;

@@ -6,7 +6,9 @@
 //! folder removed, see `output::Staging`).
 
 use maglev_cli::outcome::{Format, Outcome};
-use maglev_cli::{check, commands, profile_cmd, ride, scenario, stability_cmd, sweep, ScenarioArgs};
+use maglev_cli::{
+    check, commands, optimize, profile_cmd, ride, scenario, stability_cmd, sweep, ScenarioArgs,
+};
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -17,6 +19,7 @@ const RUN_EXIT_CODES: &str = "Exit codes: 0 success; 1 the simulation ran but fa
 const RIDE_EXIT_CODES: &str = "Exit codes: 0 success; 2 bad input or usage; 3 with --fail-on-criterion, the 0.05 g peak or a PSD criterion failed.";
 const INSPECT_EXIT_CODES: &str = "Exit codes: 0 success (the scenario is valid, even with warnings); 2 bad input or usage (an invalid scenario, or an unstable levitation loop without --allow-unstable for check).";
 const STABILITY_EXIT_CODES: &str = "Exit codes: 0 the analysis is complete, whatever its verdict (stable, marginal or unstable: see the output); 2 bad input or usage (nothing written); 130 / 143 stopped by SIGINT / SIGTERM (the unfinished output removed).";
+const OPTIMIZE_EXIT_CODES: &str = "Exit codes: 0 a feasible best point was found (evaluations whose runs failed are infeasible rows); 1 no evaluation was feasible (the least infeasible point is reported and written); 2 bad input or usage (nothing written); 130 / 143 stopped by SIGINT / SIGTERM (the unfinished output removed).";
 const PROFILE_EXIT_CODES: &str = "Exit codes: 0 success; 2 bad input or usage; 130 / 143 stopped by SIGINT / SIGTERM (the unfinished output removed).";
 const EXIT_CODES: &str = "Exit codes: 0 success; 1 the simulation ran but failed physically (gap closed, levitation lost, current limit, divergence); 2 bad input or usage; 3 `maglev ride --fail-on-criterion` and the 0.05 g peak or a PSD criterion failed; 130 / 143 stopped by SIGINT / SIGTERM (the unfinished output removed).";
 
@@ -80,6 +83,11 @@ enum Command {
         #[command(flatten)]
         args: sweep::SweepArgs,
     },
+    /// Search scenario parameters (--param KEY=LO:HI) for the least --objective metric,
+    /// reduced over the --case runs, under --constraint limits; write optimize.csv, best.toml,
+    /// the convergence figure, the start/ and best/ runs and optimize.html into --out.
+    #[command(after_help = OPTIMIZE_EXIT_CODES)]
+    Optimize(optimize::OptimizeArgs),
     /// Validate a scenario without running it; print the derived figures (masses, static loads,
     /// levitation stiffness and damping, natural frequencies, time step against them, stability),
     /// the defaults filled in and the warnings. Exit 0 if valid (even with warnings), 2 if not.
@@ -138,6 +146,7 @@ fn main() -> ExitCode {
             Some(sweep::SweepAction::Merge(m)) => sweep::merge(&m),
             None => sweep::sweep(&args),
         },
+        Command::Optimize(args) => optimize::optimize(&args),
         Command::Check {
             scenario,
             json,

@@ -23,7 +23,7 @@ use crate::ride::settings::RideSettings;
 use anyhow::{anyhow, Result};
 use maglev_core::scenario::Scenario;
 use raw::RawScenario;
-use set::apply_set;
+pub(crate) use set::apply_set;
 use structure::{check_keys, type_problem};
 use validate::Validator;
 

@@ -4,7 +4,7 @@ use anyhow::{anyhow, bail, Result};
 
 /// Apply `key.path=VALUE` (VALUE a TOML literal) to the document. An index `[*]` stands for
 /// every entry of the array (`vehicle.springs[*].damping_ratio=0.05`).
-pub(super) fn apply_set(doc: &mut toml::Table, s: &str) -> Result<()> {
+pub(crate) fn apply_set(doc: &mut toml::Table, s: &str) -> Result<()> {
     let (key, value) = s
         .split_once('=')
         .ok_or_else(|| anyhow!("expected KEY=VALUE, e.g. motion.speed=25.0"))?;

@@ -39,4 +39,5 @@ pub use grid::{Axis, Value as AxisValue};
 pub use merge::merge;
 pub(crate) use meta::FORMAT;
 pub use run::sweep;
+pub(crate) use stats::describe;
 pub(crate) use table::csv_line;
