@@ -92,9 +92,10 @@ pub(super) fn check_keys(v: &toml::Value, prefix: &str, problems: &mut Vec<(Stri
             format!("{prefix}.{k}")
         };
         let is_leaf = KEYS.iter().any(|d| d.key == path);
+        let (dot, arr) = (format!("{path}."), format!("{path}[]."));
         let is_table = KEYS
             .iter()
-            .any(|d| d.key.starts_with(&format!("{path}.")) || d.key.starts_with(&format!("{path}[].")));
+            .any(|d| d.key.starts_with(&dot) || d.key.starts_with(&arr));
         if !is_leaf && !is_table {
             let suggestion = closest(&path);
             problems.push((
@@ -111,7 +112,7 @@ pub(super) fn check_keys(v: &toml::Value, prefix: &str, problems: &mut Vec<(Stri
         if is_leaf {
             continue;
         }
-        let is_array = KEYS.iter().any(|d| d.key.starts_with(&format!("{path}[].")));
+        let is_array = KEYS.iter().any(|d| d.key.starts_with(&arr));
         match val {
             toml::Value::Table(_) if !is_array => check_keys(val, &path, problems),
             toml::Value::Array(items) if is_array => {
@@ -124,7 +125,8 @@ pub(super) fn check_keys(v: &toml::Value, prefix: &str, problems: &mut Vec<(Stri
                         let p = format!("{path}[].{kk}");
                         // A table within the entry (a magnet's own levitation): its fields
                         // are checked when it is read.
-                        let table = KEYS.iter().any(|d| d.key.starts_with(&format!("{p}.")));
+                        let pdot = format!("{p}.");
+                        let table = KEYS.iter().any(|d| d.key.starts_with(&pdot));
                         if !table && !KEYS.iter().any(|d| d.key == p) {
                             let s = closest(&p)
                                 .map(|s| format!(" (did you mean `{}`?)", s.replace("[]", &format!("[{i}]"))))
