@@ -8,8 +8,10 @@
 //! feasibility rules, made one number for the solvers ([`Score::cost`]): a feasible point by
 //! its objective, an infeasible one after every feasible point, by its total violation. A
 //! Nelder-Mead vertex outside the cube is scored at the nearest point of the cube, ranked after
-//! it by its distance. Every distinct point is evaluated once (a point met again is looked up),
-//! and no more than the budget: when it is spent the solvers are stopped.
+//! it by its distance. Points are taken on a grid of 2^-30 of each range ([`RESOLUTION`]);
+//! every distinct point is evaluated once (a point met again is looked up), and no more than
+//! the budget: when it is spent, the solvers see every new point as infinitely bad and stop
+//! at their iteration limit.
 
 use anyhow::{bail, Result};
 use argmin::core::{CostFunction, Error, Executor, State};
@@ -143,6 +145,15 @@ pub fn particles(n: usize, budget: usize) -> usize {
     (10 + 2 * n).min(budget / 2).max(2)
 }
 
+/// Resolution of the search in the unit cube: 2^-30 of each range (about 1e-9).
+pub const RESOLUTION: f64 = 1.0 / (1u64 << 30) as f64;
+
+/// `u` on the grid of [`RESOLUTION`], so that a converging simplex meets the points it has
+/// seen instead of spending the budget on differences of a few ulps.
+fn snap(u: f64) -> f64 {
+    (u / RESOLUTION).round() * RESOLUTION
+}
+
 /// The evaluations so far and the budget.
 struct Book<E> {
     evaluate: E,
@@ -160,7 +171,12 @@ impl<E: FnMut(&[Vec<f64>]) -> Result<Vec<Score>>> Book<E> {
     fn costs(&mut self, us: &[&Vec<f64>]) -> Vec<f64> {
         let values: Vec<Vec<f64>> = us
             .iter()
-            .map(|u| u.iter().zip(&self.bounds).map(|(&x, b)| b.value(x)).collect())
+            .map(|u| {
+                u.iter()
+                    .zip(&self.bounds)
+                    .map(|(&x, b)| b.value(snap(x)))
+                    .collect()
+            })
             .collect();
         let keys: Vec<Vec<u64>> = values
             .iter()
