@@ -4,11 +4,12 @@
 //! another (the tests minimise Rosenbrock's through this very code).
 //!
 //! The solvers work in the unit cube: parameter `i` at `u` in [0, 1] has the value
-//! `lo + u (hi - lo)`, or `lo (hi/lo)^u` on a log scale. Points are ranked by Deb's
-//! feasibility rules, made one number for the solvers ([`Score::cost`]): a feasible point by
-//! its objective, an infeasible one after every feasible point, by its total violation. A
-//! Nelder-Mead vertex outside the cube is scored at the nearest point of the cube, ranked after
-//! it by its distance. Points are taken on a grid of 2^-30 of each range ([`RESOLUTION`]);
+//! `lo + u (hi - lo)`, or `lo (hi/lo)^u` on a log scale. The swarm keeps its particles in the
+//! cube; the simplex moves freely in `z` with `u = (1 - cos(pi z)) / 2` (a fold: every `z` is
+//! a point of the cube, a bound is reached smoothly and no vertex is ever outside). Points are
+//! ranked by Deb's feasibility rules, made one number for the solvers ([`Score::cost`]): a
+//! feasible point by its objective, an infeasible one after every feasible point, by its total
+//! violation. Points are taken on a grid of 2^-30 of each range ([`RESOLUTION`]);
 //! every distinct point is evaluated once (a point met again is looked up), and no more than
 //! the budget: when it is spent, the solvers see every new point as infinitely bad and stop
 //! at their iteration limit.
@@ -162,16 +163,20 @@ struct Book<E> {
     log: Vec<Evaluation>,
     seen: HashMap<Vec<u64>, f64>,
     error: Option<anyhow::Error>,
+    /// The starting point in the cube and its values, taken as given (not snapped).
+    start: (Vec<f64>, Vec<f64>),
 }
 
 impl<E: FnMut(&[Vec<f64>]) -> Result<Vec<Score>>> Book<E> {
     /// Costs of the unit points `us`, evaluating those not seen yet (in order, while the
-    /// budget lasts; the others cost `+inf`). A point outside the cube costs as its nearest
-    /// point in the cube, plus its distance times the size of that cost.
+    /// budget lasts; the others cost `+inf`).
     fn costs(&mut self, us: &[&Vec<f64>]) -> Vec<f64> {
         let values: Vec<Vec<f64>> = us
             .iter()
             .map(|u| {
+                if **u == self.start.0 {
+                    return self.start.1.clone();
+                }
                 u.iter()
                     .zip(&self.bounds)
                     .map(|(&x, b)| b.value(snap(x)))
@@ -202,19 +207,8 @@ impl<E: FnMut(&[Vec<f64>]) -> Result<Vec<Score>>> Book<E> {
                 Err(e) => self.error = Some(e),
             }
         }
-        us.iter()
-            .zip(&keys)
-            .map(|(u, k)| {
-                let Some(&c) = self.seen.get(k) else {
-                    return f64::INFINITY;
-                };
-                let out: f64 = u
-                    .iter()
-                    .map(|x| (x - x.clamp(0.0, 1.0)).powi(2))
-                    .sum::<f64>()
-                    .sqrt();
-                c + out * c.abs().max(1.0)
-            })
+        keys.iter()
+            .map(|k| self.seen.get(k).copied().unwrap_or(f64::INFINITY))
             .collect()
     }
 
@@ -223,23 +217,51 @@ impl<E: FnMut(&[Vec<f64>]) -> Result<Vec<Score>>> Book<E> {
     }
 }
 
-/// The objective as argmin sees it: points of the unit cube to costs.
-struct Cost<'a, E>(&'a RefCell<Book<E>>);
+/// The objective as argmin sees it: points to costs; with `fold`, a point `z` is the point
+/// `(1 - cos(pi z)) / 2` of the unit cube ([`fold`]), else a point of the cube.
+struct Cost<'a, E> {
+    book: &'a RefCell<Book<E>>,
+    fold: bool,
+    /// The simplex's starting vertex `z`, which stands for the starting point exactly.
+    z0: Vec<f64>,
+}
+
+/// The point of the unit cube of the simplex's `z`.
+pub fn fold(z: f64) -> f64 {
+    (1.0 - (std::f64::consts::PI * z).cos()) / 2.0
+}
+
+/// A `z` of the unit point `u` (in [0, 1]).
+fn unfold(u: f64) -> f64 {
+    (1.0 - 2.0 * u).clamp(-1.0, 1.0).acos() / std::f64::consts::PI
+}
 
 impl<E: FnMut(&[Vec<f64>]) -> Result<Vec<Score>>> CostFunction for Cost<'_, E> {
     type Param = Vec<f64>;
     type Output = f64;
 
-    fn cost(&self, u: &Vec<f64>) -> Result<f64, Error> {
-        Ok(self.0.borrow_mut().costs(&[u])[0])
+    fn cost(&self, p: &Vec<f64>) -> Result<f64, Error> {
+        Ok(self.bulk_cost(std::slice::from_ref(p))?[0])
     }
 
     fn bulk_cost<P>(&self, params: &[P]) -> Result<Vec<f64>, Error>
     where
         P: std::borrow::Borrow<Vec<f64>>,
     {
-        let us: Vec<&Vec<f64>> = params.iter().map(|p| p.borrow()).collect();
-        Ok(self.0.borrow_mut().costs(&us))
+        let us: Vec<Vec<f64>> = params
+            .iter()
+            .map(|p| {
+                let p = p.borrow();
+                if self.fold && *p == self.z0 {
+                    self.book.borrow().start.0.clone()
+                } else if self.fold {
+                    p.iter().map(|&z| fold(z)).collect()
+                } else {
+                    p.clone()
+                }
+            })
+            .collect();
+        Ok(self.book.borrow_mut().costs(&us.iter().collect::<Vec<_>>()))
     }
 }
 
@@ -259,6 +281,18 @@ where
     if search.budget == 0 {
         bail!("--budget 0: at least one evaluation is needed");
     }
+    let start: Vec<f64> = search
+        .start
+        .iter()
+        .zip(&search.bounds)
+        .map(|(&v, b)| b.unit(v))
+        .collect();
+    let start_values: Vec<f64> = search
+        .start
+        .iter()
+        .zip(&search.bounds)
+        .map(|(&v, b)| v.clamp(b.lo, b.hi))
+        .collect();
     let book = RefCell::new(Book {
         evaluate,
         bounds: search.bounds.clone(),
@@ -266,33 +300,47 @@ where
         log: Vec::new(),
         seen: HashMap::new(),
         error: None,
+        start: (start.clone(), start_values),
     });
-    let start: Vec<f64> = search
-        .start
-        .iter()
-        .zip(&search.bounds)
-        .map(|(&v, b)| b.unit(v))
-        .collect();
     match search.method {
         Method::NelderMead => {
-            // The starting point and a step of a quarter of each range (inward at a bound).
-            let mut simplex = vec![start.clone()];
-            for i in 0..n {
-                let mut v = start.clone();
-                v[i] += if start[i] + 0.25 <= 1.0 { 0.25 } else { -0.25 };
-                simplex.push(v);
-            }
-            // The vertices in one batch, so that they run together.
-            book.borrow_mut().costs(&simplex.iter().collect::<Vec<_>>());
-            if !book.borrow().spent() {
+            // The starting point and a step of a quarter in z along each axis (inward at a
+            // bound), evaluated in one batch so that they run together.
+            let z0: Vec<f64> = start.iter().map(|&u| unfold(u)).collect();
+            let simplex = simplex_around(&z0, 0.25);
+            let mut units: Vec<Vec<f64>> = simplex
+                .iter()
+                .map(|z| z.iter().map(|&x| fold(x)).collect())
+                .collect();
+            units[0] = start.clone();
+            book.borrow_mut().costs(&units.iter().collect::<Vec<_>>());
+            let mut exact = Some(z0);
+            let mut simplex = simplex;
+            let mut least = f64::INFINITY;
+            // Restarted from the best point on a smaller simplex for as long as a restart
+            // improves on it (a simplex can stall, on a constraint above all).
+            while !book.borrow().spent() {
                 let solver = NelderMead::new(simplex).with_sd_tolerance(f64::MIN_POSITIVE)?;
                 let max_iters = search.budget as u64;
-                run_until_spent(&book, |cost| {
+                run_until_spent(&book, exact.take(), |cost| {
                     Executor::new(cost, solver)
                         .configure(|s| s.max_iters(max_iters))
                         .run()
                         .map(|r| r.state().get_termination_status().clone())
                 })?;
+                let b = book.borrow();
+                let Some(e) = best(&b.log) else { break };
+                if e.score.cost() >= least {
+                    break;
+                }
+                least = e.score.cost();
+                let z: Vec<f64> = e
+                    .values
+                    .iter()
+                    .zip(&search.bounds)
+                    .map(|(&v, bd)| unfold(bd.unit(v)))
+                    .collect();
+                simplex = simplex_around(&z, 0.05);
             }
         }
         Method::ParticleSwarm => {
@@ -302,7 +350,7 @@ where
             if !book.borrow().spent() {
                 let solver = ParticleSwarm::new((vec![0.0; n], vec![1.0; n]), np)
                     .with_rng_generator(rand::rngs::StdRng::seed_from_u64(search.seed));
-                run_until_spent(&book, |cost| {
+                run_until_spent(&book, None, |cost| {
                     Executor::new(cost, solver)
                         .configure(|s| s.max_iters(rounds))
                         .run()
@@ -318,15 +366,31 @@ where
     Ok(book.log)
 }
 
+/// A simplex of `z` and a step of `step` along each axis (inward beyond 1).
+fn simplex_around(z: &[f64], step: f64) -> Vec<Vec<f64>> {
+    let mut simplex = vec![z.to_vec()];
+    for i in 0..z.len() {
+        let mut v = z.to_vec();
+        v[i] += if z[i] + step <= 1.0 { step } else { -step };
+        simplex.push(v);
+    }
+    simplex
+}
+
 /// Run a solver on the book's cost; an error of the solver itself is a bug of the search.
-fn run_until_spent<'a, E, R>(book: &'a RefCell<Book<E>>, run: R) -> Result<()>
+fn run_until_spent<'a, E, R>(book: &'a RefCell<Book<E>>, z0: Option<Vec<f64>>, run: R) -> Result<()>
 where
     E: FnMut(&[Vec<f64>]) -> Result<Vec<Score>>,
     R: FnOnce(Cost<'a, E>) -> Result<argmin::core::TerminationStatus, Error>,
 {
-    run(Cost(book))
-        .map(|_| ())
-        .map_err(|e| anyhow::anyhow!("the search stopped: {e}"))
+    let fold = z0.is_some();
+    run(Cost {
+        book,
+        fold,
+        z0: z0.unwrap_or_default(),
+    })
+    .map(|_| ())
+    .map_err(|e| anyhow::anyhow!("the search stopped: {e}"))
 }
 
 /// The best evaluation: least [`Score::cost`], the earliest of equals.
