@@ -1,7 +1,8 @@
 //! Benchmark of `maglev optimize`: 200 evaluations of the built-in ODU scenario over 5 speeds
 //! (`--case motion.speed=10:30:5`, 1000 runs), the particle swarm over the front and rear
-//! secondary damping ratios (it spends the whole budget, so the work is fixed), on two
-//! threads; the whole command with its files. Target (issue 18): under 10 s.
+//! secondary damping ratios for the least worst peak body acceleration (an optimum inside the
+//! box, so that the swarm spends the whole budget and the work is fixed), on two threads; the
+//! whole command with its files. Target (issue 18): under 10 s.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use maglev_cli::optimize::{self, search::Method, OptimizeArgs};
@@ -15,10 +16,10 @@ fn args(out: std::path::PathBuf) -> OptimizeArgs {
             set: Vec::new(),
         },
         param: vec![
-            "vehicle.springs[0].damping_ratio+vehicle.springs[1].damping_ratio=0.01:0.5:log".into(),
-            "vehicle.springs[2].damping_ratio+vehicle.springs[3].damping_ratio=0.01:0.5:log".into(),
+            "vehicle.springs[0].damping_ratio+vehicle.springs[1].damping_ratio=0.05:3:log".into(),
+            "vehicle.springs[2].damping_ratio+vehicle.springs[3].damping_ratio=0.05:3:log".into(),
         ],
-        objective: "ride.weighted_rms_wk".into(),
+        objective: "max_abs_body_accel".into(),
         maximize: false,
         constraint: vec!["min_gap>=0.007".into()],
         case: vec!["motion.speed=10:30:5".into()],
