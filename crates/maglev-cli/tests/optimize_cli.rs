@@ -286,7 +286,7 @@ fn an_infeasible_problem_reports_the_least_infeasible_point() {
 fn bad_input_is_refused_before_anything_runs() {
     let dir = tmp("optimize", "bad");
     let base = ["--objective", "max_abs_body_accel", "--out", "o"];
-    let cases: [(&[&str], &str, &str); 9] = [
+    let cases: [(&[&str], &str, &str); 10] = [
         (
             &["--param", "vehicle.damping=5000:1000"],
             "--param vehicle.damping",
@@ -331,6 +331,11 @@ fn bad_input_is_refused_before_anything_runs() {
             &["--param", "vehicle.damping=0:1", "--case", "motion.sped=10,20"],
             "--case",
             "motion.sped",
+        ),
+        (
+            &["--param", "vehicle.damping=0:1", "--case", "vehicle.damping=1,2"],
+            "--param with --case",
+            "twice",
         ),
     ];
     for (extra, key, reason) in cases {

@@ -86,6 +86,10 @@ pub fn optimize(a: &OptimizeArgs) -> Result<Outcome> {
         .case_points()
         .map_err(|e| anyhow!("--case: {e:#}"))?
         .map_or(1, |p| p.len());
+    // The parameters with the cases make a grid (no key given twice, none overlapping).
+    problem
+        .grid(std::slice::from_ref(&start))
+        .map_err(|e| anyhow!("--param with --case: {e:#}"))?;
     let name = loaded.scenario.name.clone();
     let target = a
         .out
@@ -95,7 +99,7 @@ pub fn optimize(a: &OptimizeArgs) -> Result<Outcome> {
 
     let search = Search {
         bounds: problem.params.iter().map(|p| p.bounds).collect(),
-        start,
+        start: start.clone(),
         method: a.method,
         budget: a.budget,
         seed: a.seed,

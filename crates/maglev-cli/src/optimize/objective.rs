@@ -105,9 +105,8 @@ impl Problem {
         s
     }
 
-    /// Score every point of `batch` (parameter values) over every case, running all
-    /// (point, case) pairs on one thread pool.
-    pub fn evaluate(&self, batch: &[Vec<f64>], ncases: usize) -> Result<Vec<(Score, Detail)>> {
+    /// The grid of the points of `batch` over the cases, checked as `maglev sweep` checks it.
+    pub fn grid(&self, batch: &[Vec<f64>]) -> Result<Points> {
         // The candidates as one linked --vary axis: every key of every parameter, the same
         // number of values each.
         let axis: Vec<String> = self
@@ -122,7 +121,7 @@ impl Problem {
             .collect();
         let mut vary = vec![axis.join("; ")];
         vary.extend(self.cases.iter().cloned());
-        let points = Points::new(
+        Points::new(
             self.text.clone(),
             self.source.clone(),
             self.stem.clone(),
@@ -130,7 +129,13 @@ impl Problem {
             self.sets.clone(),
             &vary,
             self.allow_unstable,
-        )?;
+        )
+    }
+
+    /// Score every point of `batch` (parameter values) over every case, running all
+    /// (point, case) pairs on one thread pool.
+    pub fn evaluate(&self, batch: &[Vec<f64>], ncases: usize) -> Result<Vec<(Score, Detail)>> {
+        let points = self.grid(batch)?;
         debug_assert_eq!(points.len(), batch.len() * ncases);
         let runs: Vec<usize> = (0..points.len()).collect();
         let table = points.table(points.run_many(&runs, self.jobs)?)?;
