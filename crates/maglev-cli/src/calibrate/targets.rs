@@ -142,19 +142,6 @@ fn listed(names: &[String]) -> String {
     s
 }
 
-/// Why an evaluation failed, without the scenario's multi-line layout.
-fn flat(e: &anyhow::Error) -> String {
-    match e.downcast_ref::<scenario::ScenarioErrors>() {
-        Some(se) => se
-            .problems
-            .iter()
-            .map(|(k, r)| format!("{k}: {r}"))
-            .collect::<Vec<_>>()
-            .join("; "),
-        None => crate::sweep::one_line(&format!("{e:#}")),
-    }
-}
-
 impl Setup {
     /// The model values of `targets` with the parameter overrides `params` (`--set` strings).
     /// An error says why the point could not be evaluated (an invalid scenario, a failed run,
@@ -165,8 +152,8 @@ impl Setup {
             let mut sets = self.sets.clone();
             sets.extend_from_slice(params);
             let loaded = scenario::parse_in(&self.text, &self.source, &self.stem, &sets, &self.dir)
-                .map_err(|e| anyhow!("{}", flat(&e)))?;
-            let model = commands::build(&loaded).map_err(|e| anyhow!("{}", flat(&e)))?;
+                .map_err(|e| anyhow!("{}", crate::sweep::reason_of(&e)))?;
+            let model = commands::build(&loaded).map_err(|e| anyhow!("{}", crate::sweep::reason_of(&e)))?;
             let figures = model_figures(&model);
             for (slot, t) in out.iter_mut().zip(targets) {
                 if t.source != Source::Model {

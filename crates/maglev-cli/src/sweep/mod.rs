@@ -39,6 +39,7 @@ pub(crate) use grid::overlap;
 pub use grid::{Axis, Value as AxisValue};
 pub use merge::merge;
 pub(crate) use meta::FORMAT;
+pub(crate) use run::reason_of;
 pub use run::sweep;
 pub(crate) use stats::describe;
 pub(crate) use table::{csv_line, one_line};

@@ -79,7 +79,7 @@ impl Base<'_> {
 }
 
 /// Why a scenario was rejected, on one line.
-fn reason_of(e: &anyhow::Error) -> String {
+pub(crate) fn reason_of(e: &anyhow::Error) -> String {
     match e.downcast_ref::<ScenarioErrors>() {
         Some(se) => se
             .problems

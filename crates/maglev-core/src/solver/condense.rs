@@ -472,7 +472,7 @@ impl Layout {
 }
 
 /// Newton matrix `J = I + diag(kr) bdt2 G + diag(kv) (gdt G + bdt2 H)` of the connector
-/// equations from the condensed compliances ([`Layout::compliance_matrices`]) and the stiffness
+/// equations from the condensed compliances (`Layout::compliance_matrices`) and the stiffness
 /// `kr` and damping `kv` of the laws at the current iterate.
 pub fn newton_matrix_of(
     bdt2: f64,
