@@ -85,6 +85,9 @@ pub struct Summary {
 pub(crate) struct Extremes {
     /// Columns of the mid-span deflections, and their largest and smallest values.
     spans: Vec<usize>,
+    /// The first of `spans` when they are consecutive columns (as the catalog lays them out):
+    /// their extremes are then taken over one slice of the row, which vectorises.
+    spans_from: Option<usize>,
     hi: Vec<f64>,
     lo: Vec<f64>,
     /// Column of the (first) body acceleration and its largest magnitude.
@@ -145,7 +148,9 @@ impl Extremes {
                 .collect()
         };
         let spans = cols(Quantity::MidspanDeflection);
+        let consecutive = spans.windows(2).all(|w| w[1] == w[0] + 1);
         Self {
+            spans_from: spans.first().copied().filter(|_| consecutive),
             hi: vec![f64::NEG_INFINITY; spans.len()],
             lo: vec![f64::INFINITY; spans.len()],
             spans,
@@ -165,9 +170,18 @@ impl Extremes {
 
     /// Take in one recorded row.
     pub fn add(&mut self, row: &[f64]) {
-        for ((h, l), &c) in self.hi.iter_mut().zip(&mut self.lo).zip(&self.spans) {
-            *h = h.max(row[c]);
-            *l = l.min(row[c]);
+        // Over every span of a long line each row: one pass over their slice when it is one.
+        if let Some(first) = self.spans_from {
+            let values = &row[first..first + self.hi.len()];
+            for ((h, l), &v) in self.hi.iter_mut().zip(&mut self.lo).zip(values) {
+                *h = h.max(v);
+                *l = l.min(v);
+            }
+        } else {
+            for ((h, l), &c) in self.hi.iter_mut().zip(&mut self.lo).zip(&self.spans) {
+                *h = h.max(row[c]);
+                *l = l.min(row[c]);
+            }
         }
         let at = (row[self.time], row[self.position]);
         self.last_position = at.1;
