@@ -121,7 +121,7 @@ impl Model {
         system.keep_newton_matrix_across_layouts(matches!(scenario.vehicle, Vehicle::Train(_)));
         // Over a surface that is not flat the laws see its short waves: Newton is set for
         // offsets that move fast (flat runs keep their policy, and their results bit for bit).
-        system.expect_fast_offsets(!surface.is_flat() || std::env::var("XFAST").is_ok());
+        system.expect_fast_offsets(!surface.is_flat());
         for (i, g) in gravity.iter().enumerate() {
             system.f_ext[vehicle_offset + i] = *g;
         }
