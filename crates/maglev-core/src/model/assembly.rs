@@ -167,10 +167,10 @@ impl Model {
             rows_written: 0,
             derived: std::cell::OnceCell::new(),
         };
-        let motion = model.scenario.motion.clone();
+        let motion = &model.scenario.motion;
         model
             .interaction
-            .prepare(0.0, &motion, &model.guideway, &mut model.system);
+            .prepare(0.0, motion, &model.guideway, &mut model.system);
         if let Some(k) = vehicle_k {
             let x0 = motion.position(0.0);
             let h: Vec<f64> = (0..model.interaction.magnets().len())

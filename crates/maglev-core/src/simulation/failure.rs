@@ -149,24 +149,36 @@ pub(crate) fn step_failure(model: &Model, e: &StepError, t: f64) -> Failure {
     }
 }
 
-pub(crate) fn check_failure(model: &Model) -> Option<Failure> {
-    // Each magnet's limits (its car's levitation) and the tightest of them for the quick test.
-    let vehicle = &model.scenario.vehicle;
-    let limit_of = |j: usize| match vehicle {
-        Vehicle::Train(tr) => {
-            let l = &tr.cars[tr.magnet_car(j).0].levitation;
-            (l.max_gap, l.max_current)
-        }
-        Vehicle::Maglev(_, l) => (l.max_gap, l.max_current),
-        _ => (f64::INFINITY, f64::INFINITY),
-    };
-    let tightest = match vehicle {
-        Vehicle::Maglev(_, l) => (l.max_gap, l.max_current),
-        Vehicle::Train(tr) => tr.cars.iter().fold((f64::INFINITY, f64::INFINITY), |a, c| {
-            (a.0.min(c.levitation.max_gap), a.1.min(c.levitation.max_current))
-        }),
-        _ => return None,
-    };
+/// Every magnet's limits `(max_gap m, max_current A)` (its car's levitation) and the tightest of
+/// them, for the quick test: taken once per run, not at every step.
+pub(crate) struct Limits {
+    per_magnet: Vec<(f64, f64)>,
+    tightest: (f64, f64),
+}
+
+impl Limits {
+    /// The limits of `model`'s magnets; `None` for a vehicle without magnets.
+    pub(crate) fn of(model: &Model) -> Option<Self> {
+        let per_magnet: Vec<(f64, f64)> = match &model.scenario.vehicle {
+            Vehicle::Maglev(_, l) => vec![(l.max_gap, l.max_current); magnets(model).0],
+            Vehicle::Train(tr) => (0..tr.n_magnets())
+                .map(|j| {
+                    let l = &tr.cars[tr.magnet_car(j).0].levitation;
+                    (l.max_gap, l.max_current)
+                })
+                .collect(),
+            _ => return None,
+        };
+        let tightest = per_magnet.iter().fold((f64::INFINITY, f64::INFINITY), |a, b| {
+            (a.0.min(b.0), a.1.min(b.1))
+        });
+        Some(Self { per_magnet, tightest })
+    }
+}
+
+pub(crate) fn check_failure(model: &Model, limits: Option<&Limits>) -> Option<Failure> {
+    let limits = limits?;
+    let tightest = limits.tightest;
     let t = model.system().time();
     let fail = |j: usize, quantity, value, what: String| {
         Some(Failure {
@@ -185,7 +197,7 @@ pub(crate) fn check_failure(model: &Model) -> Option<Failure> {
         _ => {}
     }
     for j in 0..magnets(model).0 {
-        let (max_gap, max_current) = limit_of(j);
+        let (max_gap, max_current) = limits.per_magnet[j];
         let (gap, rate) = (sys.r()[j], sys.rdot()[j]);
         if !(gap.is_finite() && rate.is_finite()) {
             return fail(

@@ -130,12 +130,12 @@ impl Simulation {
         model.write_row(&mut row);
         recorder.record(&row);
         extremes.add(&row);
-        let mut failure = failure::check_failure(model);
+        let limits = failure::Limits::of(model);
+        let mut failure = failure::check_failure(model, limits.as_ref());
         let n_steps = model.n_steps();
         let stride = model.stride();
         let report_every = (n_steps / 100).max(1);
         let duration = model.scenario.run.duration;
-        let motion = model.scenario.motion.clone();
         let simd = self.simd;
         let mut step = 0;
         // Steps to the next output row and the next progress report (no division per step).
@@ -144,7 +144,7 @@ impl Simulation {
             let t_new = model.system.next_time();
             let stepped = simd.run(Step {
                 t: t_new,
-                motion: &motion,
+                motion: &model.scenario.motion,
                 interaction: &mut model.interaction,
                 guideway: &model.guideway,
                 system: &mut model.system,
@@ -154,7 +154,7 @@ impl Simulation {
                 break;
             }
             step += 1;
-            failure = failure::check_failure(model);
+            failure = failure::check_failure(model, limits.as_ref());
             to_row -= 1;
             if to_row == 0 || failure.is_some() {
                 to_row = stride;
@@ -171,7 +171,7 @@ impl Simulation {
                 observer(Progress {
                     time: t_new,
                     duration,
-                    speed: motion.speed_at(t_new),
+                    speed: model.scenario.motion.speed_at(t_new),
                 });
             }
         }
