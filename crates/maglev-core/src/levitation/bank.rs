@@ -62,17 +62,19 @@ impl MagnetBank {
         self.laws.first().map_or(0.0, |l| l.nominal_gap())
     }
 
-    /// Coil currents (A) of magnets `0..gap.len()` at gaps `gap` (m) and gap rates `rate`
-    /// (m/s): [`MagnetLaw::current`] of each, in one pass for the nonlinear law.
-    pub fn currents(&self, gap: &[f64], rate: &[f64], out: &mut [f64]) {
-        let n = gap.len();
+    /// Coil currents (A) of magnets `first..first + out.len()` at gaps `gap` (m) and gap rates
+    /// `rate` (m/s) of every magnet: [`MagnetLaw::current`] of each, in one pass for the
+    /// nonlinear law.
+    pub fn currents(&self, first: usize, gap: &[f64], rate: &[f64], out: &mut [f64]) {
+        let range = first..first + out.len();
+        let (laws, gap, rate) = (&self.laws[range.clone()], &gap[range.clone()], &rate[range]);
         if !self.nonlinear {
-            for (j, o) in out[..n].iter_mut().enumerate() {
-                *o = self.laws[j].current(gap[j], rate[j]);
+            for (o, (l, (&g, &r))) in out.iter_mut().zip(laws.iter().zip(gap.iter().zip(rate))) {
+                *o = l.current(g, r);
             }
             return;
         }
-        for ((o, l), (&g, &r)) in out[..n].iter_mut().zip(&self.laws).zip(gap.iter().zip(rate)) {
+        for ((o, l), (&g, &r)) in out.iter_mut().zip(laws).zip(gap.iter().zip(rate)) {
             *o = cut(l.pd.command(g, r));
         }
     }

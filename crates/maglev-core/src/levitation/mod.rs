@@ -341,10 +341,14 @@ mod tests {
         let gap = [0.0070, 0.0076, 0.0081, 0.0150, 0.0001];
         let rate = [0.01, 0.0, -0.02, 0.3, -2.0];
         let mut cur = [f64::NAN; 5];
-        bank.currents(&gap, &rate, &mut cur);
+        bank.currents(0, &gap, &rate, &mut cur);
         for j in 0..5 {
             assert_eq!(cur[j], laws[j].current(gap[j], rate[j]), "magnet {j}");
         }
+        // A later car's magnets alone (from magnet 3 on) have the same currents.
+        let mut tail = [f64::NAN; 2];
+        bank.currents(3, &gap, &rate, &mut tail);
+        assert_eq!(tail[..], cur[3..]);
         // The last magnet's current is cut to zero (a gap closing fast).
         assert_eq!(cur[4], 0.0);
         let (max_gap, max_current) = (lev.max_gap, lev.max_current);

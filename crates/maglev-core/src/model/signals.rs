@@ -298,18 +298,7 @@ impl Model {
                 }
                 Gap => out.copy_from_slice(&sys.r()[index..index + len]),
                 Current => match sys.laws() {
-                    Laws::Magnets(bank) => {
-                        if index == 0 {
-                            bank.currents(&sys.r()[..len], sys.rdot(), out)
-                        } else {
-                            // A later car's magnets, law by law (no copy of the whole bank).
-                            let (r, rdot) = (sys.r(), sys.rdot());
-                            for (k, o) in out.iter_mut().enumerate() {
-                                let j = index + k;
-                                *o = bank.laws()[j].current(r[j], rdot[j]);
-                            }
-                        }
-                    }
+                    Laws::Magnets(bank) => bank.currents(index, sys.r(), sys.rdot(), out),
                     Laws::Coils(bank) => {
                         for (o, s) in out.iter_mut().zip(&bank.states()[index..]) {
                             *o = s.current;
