@@ -16,6 +16,17 @@ pub(super) const MOTION_COLUMNS: &[&[&str]] = &[&["time", "speed"], &["position"
 /// The keys of the hold-ramp-cruise profile, which a piecewise profile replaces.
 const CRUISE_KEYS: [&str; 3] = ["motion.speed", "motion.hold_time", "motion.ramp_time"];
 
+/// A vehicle at rest at `start` (at 0 if `start` is not finite): what stands in for a motion
+/// with problems, so that no other check fails because of it.
+fn at_rest(start: f64) -> Motion {
+    Motion::from(SpeedProfile {
+        start: if start.is_finite() { start } else { 0.0 },
+        speed: 0.0,
+        hold_time: 0.0,
+        ramp_time: 0.0,
+    })
+}
+
 impl Validator {
     /// The motion of `m`; a file is found relative to `base`. With problems, a vehicle at rest
     /// at the start stands in (so that no other check fails because of it).
@@ -25,14 +36,6 @@ impl Validator {
         if m.segments.as_ref().is_some_and(|s| s.is_empty()) {
             m.segments = None;
         }
-        let stand_in = |start: f64| {
-            Motion::from(SpeedProfile {
-                start: if start.is_finite() { start } else { 0.0 },
-                speed: 0.0,
-                hold_time: 0.0,
-                ramp_time: 0.0,
-            })
-        };
         let piecewise = match (&m.segments, &m.file) {
             (None, None) => None,
             (Some(_), None) => Some("[[motion.segments]]"),
@@ -67,7 +70,7 @@ impl Validator {
                 "motion.file",
                 "give the speed profile as [[motion.segments]] or as motion.file, not both",
             );
-            return stand_in(m.start.unwrap_or(0.0));
+            return at_rest(m.start.unwrap_or(0.0));
         }
         if let Some(segments) = m.segments {
             return self.segments(m.start, m.initial_speed, segments);
@@ -80,7 +83,7 @@ impl Validator {
         }
         let file = m.file.expect("a file");
         self.motion_file(&file, m.start, base)
-            .unwrap_or_else(|| stand_in(m.start.unwrap_or(0.0)))
+            .unwrap_or_else(|| at_rest(m.start.unwrap_or(0.0)))
     }
 
     /// `[[motion.segments]]` from `start` at `initial_speed`.
@@ -115,15 +118,9 @@ impl Validator {
                 distance: s.distance,
             }));
         }
-        let stand_in = Motion::from(SpeedProfile {
-            start: if start.is_finite() { start } else { 0.0 },
-            speed: 0.0,
-            hold_time: 0.0,
-            ramp_time: 0.0,
-        });
         if self.problems.len() > before {
             // A segment of unknown kind would shift the others' speeds: check no further.
-            return stand_in;
+            return at_rest(start);
         }
         match Piecewise::from_segments(start, v0, &segments) {
             Ok(p) => p.into(),
@@ -131,7 +128,7 @@ impl Validator {
                 for p in problems {
                     self.bad(p.key, p.reason);
                 }
-                stand_in
+                at_rest(start)
             }
         }
     }
