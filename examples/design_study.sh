@@ -23,5 +23,5 @@ study --method particle-swarm --budget 300 --seed 1 --out out/design-study-pso
     --vary motion.speed=10:30:2.5 \
     --vary 'vehicle.springs[0].stiffness=2.353e6,1.0e6; vehicle.springs[1].stiffness=2.359e6,1.0e6;
             vehicle.springs[2].stiffness=1.637e6,0.7e6; vehicle.springs[3].stiffness=1.629e6,0.7e6;
-            vehicle.springs[0].damping_ratio=0.025,0.417; vehicle.springs[1].damping_ratio=0.025,0.417;
-            vehicle.springs[2].damping_ratio=0.025,0.727; vehicle.springs[3].damping_ratio=0.025,0.727'
+            vehicle.springs[0].damping_ratio=0.025,0.473; vehicle.springs[1].damping_ratio=0.025,0.473;
+            vehicle.springs[2].damping_ratio=0.025,0.673; vehicle.springs[3].damping_ratio=0.025,0.673'

@@ -310,12 +310,13 @@ fn bad_input_is_refused_with_nothing_written() {
     }
 }
 
-/// The shipped calibrated ODU scenario gives the paper's MADYMO body frequencies it was fitted
-/// to (as `maglev modes --json` reports them beside ours) and keeps the vehicle's total mass.
+/// The ODU scenario, its body fitted by `maglev calibrate` (docs/odu-model.md) and rounded,
+/// gives the paper's MADYMO body frequencies it was fitted to (as `maglev modes --json` reports
+/// them beside ours) and keeps the vehicle's total mass.
 #[test]
-fn the_calibrated_odu_scenario_has_the_madymo_body_frequencies() {
+fn the_odu_scenario_has_the_madymo_body_frequencies() {
     let dir = tmp("calibrate", "odu");
-    let sc = scenario_path("odu_calibrated.toml");
+    let sc = scenario_path("odu.toml");
     let hz = body_hz(&dir, Some(&sc), &[]);
     let o = maglev(&["modes", "--json", "--scenario", &sc], &dir);
     let v: Value = serde_json::from_str(&stdout(&o)).unwrap();

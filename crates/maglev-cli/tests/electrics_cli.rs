@@ -78,6 +78,12 @@ fn voltage_scenario_records_voltages_and_the_gap_oscillation() {
 fn bad_coil_and_controller_values_are_refused_by_key() {
     let d = tmp("electrics", "bad");
     let voltage = "levitation.coil=\"voltage\"";
+    // Magnet 1's static current, as `maglev check --json` gives it: 12 V cannot hold it at 1 ohm.
+    let check = maglev(&["check", "--json"], &d);
+    let check: serde_json::Value = serde_json::from_str(&stdout(&check)).unwrap();
+    let i0 = check["levitation"][0]["bias_current"].as_f64().unwrap();
+    assert!(i0 > 12.0, "{i0}");
+    let cannot_hold = format!("cannot hold magnet 1's static current: R I0 = 1 ohm x {i0:.3} A = {i0:.1} V");
     let cases: &[(&[&str], &str, &str)] = &[
         (
             &[voltage, "levitation.resistance=-1"],
@@ -123,7 +129,7 @@ fn bad_coil_and_controller_values_are_refused_by_key() {
         (
             &[voltage, "levitation.max_voltage=12"],
             "levitation.max_voltage",
-            "cannot hold magnet 1's static current: R I0 = 1 ohm x 16.454 A = 16.5 V",
+            &cannot_hold,
         ),
         (
             &["levitation.coil=\"volts\""],

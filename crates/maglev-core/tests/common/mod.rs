@@ -185,7 +185,10 @@ pub fn odu_levitation(law: ForceLaw) -> Levitation {
     }
 }
 
-/// The ODU vehicle of scenarios/odu.toml: body, 2 bogies, 4 springs, 12 magnets.
+/// The ODU vehicle of scenarios/odu.toml (body, 2 bogies, 4 springs, 12 magnets) with the
+/// hand-tuned body of its earlier versions (body 8,212.4 kg, bogies 800 kg, pitch and roll
+/// inertia 105,000 and 10,800 kg m2; docs/odu-model.md): these tests' stability figures
+/// (which current loop stabilises the vehicle over a span) are for that body.
 pub fn odu_vehicle() -> MaglevVehicle {
     let bogie = |position| Bogie {
         mass: 800.0,
