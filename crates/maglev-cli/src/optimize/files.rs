@@ -12,7 +12,7 @@ use crate::output::Staging;
 use crate::plots::{render_png, render_svg, Plot, Series, FIGURES};
 use crate::report::esc;
 use crate::scenario;
-use crate::sweep::csv_line;
+use crate::sweep::{csv_line, Grid};
 use anyhow::{anyhow, Context, Result};
 use maglev_core::simulation::Simulation;
 use std::fmt::Write as _;
@@ -29,30 +29,12 @@ pub(super) fn document(text: &str, source: &str, sets: &[String]) -> Result<toml
 }
 
 /// The `--set` strings of case `j` (grid order: the first `--case` slowest, `;`-linked keys
-/// together).
+/// together), as `maglev sweep` sets its run `j`.
 fn case_sets(cases: &[String], j: usize) -> Result<Vec<String>> {
-    let mut axes = Vec::new();
-    for c in cases {
-        axes.extend(crate::sweep::Axis::parse_linked(c)?);
+    if cases.is_empty() {
+        return Ok(Vec::new());
     }
-    let mut idx = vec![0; axes.len()];
-    let mut rest = j;
-    for (slot, a) in idx.iter_mut().zip(&axes).rev() {
-        if !a.linked {
-            *slot = rest % a.values.len();
-            rest /= a.values.len();
-        }
-    }
-    for i in 1..idx.len() {
-        if axes[i].linked {
-            idx[i] = idx[i - 1];
-        }
-    }
-    Ok(axes
-        .iter()
-        .zip(idx)
-        .map(|(a, i)| format!("{}={}", a.key, a.values[i].literal))
-        .collect())
+    Ok(Grid::parse(cases)?.sets(j))
 }
 
 fn num(v: Option<f64>) -> String {
