@@ -57,24 +57,13 @@ pub struct Problem {
     pub checked: AtomicBool,
 }
 
-/// The `p`-th percentile of `v` (linear interpolation between order statistics, as
-/// `maglev sweep --stats` takes its 95th).
-pub fn percentile(v: &[f64], p: f64) -> f64 {
-    let mut s = v.to_vec();
-    s.sort_by(f64::total_cmp);
-    let h = p / 100.0 * (s.len() - 1) as f64;
-    let lo = h.floor() as usize;
-    let hi = (lo + 1).min(s.len() - 1);
-    s[lo] + (h - lo as f64) * (s[hi] - s[lo])
-}
-
 /// `v` reduced by `a`, `high_is_bad` telling which side is the worst.
 pub fn reduce(v: &[f64], a: Aggregate, high_is_bad: bool) -> f64 {
     match a {
         Aggregate::Worst if high_is_bad => v.iter().copied().fold(f64::NEG_INFINITY, f64::max),
         Aggregate::Worst => v.iter().copied().fold(f64::INFINITY, f64::min),
         Aggregate::Mean => crate::sweep::describe(v).0.unwrap_or(f64::NAN),
-        Aggregate::Percentile(p) => percentile(v, if high_is_bad { p } else { 100.0 - p }),
+        Aggregate::Percentile(p) => crate::sweep::percentile(v, if high_is_bad { p } else { 100.0 - p }),
     }
 }
 

@@ -41,5 +41,5 @@ pub use merge::merge;
 pub(crate) use meta::FORMAT;
 pub(crate) use run::reason_of;
 pub use run::sweep;
-pub(crate) use stats::describe;
+pub(crate) use stats::{describe, percentile};
 pub(crate) use table::{csv_line, one_line};

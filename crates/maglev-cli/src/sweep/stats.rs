@@ -42,13 +42,19 @@ pub(crate) fn describe(v: &[f64]) -> (Option<f64>, Option<f64>, Option<f64>) {
     // About the first value, so that equal values have exactly that mean and no spread.
     let mean = v[0] + v.iter().map(|x| x - v[0]).sum::<f64>() / n as f64;
     let std = (n > 1).then(|| (v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1) as f64).sqrt());
+    (Some(mean), std, Some(percentile(v, 95.0)))
+}
+
+/// The `p`-th percentile of `v`, not empty (linear interpolation between order statistics,
+/// `h = p/100 (n - 1)`: numpy's default, Hyndman and Fan's type 7). `p = 95` gives the 95th of
+/// [`describe`] (`95.0 / 100.0` is the double nearest 0.95).
+pub(crate) fn percentile(v: &[f64], p: f64) -> f64 {
     let mut s = v.to_vec();
     s.sort_by(f64::total_cmp);
-    let h = 0.95 * (n - 1) as f64;
+    let h = p / 100.0 * (s.len() - 1) as f64;
     let lo = h.floor() as usize;
-    let hi = (lo + 1).min(n - 1);
-    let p95 = s[lo] + (h - lo as f64) * (s[hi] - s[lo]);
-    (Some(mean), std, Some(p95))
+    let hi = (lo + 1).min(s.len() - 1);
+    s[lo] + (h - lo as f64) * (s[hi] - s[lo])
 }
 
 /// Which grid dimension the statistics are over.
@@ -451,5 +457,22 @@ mod tests {
         assert_eq!(describe(&r).2, p);
         assert_eq!(describe(&[3.0]), (Some(3.0), None, Some(3.0)));
         assert_eq!(describe(&[]), (None, None, None));
+    }
+
+    #[test]
+    fn the_95th_percentile_is_the_former_arithmetic() {
+        assert_eq!(95.0 / 100.0, 0.95);
+        for n in 1..60 {
+            let v: Vec<f64> = (0..n)
+                .map(|i| ((i * 37) % 11) as f64 * 0.1 + i as f64 / 7.0)
+                .collect();
+            let mut s = v.clone();
+            s.sort_by(f64::total_cmp);
+            let h = 0.95 * (n - 1) as f64;
+            let lo = h.floor() as usize;
+            let hi = (lo + 1).min(n - 1);
+            let p95 = s[lo] + (h - lo as f64) * (s[hi] - s[lo]);
+            assert_eq!(percentile(&v, 95.0).to_bits(), p95.to_bits(), "{n}");
+        }
     }
 }
