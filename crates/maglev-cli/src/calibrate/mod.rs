@@ -21,11 +21,12 @@ pub use fit::{NULL_RATIO, NULL_SHARE};
 use crate::outcome::Outcome;
 use crate::output::Staging;
 use crate::scenario;
+use crate::sweep::float_literal;
 use crate::ScenarioArgs;
 use anyhow::{anyhow, bail, Context, Result};
 use doc::Doc;
 use fit::{identify, solve, Fit};
-use params::{check_distinct, literal, Param};
+use params::{check_distinct, Param};
 use std::path::PathBuf;
 use targets::{Setup, Source, Target};
 
@@ -101,7 +102,7 @@ pub fn calibrate(a: &CalibrateArgs) -> Result<Outcome> {
     for p in &params {
         for b in &p.keys {
             let mut sets = a.scenario.set.clone();
-            sets.push(format!("{}={}", b.key, literal(b.lo)));
+            sets.push(format!("{}={}", b.key, float_literal(b.lo)));
             scenario::check_structure(&text, &source, &sets).map_err(|e| {
                 anyhow!(
                     "--param {}: {} does not take a number: {}",

@@ -7,6 +7,7 @@
 //! a body mass that falls as the bogie masses rise keeps the total.
 
 use super::doc::Doc;
+use crate::sweep::float_literal;
 use anyhow::{anyhow, bail, Result};
 
 /// One linked key of a parameter and its bounds (scenario units).
@@ -81,7 +82,7 @@ impl Param {
     pub fn sets(&self, t: f64) -> Vec<String> {
         self.keys
             .iter()
-            .map(|b| format!("{}={}", b.key, literal(b.at(t))))
+            .map(|b| format!("{}={}", b.key, float_literal(b.at(t))))
             .collect()
     }
 
@@ -94,11 +95,6 @@ impl Param {
             .map_err(|e| anyhow!("--param {}: {e:#}", self.arg))?;
         Ok(v.first().map(|&x| (x - b.lo) / (b.hi - b.lo)))
     }
-}
-
-/// A float as a TOML literal that reads back exactly.
-pub fn literal(v: f64) -> String {
-    format!("{v:?}")
 }
 
 fn bound(part: &str) -> Result<Bound> {
@@ -172,7 +168,7 @@ mod tests {
     #[test]
     fn literals_read_back_exactly() {
         for v in [0.1, 1.0 / 3.0, 1e-7, 2.5e6, -4.37] {
-            let t: toml::Table = toml::from_str(&format!("v = {}", literal(v))).unwrap();
+            let t: toml::Table = toml::from_str(&format!("v = {}", float_literal(v))).unwrap();
             assert_eq!(t["v"].as_float(), Some(v));
         }
     }

@@ -5,14 +5,13 @@
 
 use super::objective::{Detail, Problem};
 use super::search::{self, Evaluation, Search};
-use super::spec::literal;
 use crate::commands;
 use crate::outcome::{Format, Outcome};
 use crate::output::Staging;
 use crate::plots::{render_png, render_svg, Plot, Series, FIGURES};
 use crate::report::esc;
 use crate::scenario;
-use crate::sweep::{csv_line, Grid};
+use crate::sweep::{csv_line, float_literal, Grid};
 use anyhow::{anyhow, Context, Result};
 use maglev_core::simulation::Simulation;
 use std::fmt::Write as _;
@@ -101,7 +100,7 @@ fn best_toml(problem: &Problem, best: &Evaluation) -> Result<String> {
             .map(|v| if problem.maximize { -v } else { v }))
     );
     for (p, v) in problem.params.iter().zip(&best.values) {
-        let _ = writeln!(head, "# {} = {}", p.name(), literal(*v));
+        let _ = writeln!(head, "# {} = {}", p.name(), float_literal(*v));
     }
     Ok(format!("{head}\n{body}"))
 }

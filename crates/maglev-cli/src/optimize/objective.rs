@@ -5,7 +5,8 @@
 
 use super::args::Aggregate;
 use super::search::Score;
-use super::spec::{close_names, literal, Constraint, Param, Sense};
+use super::spec::{close_names, Constraint, Param, Sense};
+use crate::sweep::float_literal;
 use crate::sweep::points::Points;
 use anyhow::{bail, Result};
 use std::path::PathBuf;
@@ -103,7 +104,7 @@ impl Problem {
             .iter()
             .enumerate()
             .flat_map(|(i, p)| {
-                let values: Vec<String> = batch.iter().map(|b| literal(b[i])).collect();
+                let values: Vec<String> = batch.iter().map(|b| float_literal(b[i])).collect();
                 let values = values.join(",");
                 p.keys.iter().map(move |k| format!("{k}={values}"))
             })

@@ -3,6 +3,7 @@
 
 use super::search::Bounds;
 use crate::scenario;
+use crate::sweep::float_literal;
 use anyhow::{anyhow, bail, Result};
 
 /// One `--param`: the keys it sets (one value for all) and its bounds.
@@ -61,13 +62,11 @@ impl Param {
 
     /// `--set` strings giving every key the value `v` (written so that it reads back exactly).
     pub fn sets(&self, v: f64) -> Vec<String> {
-        self.keys.iter().map(|k| format!("{k}={}", literal(v))).collect()
+        self.keys
+            .iter()
+            .map(|k| format!("{k}={}", float_literal(v)))
+            .collect()
     }
-}
-
-/// A float as a TOML literal that reads back exactly.
-pub fn literal(v: f64) -> String {
-    format!("{v:?}")
 }
 
 /// Whether a constraint bounds its metric from above or from below.
@@ -180,7 +179,7 @@ pub fn check_param(text: &str, source: &str, sets: &[String], doc: &toml::Table,
         }
         for b in [p.bounds.lo, p.bounds.hi] {
             let mut s = sets.to_vec();
-            s.push(format!("{key}={}", literal(b)));
+            s.push(format!("{key}={}", float_literal(b)));
             scenario::check_structure(text, source, &s)
                 .map_err(|e| anyhow!("--param {key}: {}", format!("{e:#}").trim_end()))?;
         }

@@ -169,7 +169,7 @@ fn literal(item: &str) -> Result<Value> {
 }
 
 /// A float as a TOML literal that reads back exactly (always with a `.` or an exponent).
-fn float_literal(v: f64) -> String {
+pub(crate) fn float_literal(v: f64) -> String {
     format!("{v:?}")
 }
 
