@@ -191,22 +191,6 @@ pub fn check_param(text: &str, source: &str, sets: &[String], doc: &toml::Table,
     })
 }
 
-/// Levenshtein distance of two names (for "did you mean").
-fn distance(a: &str, b: &str) -> usize {
-    let b: Vec<char> = b.chars().collect();
-    let mut row: Vec<usize> = (0..=b.len()).collect();
-    for (i, ca) in a.chars().enumerate() {
-        let mut prev = row[0];
-        row[0] = i + 1;
-        for j in 0..b.len() {
-            let cur = row[j + 1];
-            row[j + 1] = (prev + usize::from(ca != b[j])).min(row[j] + 1).min(cur + 1);
-            prev = cur;
-        }
-    }
-    row[b.len()]
-}
-
 /// The metric names of `columns` closest to `name`: those containing its last part, then the
 /// nearest by edit distance; at most 8.
 pub fn close_names(name: &str, columns: &[String]) -> Vec<String> {
@@ -214,7 +198,7 @@ pub fn close_names(name: &str, columns: &[String]) -> Vec<String> {
     let mut scored: Vec<(usize, &String)> = columns
         .iter()
         .map(|c| {
-            let d = distance(&name.to_lowercase(), &c.to_lowercase());
+            let d = scenario::levenshtein(&name.to_lowercase(), &c.to_lowercase());
             let bonus = if !last.is_empty() && c.to_lowercase().contains(&last) {
                 0
             } else {

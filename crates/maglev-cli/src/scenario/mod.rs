@@ -24,6 +24,7 @@ use anyhow::{anyhow, Result};
 use maglev_core::scenario::Scenario;
 use raw::RawScenario;
 pub(crate) use set::apply_set;
+pub(crate) use structure::levenshtein;
 use structure::{check_keys, type_problem};
 use validate::Validator;
 

@@ -150,7 +150,8 @@ fn closest(key: &str) -> Option<&'static str> {
     (best.0 <= 3.max(key.len() / 3)).then_some(best.1)
 }
 
-fn levenshtein(a: &str, b: &str) -> usize {
+/// Levenshtein distance of two names (for "did you mean").
+pub(crate) fn levenshtein(a: &str, b: &str) -> usize {
     let b: Vec<char> = b.chars().collect();
     let mut prev: Vec<usize> = (0..=b.len()).collect();
     for (i, ca) in a.chars().enumerate() {
