@@ -58,7 +58,8 @@ pub struct CalibrateArgs {
     /// Replace an existing output folder even if it does not hold a previous result.
     #[arg(long)]
     pub force: bool,
-    /// Threads for the Jacobian's perturbed points (default: one per core).
+    /// Threads for the Jacobian's perturbed points (default: RAYON_NUM_THREADS if set, else one
+    /// per core; no more than the cores nor the points).
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
     pub jobs: Option<u16>,
     /// Relative finite-difference step of the Jacobian.
@@ -159,8 +160,9 @@ pub fn calibrate(a: &CalibrateArgs) -> Result<Outcome> {
         sets: a.scenario.set.clone(),
         allow_unstable: a.allow_unstable,
     };
-    let machine = std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get);
-    let threads = a.jobs.map_or(machine, usize::from).min(2 * params.len()).max(1);
+    // As `maglev sweep` counts them, for the Jacobian's 2 points per parameter (assembled in
+    // order: the result does not depend on the count).
+    let threads = crate::sweep::thread_count(a.jobs, 2 * params.len(), true);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()

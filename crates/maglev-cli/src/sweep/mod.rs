@@ -39,7 +39,7 @@ pub(crate) use grid::{float_literal, overlap, Grid};
 pub use grid::{Axis, Value as AxisValue};
 pub use merge::merge;
 pub(crate) use meta::FORMAT;
-pub(crate) use run::reason_of;
 pub use run::sweep;
+pub(crate) use run::{reason_of, thread_count};
 pub(crate) use stats::{describe, percentile};
 pub(crate) use table::{csv_line, one_line};

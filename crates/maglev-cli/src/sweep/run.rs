@@ -331,7 +331,7 @@ fn read_row(file: &mut std::fs::File, off: u64, len: usize) -> Result<RunRow> {
 
 /// Threads for `runs` runs: the number asked for (`--jobs`, else `RAYON_NUM_THREADS`, else one
 /// per core), but no more than the runs nor than the machine's cores, and at least one.
-pub(super) fn thread_count(jobs: Option<u16>, runs: usize, quiet: bool) -> usize {
+pub(crate) fn thread_count(jobs: Option<u16>, runs: usize, quiet: bool) -> usize {
     let machine = std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get);
     let asked = jobs.map(usize::from).or_else(|| {
         std::env::var("RAYON_NUM_THREADS")
