@@ -17,16 +17,6 @@ use maglev_core::simulation::Simulation;
 use std::fmt::Write as _;
 use std::path::Path;
 
-/// The scenario document with the overrides `sets` applied.
-pub(super) fn document(text: &str, source: &str, sets: &[String]) -> Result<toml::Table> {
-    let mut doc: toml::Table =
-        toml::from_str(text).map_err(|e| anyhow!("{source}: {}", e.to_string().trim_end()))?;
-    for s in sets {
-        scenario::apply_set(&mut doc, s).map_err(|e| anyhow!("--set {s}: {e}"))?;
-    }
-    Ok(doc)
-}
-
 /// The `--set` strings of case `j` (grid order: the first `--case` slowest, `;`-linked keys
 /// together), as `maglev sweep` sets its run `j`.
 fn case_sets(cases: &[String], j: usize) -> Result<Vec<String>> {
@@ -88,7 +78,7 @@ fn csv(problem: &Problem, log: &[Evaluation], details: &[Detail]) -> String {
 
 /// `best.toml`: the scenario with the fixed overrides and the best point's values, complete.
 fn best_toml(problem: &Problem, best: &Evaluation) -> Result<String> {
-    let doc = document(&problem.text, &problem.source, &problem.point_sets(&best.values))?;
+    let doc = scenario::document(&problem.text, &problem.source, &problem.point_sets(&best.values))?;
     let body = toml::to_string(&doc).context("cannot write the best scenario as TOML")?;
     let mut head = format!(
         "# Written by `maglev optimize` from {}: the best point found, objective {} = {}.\n",

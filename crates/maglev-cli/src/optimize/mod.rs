@@ -61,7 +61,7 @@ pub fn optimize(a: &OptimizeArgs) -> Result<Outcome> {
     let dir = scenario::base_dir(a.scenario.scenario.as_deref()).to_path_buf();
     // The scenario itself must load (with the fixed overrides) before anything is searched.
     let loaded = scenario::parse_in(&text, &source, &stem, &a.scenario.set, &dir)?;
-    let doc = files::document(&text, &source, &a.scenario.set)?;
+    let doc = scenario::document(&text, &source, &a.scenario.set)?;
     let start = params
         .iter()
         .map(|p| spec::check_param(&text, &source, &a.scenario.set, &doc, p))

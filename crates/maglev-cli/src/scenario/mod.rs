@@ -126,13 +126,20 @@ pub fn check_structure(text: &str, source: &str, sets: &[String]) -> Result<()> 
     parse_raw(text, source, sets).map(|_| ())
 }
 
-/// Stage 1: TOML text and overrides to the raw mirror.
-fn parse_raw(text: &str, source: &str, sets: &[String]) -> Result<RawScenario> {
+/// The scenario text as a TOML document with the overrides `sets` applied (not checked
+/// further: [`check_structure`] does that).
+pub(crate) fn document(text: &str, source: &str, sets: &[String]) -> Result<toml::Table> {
     let mut doc: toml::Table =
         toml::from_str(text).map_err(|e| anyhow!("{source}: {}", e.to_string().trim_end()))?;
     for s in sets {
         apply_set(&mut doc, s).map_err(|e| anyhow!("--set {s}: {e}"))?;
     }
+    Ok(doc)
+}
+
+/// Stage 1: TOML text and overrides to the raw mirror.
+fn parse_raw(text: &str, source: &str, sets: &[String]) -> Result<RawScenario> {
+    let doc = document(text, source, sets)?;
     let mut problems = Vec::new();
     check_keys(&toml::Value::Table(doc.clone()), "", &mut problems);
     if !problems.is_empty() {
