@@ -389,3 +389,49 @@ fn bad_input_is_refused_before_anything_runs() {
     assert!(stderr(&o).contains("--method"), "{}", stderr(&o));
     assert_nothing_written(&dir, "o");
 }
+
+/// Two --param keys that reach one value (`[*]` and an index of it, in two parameters or
+/// joined by `+` in one) are refused with both named, exit 2, nothing written; the same key
+/// twice is named as such.
+#[test]
+fn overlapping_param_keys_are_refused() {
+    let dir = tmp("optimize", "overlap");
+    let cases: [(&[&str], &str, &str); 3] = [
+        (
+            &[
+                "--param",
+                "vehicle.springs[*].damping_ratio=0.01:0.5",
+                "--param",
+                "vehicle.springs[0].damping_ratio=0.01:0.5",
+            ],
+            "--param vehicle.springs[0].damping_ratio",
+            "overlaps --param vehicle.springs[*].damping_ratio (both set the same value)",
+        ),
+        (
+            &[
+                "--param",
+                "vehicle.springs[*].damping_ratio+vehicle.springs[1].damping_ratio=0.01:0.5",
+            ],
+            "--param vehicle.springs[1].damping_ratio",
+            "overlaps --param vehicle.springs[*].damping_ratio",
+        ),
+        (
+            &[
+                "--param",
+                "vehicle.springs[0].damping_ratio+vehicle.springs[0].damping_ratio=0.01:0.5",
+            ],
+            "--param vehicle.springs[0].damping_ratio",
+            "the key is given twice",
+        ),
+    ];
+    for (params, key, reason) in cases {
+        let mut a = vec!["optimize", "--scenario"];
+        let odu = scenario_path("odu.toml");
+        a.push(&odu);
+        a.extend_from_slice(params);
+        a.extend_from_slice(&["--objective", "max_abs_body_accel", "--budget", "2", "--out", "o"]);
+        let o = maglev(&a, &dir);
+        assert_refused(&o, key, reason);
+        assert_nothing_written(&dir, "o");
+    }
+}

@@ -126,14 +126,13 @@ fn bound(part: &str) -> Result<Bound> {
 
 /// Every key of every parameter appears once, and no two reach the same value.
 pub fn check_distinct(params: &[Param]) -> Result<()> {
-    let all: Vec<(&str, &str)> = params
+    let (keys, args): (Vec<&str>, Vec<&str>) = params
         .iter()
         .flat_map(|p| p.keys.iter().map(move |b| (b.key.as_str(), p.arg.as_str())))
-        .collect();
-    for (i, (k, arg)) in all.iter().enumerate() {
-        if let Some((k2, _)) = all[..i].iter().find(|(k2, _)| crate::sweep::overlap(k, k2)) {
-            bail!("--param {arg}: {k} sets the same value as {k2} of another --param (or of this one); fit each value once");
-        }
+        .unzip();
+    if let Some((i, j)) = crate::sweep::first_overlap(&keys) {
+        let (arg, k, k2) = (args[i], keys[i], keys[j]);
+        bail!("--param {arg}: {k} sets the same value as {k2} of another --param (or of this one); fit each value once");
     }
     Ok(())
 }

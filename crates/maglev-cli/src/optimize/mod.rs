@@ -45,12 +45,20 @@ pub fn optimize(a: &OptimizeArgs) -> Result<Outcome> {
         .iter()
         .map(|p| Param::parse(p))
         .collect::<Result<Vec<_>>>()?;
-    for (i, p) in params.iter().enumerate() {
-        for k in &p.keys {
-            if params[..i].iter().flat_map(|q| &q.keys).any(|q| q == k) {
-                return Err(anyhow!("--param {k}: the key is given twice"));
-            }
+    // No value searched twice: the same key, or two keys reaching one value (`a[*].b`, `a[0].b`).
+    let keys: Vec<&str> = params
+        .iter()
+        .flat_map(|p| p.keys.iter().map(String::as_str))
+        .collect();
+    if let Some((i, j)) = crate::sweep::first_overlap(&keys) {
+        let k = keys[i];
+        if keys[..i].contains(&k) {
+            return Err(anyhow!("--param {k}: the key is given twice"));
         }
+        return Err(anyhow!(
+            "--param {k}: overlaps --param {} (both set the same value); search each value once",
+            keys[j]
+        ));
     }
     let constraints = a
         .constraint

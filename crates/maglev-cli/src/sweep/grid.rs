@@ -124,6 +124,14 @@ pub(crate) fn overlap(a: &str, b: &str) -> bool {
     })
 }
 
+/// The first of `keys` that reaches a value an earlier one reaches ([`overlap`]: the same key
+/// too): its index and the index of the earliest such earlier key.
+pub(crate) fn first_overlap(keys: &[&str]) -> Option<(usize, usize)> {
+    keys.iter()
+        .enumerate()
+        .find_map(|(i, k)| keys[..i].iter().position(|k2| overlap(k, k2)).map(|j| (i, j)))
+}
+
 /// Split at `sep` outside brackets, braces and quotes.
 fn split_top_level(s: &str, sep: char) -> Vec<&str> {
     let mut out = Vec::new();

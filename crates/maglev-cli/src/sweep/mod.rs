@@ -34,7 +34,7 @@ mod study;
 mod table;
 
 pub use args::{Format, MergeArgs, SweepAction, SweepArgs};
-pub(crate) use grid::{float_literal, overlap, Grid};
+pub(crate) use grid::{first_overlap, float_literal, Grid};
 /// A `--vary KEY=SPEC` axis and its values, as `maglev stability --vary` reads them too.
 pub use grid::{Axis, Value as AxisValue};
 pub use merge::merge;
