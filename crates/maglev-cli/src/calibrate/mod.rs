@@ -16,8 +16,6 @@ mod params;
 mod report;
 mod targets;
 
-pub use fit::{NULL_RATIO, NULL_SHARE};
-
 use crate::outcome::Outcome;
 use crate::output::Staging;
 use crate::scenario;

@@ -88,7 +88,6 @@ pub fn optimize(a: &OptimizeArgs) -> Result<Outcome> {
         aggregate,
         jobs: a.jobs,
         allow_unstable: a.allow_unstable,
-        checked: std::sync::atomic::AtomicBool::new(false),
     };
     let ncases = problem
         .case_points()
@@ -113,8 +112,9 @@ pub fn optimize(a: &OptimizeArgs) -> Result<Outcome> {
         seed: a.seed,
     };
     let details: RefCell<Vec<Detail>> = RefCell::new(Vec::new());
+    let mut checked = false;
     let log: Vec<Evaluation> = search::minimize(&search, |batch| {
-        let scored = problem.evaluate(batch, ncases)?;
+        let scored = problem.evaluate(batch, ncases, &mut checked)?;
         let (scores, d): (Vec<_>, Vec<_>) = scored.into_iter().unzip();
         details.borrow_mut().extend(d);
         Ok(scores)

@@ -10,7 +10,6 @@ use crate::sweep::float_literal;
 use crate::sweep::points::Points;
 use anyhow::{bail, Result};
 use std::path::PathBuf;
-use std::sync::atomic::{AtomicBool, Ordering};
 
 /// What one evaluation measured, for `optimize.csv`.
 #[derive(Debug, Clone, PartialEq)]
@@ -54,8 +53,6 @@ pub struct Problem {
     pub jobs: Option<u16>,
     /// Run points with an unstable levitation loop.
     pub allow_unstable: bool,
-    /// Whether the metric names were found in a table yet.
-    pub checked: AtomicBool,
 }
 
 /// `v` reduced by `a`, `high_is_bad` telling which side is the worst.
@@ -123,8 +120,14 @@ impl Problem {
     }
 
     /// Score every point of `batch` (parameter values) over every case, running all
-    /// (point, case) pairs on one thread pool.
-    pub fn evaluate(&self, batch: &[Vec<f64>], ncases: usize) -> Result<Vec<(Score, Detail)>> {
+    /// (point, case) pairs on one thread pool. The metric names are checked against the first
+    /// table with a successful run (`checked` tells whether that was done).
+    pub fn evaluate(
+        &self,
+        batch: &[Vec<f64>],
+        ncases: usize,
+        checked: &mut bool,
+    ) -> Result<Vec<(Score, Detail)>> {
         let points = self.grid(batch)?;
         debug_assert_eq!(points.len(), batch.len() * ncases);
         let runs: Vec<usize> = (0..points.len()).collect();
@@ -135,7 +138,7 @@ impl Problem {
             col("reason").expect("reason column"),
         );
         let ok_rows = table.rows.iter().any(|r| r[status] == "ok");
-        if ok_rows && !self.checked.load(Ordering::Relaxed) {
+        if ok_rows && !*checked {
             let names = std::iter::once(("--objective", &self.objective))
                 .chain(self.constraints.iter().map(|c| ("--constraint", &c.metric)));
             for (option, name) in names {
@@ -147,7 +150,7 @@ impl Problem {
                     );
                 }
             }
-            self.checked.store(true, Ordering::Relaxed);
+            *checked = true;
         }
         let cell = |r: &Vec<String>, name: &str| -> Option<f64> { col(name).and_then(|c| r[c].parse().ok()) };
         Ok((0..batch.len())
