@@ -330,3 +330,34 @@ fn the_odu_scenario_has_the_madymo_body_frequencies() {
     let total = c["masses"]["total"].as_f64().unwrap_or(f64::NAN);
     assert!((total - 10890.0).abs() < 1e-6, "{c}");
 }
+
+/// A run target is a summary column: the fitted key itself (a varied column of the run's table)
+/// and `run` are refused as unknown (exit 2, nothing written), not fitted to themselves.
+#[test]
+fn a_parameter_or_run_is_not_a_target() {
+    let dir = tmp("calibrate", "not-targets");
+    for (target, key) in [
+        ("vehicle.body.mass=8500", "--target vehicle.body.mass"),
+        ("run=3", "--target run"),
+    ] {
+        let o = maglev(
+            &[
+                "calibrate",
+                "--param",
+                "vehicle.body.mass=8000:9000",
+                "--target",
+                target,
+                "--out",
+                "cal",
+            ],
+            &dir,
+        );
+        assert_refused(&o, key, "unknown target name");
+        assert!(
+            !stderr(&o).contains("the run has vehicle.body.mass"),
+            "{}",
+            stderr(&o)
+        );
+        assert_nothing_written(&dir, "cal");
+    }
+}

@@ -435,3 +435,42 @@ fn overlapping_param_keys_are_refused() {
         assert_nothing_written(&dir, "o");
     }
 }
+
+/// The metric names are the summary's columns alone: a varied key (a --param's or a --case's)
+/// and `run` are columns of the table but not metrics, refused as unknown (exit 2, nothing
+/// written).
+#[test]
+fn varied_keys_and_run_are_not_metrics() {
+    let dir = tmp("optimize", "not-metrics");
+    let cases: [(&[&str], &str); 4] = [
+        (&["--objective", "vehicle.damping"], "--objective vehicle.damping"),
+        (&["--objective", "run"], "--objective run"),
+        (
+            &["--objective", "motion.speed", "--case", "motion.speed=20,30"],
+            "--objective motion.speed",
+        ),
+        (
+            &[
+                "--objective",
+                "max_abs_body_accel",
+                "--constraint",
+                "vehicle.damping<=30000",
+            ],
+            "--constraint vehicle.damping",
+        ),
+    ];
+    for (extra, key) in cases {
+        let mut a = vec![
+            "--param",
+            "vehicle.damping=1000:60000",
+            "--budget",
+            "2",
+            "--out",
+            "o",
+        ];
+        a.extend_from_slice(extra);
+        let o = run(&with_scenario(&a), &[], &dir);
+        assert_refused(&o, key, "unknown metric");
+        assert_nothing_written(&dir, "o");
+    }
+}

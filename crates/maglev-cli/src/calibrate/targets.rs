@@ -203,15 +203,14 @@ impl Setup {
                 if t.source != Source::Run {
                     continue;
                 }
-                *slot = match cell(&t.name).and_then(|c| c.parse::<f64>().ok()) {
+                *slot = match table.metric(row, &t.name).and_then(|c| c.parse::<f64>().ok()) {
                     Some(v) if v.is_finite() => v,
                     _ if known => {
                         let names: Vec<String> = table
-                            .header
+                            .metrics()
                             .iter()
-                            .zip(row)
-                            .filter(|(h, c)| h.as_str() != "run" && c.parse::<f64>().is_ok())
-                            .map(|(h, _)| h.clone())
+                            .filter(|m| table.metric(row, m).is_some_and(|c| c.parse::<f64>().is_ok()))
+                            .cloned()
                             .collect();
                         bail!(
                             "--target {}: unknown target name (not a numeric summary column, nor a modes.* or static.* name); the run has {}",

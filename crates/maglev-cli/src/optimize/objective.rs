@@ -142,17 +142,18 @@ impl Problem {
             let names = std::iter::once(("--objective", &self.objective))
                 .chain(self.constraints.iter().map(|c| ("--constraint", &c.metric)));
             for (option, name) in names {
-                if col(name).is_none() {
-                    let metrics = &table.header[reason + 1..];
+                if !table.metrics().iter().any(|m| m == name) {
                     bail!(
                         "{option} {name}: unknown metric (not a column of the run summary); close names: {}",
-                        close_names(name, metrics).join(", ")
+                        close_names(name, table.metrics()).join(", ")
                     );
                 }
             }
             *checked = true;
         }
-        let cell = |r: &Vec<String>, name: &str| -> Option<f64> { col(name).and_then(|c| r[c].parse().ok()) };
+        let cell = |r: &Vec<String>, name: &str| -> Option<f64> {
+            table.metric(r, name).and_then(|c| c.parse().ok())
+        };
         Ok((0..batch.len())
             .map(|c| {
                 let rows = &table.rows[c * ncases..(c + 1) * ncases];

@@ -7,7 +7,7 @@
 use super::grid::Grid;
 use super::parquet::{Kind, Kinds};
 use super::run::{check_values, run_point, table_row, thread_count, Base, RunRow};
-use super::table::{csv_line, fixed_columns, Columns};
+use super::table::{csv_line, fixed_columns, Columns, REASON};
 use anyhow::{anyhow, bail, Context, Result};
 use rayon::prelude::*;
 use std::path::PathBuf;
@@ -83,6 +83,20 @@ impl Table {
             s.push_str(&csv_line(r.iter().map(String::as_str)));
         }
         s
+    }
+
+    /// The metric columns: the summary's, after `run`, the varied keys, `status` and `reason`.
+    pub fn metrics(&self) -> &[String] {
+        let first = self.header.iter().position(|c| c == REASON).map_or(0, |r| r + 1);
+        &self.header[first..]
+    }
+
+    /// The cell of metric `name` in `row` (a row of this table), `None` when `name` is not a
+    /// metric column ([`Table::metrics`]: a varied key, `run` or `status` is not one).
+    pub fn metric<'a>(&self, row: &'a [String], name: &str) -> Option<&'a str> {
+        let first = self.header.len() - self.metrics().len();
+        let c = self.metrics().iter().position(|m| m == name)?;
+        row.get(first + c).map(String::as_str)
     }
 
     /// The columns with their types ([`Column`]), in header order.
@@ -339,6 +353,22 @@ mod tests {
         assert!(matches!(get("status"), Column::Text(_)));
         assert!(matches!(get("reason"), Column::Text(v) if v == [None, None]));
         assert!(matches!(get("simulated_time"), Column::Double(_)));
+    }
+
+    /// The metric columns are the summary's alone: a varied key, `run` and `status` are not
+    /// metrics.
+    #[test]
+    fn metrics_are_the_summary_columns() {
+        let p = points(&["motion.speed=40,80"]);
+        let t = p.table(p.run_many(&[0, 1], None).unwrap()).unwrap();
+        assert_eq!(t.metrics(), &t.header[4..]);
+        let row = &t.rows[1];
+        for fixed in ["run", "motion.speed", "status", "reason"] {
+            assert_eq!(t.metric(row, fixed), None, "{fixed}");
+        }
+        let c = t.header.iter().position(|h| h == "simulated_time").unwrap();
+        assert_eq!(t.metric(row, "simulated_time"), Some(row[c].as_str()));
+        assert_eq!(t.metric(row, "no_such_metric"), None);
     }
 
     /// A key the scenario does not have is refused before anything runs.
