@@ -167,7 +167,7 @@ fn root_locus_against_the_current_gain() {
             "--at",
             "13.5",
             "--vary",
-            "levitation.current_gain=10,20,40",
+            "levitation.current_gain=10,40,80",
             "--json",
         ],
         &d,
