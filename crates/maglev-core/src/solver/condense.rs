@@ -189,16 +189,24 @@ impl Layout {
             v.resize(n, 0.0);
         }
         self.find_simple(conn);
+        // Per modal block that rows act on, in block order, the DOF range they span: from the
+        // rows alone, so that a layout change costs nothing per structure of a long line.
+        let mut spans: Vec<(usize, usize, usize)> = self.rows[VALUE]
+            .iter()
+            .chain(&self.rows[RATE])
+            .map(|r| (blocks.block_of[r.0], r.0, r.0 + r.1))
+            .filter(|&(b, _, _)| blocks.list[b].is_modal())
+            .collect();
+        spans.sort_unstable_by_key(|&(b, _, _)| b);
         self.touched.clear();
-        for (b, blk) in blocks.list.iter().enumerate() {
-            if !blk.is_modal() {
-                continue;
+        let mut i = 0;
+        while i < spans.len() {
+            let b = spans[i].0;
+            let (mut lo, mut hi) = (usize::MAX, 0);
+            while i < spans.len() && spans[i].0 == b {
+                (lo, hi) = (lo.min(spans[i].1), hi.max(spans[i].2));
+                i += 1;
             }
-            let (lo, hi) = self.rows[VALUE]
-                .iter()
-                .chain(&self.rows[RATE])
-                .filter(|r| blocks.block_of[r.0] == b)
-                .fold((usize::MAX, 0), |(lo, hi), r| (lo.min(r.0), hi.max(r.0 + r.1)));
             if lo < hi {
                 self.touched.push((lo, hi));
             }
