@@ -277,13 +277,14 @@ impl<L: ConnectorLaws> CoupledSystem<L> {
 
     /// With `on`, Newton keeps the inverse of its matrix when the connectors' layout changes (a
     /// load point onto another structure) instead of forming it anew, and forms it only when
-    /// the kept one needs more than four updates (two when off): the same solution to
+    /// the kept one needs more than five updates (two when off): the same solution to
     /// [`NEWTON_TOL`], far fewer inversions where many connectors see a changing guideway (a
-    /// train's 36 magnets at 100 m/s over 500 joints: 9,863 inversions in 40,000 steps with the
-    /// default policy, 452 with this one, for 2.9 updates a step against 2.2). Off by default.
+    /// train's 36 magnets at 100 m/s over 500 joints, 40,000 steps: 9,477 inversions and 2.2
+    /// updates a step with the default policy; 1 inversion and 2.7 updates with this one; 453
+    /// and 3.0, and 11 % more instructions, if formed after four updates). Off by default.
     pub fn keep_newton_matrix_across_layouts(&mut self, on: bool) {
         self.newton.keep_across_layouts = on;
-        self.newton.extra_updates = if on { 2 } else { 0 };
+        self.newton.extra_updates = if on { 3 } else { 0 };
     }
 
     /// With `on`, Newton is set for connector offsets that move fast from step to step (an
