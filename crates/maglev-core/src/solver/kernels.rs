@@ -221,13 +221,9 @@ impl ColumnQuads {
             6 => self.mul_fixed::<6>(x, acc),
             7 => self.mul_fixed::<7>(x, acc),
             8 => self.mul_fixed::<8>(x, acc),
+            // A 3-car train: its 36 connectors and its 63-DOF vehicle block (every other size
+            // takes the general loop: each fixed size is compiled into every product's caller).
             9 => self.mul_fixed::<9>(x, acc),
-            10 => self.mul_fixed::<10>(x, acc),
-            11 => self.mul_fixed::<11>(x, acc),
-            12 => self.mul_fixed::<12>(x, acc),
-            13 => self.mul_fixed::<13>(x, acc),
-            14 => self.mul_fixed::<14>(x, acc),
-            15 => self.mul_fixed::<15>(x, acc),
             16 => self.mul_fixed::<16>(x, acc),
             g => {
                 let acc = &mut acc[..g];
@@ -275,7 +271,7 @@ mod tests {
 
     #[test]
     fn column_quads_product_is_the_plain_product_bit_for_bit() {
-        // Every group count the fixed kernels cover (1 to 16), and beyond (the general loop).
+        // Every group count the fixed kernels cover (1 to 8, 9, 16), and the general loop.
         for rows in [1, 3, 4, 5, 8, 11, 21, 32, 33, 40, 48, 63, 64, 65, 70] {
             let cols = rows + 3;
             let a: Vec<f64> = (0..rows * cols)
