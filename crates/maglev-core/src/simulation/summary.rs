@@ -83,11 +83,10 @@ pub struct Summary {
 /// Extremes of the recorded rows, gathered as they are recorded.
 #[derive(Debug, Clone)]
 pub(crate) struct Extremes {
-    /// Columns of the mid-span deflections, and their largest and smallest values.
-    spans: Vec<usize>,
-    /// The first of `spans` when they are consecutive columns (as the catalog lays them out):
-    /// their extremes are then taken over one slice of the row, which vectorises.
-    spans_from: Option<usize>,
+    /// Columns of the mid-span deflections (consecutive, as the catalog lays them out: their
+    /// extremes are taken over one slice of the row, which vectorises), and their largest and
+    /// smallest values.
+    spans: std::ops::Range<usize>,
     hi: Vec<f64>,
     lo: Vec<f64>,
     /// Column of the (first) body acceleration and its largest magnitude.
@@ -148,9 +147,12 @@ impl Extremes {
                 .collect()
         };
         let spans = cols(Quantity::MidspanDeflection);
-        let consecutive = spans.windows(2).all(|w| w[1] == w[0] + 1);
+        debug_assert!(
+            spans.windows(2).all(|w| w[1] == w[0] + 1),
+            "mid-span columns in one group"
+        );
+        let spans = spans.first().copied().unwrap_or(0)..spans.last().map_or(0, |c| c + 1);
         Self {
-            spans_from: spans.first().copied().filter(|_| consecutive),
             hi: vec![f64::NEG_INFINITY; spans.len()],
             lo: vec![f64::INFINITY; spans.len()],
             spans,
@@ -170,18 +172,10 @@ impl Extremes {
 
     /// Take in one recorded row.
     pub fn add(&mut self, row: &[f64]) {
-        // Over every span of a long line each row: one pass over their slice when it is one.
-        if let Some(first) = self.spans_from {
-            let values = &row[first..first + self.hi.len()];
-            for ((h, l), &v) in self.hi.iter_mut().zip(&mut self.lo).zip(values) {
-                *h = h.max(v);
-                *l = l.min(v);
-            }
-        } else {
-            for ((h, l), &c) in self.hi.iter_mut().zip(&mut self.lo).zip(&self.spans) {
-                *h = h.max(row[c]);
-                *l = l.min(row[c]);
-            }
+        // Over every span of a long line each row: one pass over their slice.
+        for ((h, l), &v) in self.hi.iter_mut().zip(&mut self.lo).zip(&row[self.spans.clone()]) {
+            *h = h.max(v);
+            *l = l.min(v);
         }
         let at = (row[self.time], row[self.position]);
         self.last_position = at.1;
