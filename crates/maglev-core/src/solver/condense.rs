@@ -199,14 +199,9 @@ impl Layout {
             .collect();
         spans.sort_unstable_by_key(|&(b, _, _)| b);
         self.touched.clear();
-        let mut i = 0;
-        while i < spans.len() {
-            let b = spans[i].0;
-            let (mut lo, mut hi) = (usize::MAX, 0);
-            while i < spans.len() && spans[i].0 == b {
-                (lo, hi) = (lo.min(spans[i].1), hi.max(spans[i].2));
-                i += 1;
-            }
+        for block in spans.chunk_by(|a, b| a.0 == b.0) {
+            let lo = block.iter().map(|s| s.1).min().unwrap_or(usize::MAX);
+            let hi = block.iter().map(|s| s.2).max().unwrap_or(0);
             if lo < hi {
                 self.touched.push((lo, hi));
             }
