@@ -5,7 +5,6 @@
 use crate::interaction::Laws;
 use crate::model::Model;
 use crate::solver::StepError;
-use crate::vehicle::Vehicle;
 
 /// A physical failure that ends a run early.
 #[derive(Debug, Clone, PartialEq)]
@@ -159,16 +158,13 @@ pub(crate) struct Limits {
 impl Limits {
     /// The limits of `model`'s magnets; `None` for a vehicle without magnets.
     pub(crate) fn of(model: &Model) -> Option<Self> {
-        let per_magnet: Vec<(f64, f64)> = match &model.scenario.vehicle {
-            Vehicle::Maglev(_, l) => vec![(l.max_gap, l.max_current); magnets(model).0],
-            Vehicle::Train(tr) => (0..tr.n_magnets())
-                .map(|j| {
-                    let l = &tr.cars[tr.magnet_car(j).0].levitation;
-                    (l.max_gap, l.max_current)
-                })
-                .collect(),
-            _ => return None,
-        };
+        let tr = model.scenario.vehicle.train()?;
+        let per_magnet: Vec<(f64, f64)> = (0..tr.n_magnets())
+            .map(|j| {
+                let l = &tr.cars[tr.magnet_car(j).0].levitation;
+                (l.max_gap, l.max_current)
+            })
+            .collect();
         let tightest = per_magnet.iter().fold((f64::INFINITY, f64::INFINITY), |a, b| {
             (a.0.min(b.0), a.1.min(b.1))
         });
