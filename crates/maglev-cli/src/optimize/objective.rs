@@ -71,16 +71,20 @@ impl Problem {
         if self.cases.is_empty() {
             return Ok(None);
         }
+        self.points(&self.cases).map(Some)
+    }
+
+    /// The sweep grid of the scenario with the fixed overrides over the axes `vary`.
+    fn points(&self, vary: &[String]) -> Result<Points> {
         Points::new(
             self.text.clone(),
             self.source.clone(),
             self.stem.clone(),
             self.dir.clone(),
             self.sets.clone(),
-            &self.cases,
+            vary,
             self.allow_unstable,
         )
-        .map(Some)
     }
 
     /// The `--set` overrides of a point (the fixed ones, then the parameters').
@@ -108,15 +112,7 @@ impl Problem {
             .collect();
         let mut vary = vec![axis.join("; ")];
         vary.extend(self.cases.iter().cloned());
-        Points::new(
-            self.text.clone(),
-            self.source.clone(),
-            self.stem.clone(),
-            self.dir.clone(),
-            self.sets.clone(),
-            &vary,
-            self.allow_unstable,
-        )
+        self.points(&vary)
     }
 
     /// Score every point of `batch` (parameter values) over every case, running all
