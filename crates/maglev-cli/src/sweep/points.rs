@@ -85,17 +85,21 @@ impl Table {
         s
     }
 
+    /// Index of the first metric column: the one after `reason`.
+    fn first_metric(&self) -> usize {
+        self.header.iter().position(|c| c == REASON).map_or(0, |r| r + 1)
+    }
+
     /// The metric columns: the summary's, after `run`, the varied keys, `status` and `reason`.
     pub fn metrics(&self) -> &[String] {
-        let first = self.header.iter().position(|c| c == REASON).map_or(0, |r| r + 1);
-        &self.header[first..]
+        &self.header[self.first_metric()..]
     }
 
     /// The cell of metric `name` in `row` (a row of this table), `None` when `name` is not a
     /// metric column ([`Table::metrics`]: a varied key, `run` or `status` is not one).
     pub fn metric<'a>(&self, row: &'a [String], name: &str) -> Option<&'a str> {
-        let first = self.header.len() - self.metrics().len();
-        let c = self.metrics().iter().position(|m| m == name)?;
+        let first = self.first_metric();
+        let c = self.header[first..].iter().position(|m| m == name)?;
         row.get(first + c).map(String::as_str)
     }
 
