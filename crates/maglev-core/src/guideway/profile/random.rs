@@ -18,11 +18,12 @@
 //! route length + wavelength_max)`: at least 32 lines per octave at the long-wave end of the band
 //! (8 in its lowest third-octave), and the route never meets its own repetition. Phases refer to
 //! `x = 0` (the first support), so a longer approach with the same `P` leaves the profile
-//! where both are defined unchanged. The sum is evaluated by one complex inverse FFT of `N`
-//! points (the smallest `2^a 3^b 5^c` with `P / N <= wavelength_min / 64`; elevation in the
-//! real part, slope in the imaginary part, both from the same lines), with rustfft's scalar
-//! planner, so that the result does not depend on the CPU's SIMD features. Only the grid
-//! points covering the route are kept.
+//! where both are defined unchanged. The sum is the complex inverse DFT of `N` points (the
+//! smallest `2^a 3^b 5^c` with `P / N <= wavelength_min / 64`; elevation in the real part,
+//! slope in the imaginary part, both from the same lines), evaluated at the grid points
+//! covering the route only, by a chirp z-transform (Bluestein) whose FFTs have about as many
+//! points as the route has grid points plus twice the lines, with rustfft's scalar planner,
+//! so that the result does not depend on the CPU's SIMD features.
 //!
 //! **Between grid points** the elevation is the cubic Hermite interpolant of the elevations and
 //! slopes at the two neighbouring points and the slope is its derivative: O(1), no allocation.
@@ -68,7 +69,7 @@ use std::sync::{Arc, Mutex, OnceLock};
 use chacha20::rand_core::{Rng, SeedableRng};
 use chacha20::ChaCha8Rng;
 use rustfft::num_complex::Complex64;
-use rustfft::{Fft, FftPlannerScalar};
+use rustfft::{Fft, FftDirection, FftPlannerScalar};
 
 use super::spectra::Spectrum;
 
@@ -88,7 +89,7 @@ use crate::problem::Problem;
 pub const POINTS_PER_MIN_WAVELENGTH: f64 = 64.0;
 /// The period is at least this many `wavelength_max`.
 pub const PERIODS_PER_MAX_WAVELENGTH: f64 = 32.0;
-/// Most FFT points of one realisation (2^22: 64 MiB of complex buffer).
+/// Most grid points over one period of a realisation (2^22).
 pub const MAX_GRID_POINTS: usize = 1 << 22;
 
 /// Default `wavelength_min` (m): the usual lower end of the FRA band.
@@ -297,9 +298,9 @@ impl RandomProfile {
         }
         let first = (x0 / dx).floor() as i64 - 1;
         let count = ((x1 / dx).ceil() as i64 + 1 - first + 1) as usize;
-        let fft = inverse_fft(n);
+        let zoom = Zoom::new(n, k_hi, first, count);
         let rail = |phasors: &[Complex64]| {
-            let points = realise(&amplitudes, phasors, &*fft, d_omega, dx, first, count);
+            let points = realise(&amplitudes, phasors, &zoom, d_omega, dx);
             Cubics::new(&points, inv_dx)
         };
         let left_phasors = phasors(irr.seed, 0, amplitudes.len());
@@ -380,22 +381,22 @@ impl SurfaceProfile for RandomProfile {
     }
 }
 
-/// An inverse FFT of `n` points from rustfft's scalar planner, kept for the next realisations
-/// of the same size (the last four sizes are kept: a sweep over seeds plans once).
-fn inverse_fft(n: usize) -> Arc<dyn Fft<f64>> {
-    type Cache = Mutex<Vec<(usize, Arc<dyn Fft<f64>>)>>;
+/// An FFT of `n` points in `direction` from rustfft's scalar planner, kept for the next
+/// realisations of the same size (the last four plans are kept: a sweep over seeds plans once).
+fn planned_fft(n: usize, direction: FftDirection) -> Arc<dyn Fft<f64>> {
+    type Cache = Mutex<Vec<(usize, FftDirection, Arc<dyn Fft<f64>>)>>;
     static CACHE: OnceLock<Cache> = OnceLock::new();
     let cache = CACHE.get_or_init(|| Mutex::new(Vec::new()));
     // A poisoned cache only lost an entry being pushed: its contents are still plans.
     let mut plans = cache.lock().unwrap_or_else(|e| e.into_inner());
-    if let Some((_, f)) = plans.iter().find(|(m, _)| *m == n) {
+    if let Some((.., f)) = plans.iter().find(|(m, d, _)| *m == n && *d == direction) {
         return Arc::clone(f);
     }
-    let f = FftPlannerScalar::<f64>::new().plan_fft_inverse(n);
+    let f = FftPlannerScalar::<f64>::new().plan_fft(n, direction);
     if plans.len() == 4 {
         plans.remove(0);
     }
-    plans.push((n, Arc::clone(&f)));
+    plans.push((n, direction, Arc::clone(&f)));
     f
 }
 
@@ -415,33 +416,113 @@ fn phasors(seed: u64, stream: u64, lines: usize) -> Vec<Complex64> {
         .collect()
 }
 
-/// The grid points `first .. first + count` (indices modulo `n`) of one rail's sum of lines
+/// The outputs `j = first .. first + count` of the `n`-point inverse DFT
+/// `z_j = sum_s a_s e^{2 pi i s j / n}` of a spectrum whose only lines are the signed
+/// `s = -k_hi ..= k_hi`, by Bluestein's chirp z-transform. With
+/// `s j = (s^2 + j^2 - (j - s)^2) / 2`,
+///
+/// ```text
+/// z_j = e^{i pi j^2 / n} sum_s (a_s e^{i pi s^2 / n}) e^{-i pi (j - s)^2 / n}
+/// ```
+///
+/// is a convolution of the `2 k_hi + 1` weighted lines with a chirp of `count + 2 k_hi`
+/// points, done by FFTs of `L >= count + 4 k_hi` points instead of `n`: the few points kept
+/// over the route cost what they need, not the whole period (the ODU route over the default
+/// band: `L` = 18,000 instead of `n` = 409,600, and 0.3 MB of buffer instead of 13 MB). The
+/// chirps' phases are `pi e / n` of exact integer exponents `e` reduced modulo `2 n`, their
+/// sines and cosines libm's, and the FFTs rustfft's scalar ones: the same bits on every machine.
+struct Zoom {
+    n: i64,
+    k_hi: usize,
+    /// `e^{i pi s^2 / n}`, `s = -k_hi ..= k_hi`.
+    line_chirp: Vec<Complex64>,
+    /// The FFT of the chirp `e^{-i pi (first - k_hi + t)^2 / n}`, `t = 0 .. L`, divided by `L`.
+    kernel: Vec<Complex64>,
+    /// `e^{i pi j^2 / n}`, `j = first .. first + count`.
+    out_chirp: Vec<Complex64>,
+    forward: Arc<dyn Fft<f64>>,
+    inverse: Arc<dyn Fft<f64>>,
+}
+
+impl Zoom {
+    fn new(n: usize, k_hi: usize, first: i64, count: usize) -> Self {
+        let n = n as i64;
+        let chirp = |e: i64| {
+            let (s, c) = libm::sincos(PI * e.rem_euclid(2 * n) as f64 / n as f64);
+            Complex64::new(c, s)
+        };
+        let lines = 2 * k_hi + 1;
+        let len = fast_fft_size(count + lines - 1);
+        let forward = planned_fft(len, FftDirection::Forward);
+        let inverse = planned_fft(len, FftDirection::Inverse);
+        let line_chirp = (0..lines as i64)
+            .map(|i| {
+                let s = i - k_hi as i64;
+                chirp(s * s)
+            })
+            .collect();
+        // The kernel's points t >= count + 2 k_hi never meet a kept output: any value serves.
+        let mut kernel: Vec<Complex64> = (0..len as i64)
+            .map(|t| {
+                let d = first - k_hi as i64 + t;
+                chirp(-d * d)
+            })
+            .collect();
+        forward.process(&mut kernel);
+        let inv_len = 1.0 / len as f64;
+        kernel.iter_mut().for_each(|k| *k *= inv_len);
+        let out_chirp = (first..first + count as i64).map(|j| chirp(j * j)).collect();
+        Self {
+            n,
+            k_hi,
+            line_chirp,
+            kernel,
+            out_chirp,
+            forward,
+            inverse,
+        }
+    }
+
+    /// `z_j`, `j = first .. first + count`, of the lines `a` (`a[i]` at `s = i - k_hi`).
+    fn outputs(&self, a: &[Complex64]) -> Vec<Complex64> {
+        let mut u = vec![Complex64::new(0.0, 0.0); self.kernel.len()];
+        for ((u, a), c) in u.iter_mut().zip(a).zip(&self.line_chirp) {
+            *u = a * c;
+        }
+        self.forward.process(&mut u);
+        for (u, k) in u.iter_mut().zip(&self.kernel) {
+            *u *= k;
+        }
+        self.inverse.process(&mut u);
+        // Output m sits at t = m + 2 k_hi of the convolution.
+        u[2 * self.k_hi..]
+            .iter()
+            .zip(&self.out_chirp)
+            .map(|(y, c)| y * c)
+            .collect()
+    }
+}
+
+/// The grid points `first .. first + count` (of a period of `n`) of one rail's sum of lines
 /// `amplitudes` with unit phasors `phasors`: `[elevation, slope * dx]`.
 fn realise(
     amplitudes: &[(usize, f64)],
     phasors: &[Complex64],
-    fft: &dyn Fft<f64>,
+    zoom: &Zoom,
     d_omega: f64,
     dx: f64,
-    first: i64,
-    count: usize,
 ) -> Vec<[f64; 2]> {
-    let n = fft.len();
+    debug_assert!(2 * zoom.k_hi < zoom.n as usize);
     // z_j = h_j + i h'_j: the two-sided spectra of the real h and h' combined as H + i H'.
-    let mut z = vec![Complex64::new(0.0, 0.0); n];
-    for (&(k, a), p) in amplitudes.iter().zip(phasors) {
-        let ck = p * a;
+    let k_hi = zoom.k_hi;
+    let mut a = vec![Complex64::new(0.0, 0.0); 2 * k_hi + 1];
+    for (&(k, amp), p) in amplitudes.iter().zip(phasors) {
+        let ck = p * amp;
         let w = k as f64 * d_omega;
-        z[k] += ck * (0.5 * (1.0 - w));
-        z[n - k] += ck.conj() * (0.5 * (1.0 + w));
+        a[k_hi + k] += ck * (0.5 * (1.0 - w));
+        a[k_hi - k] += ck.conj() * (0.5 * (1.0 + w));
     }
-    fft.process(&mut z);
-    (0..count)
-        .map(|i| {
-            let j = (first + i as i64).rem_euclid(n as i64) as usize;
-            [z[j].re, z[j].im * dx]
-        })
-        .collect()
+    zoom.outputs(&a).iter().map(|z| [z.re, z.im * dx]).collect()
 }
 
 /// The smallest `2^a 3^b 5^c >= m`.
@@ -491,6 +572,42 @@ mod tests {
             assert!((m..n).all(|v| !smooth(v)), "{m} -> {n}");
         }
         assert_eq!(fast_fft_size(102_400), 102_400);
+    }
+
+    /// The chirp z-transform equals the inverse DFT summed term by term, for even and odd
+    /// periods and for outputs that start below zero and run past the period.
+    #[test]
+    fn zoom_is_the_inverse_dft_at_the_kept_points() {
+        for (n, k_hi, first, count) in [
+            (300usize, 7usize, -13i64, 50usize),
+            (375, 11, 340, 90),
+            (64, 0, 5, 3),
+        ] {
+            let zoom = Zoom::new(n, k_hi, first, count);
+            let a: Vec<Complex64> = (0..2 * k_hi + 1)
+                .map(|i| Complex64::new((0.37 * i as f64).sin() + 0.2, (1.3 * i as f64).cos()))
+                .collect();
+            let scale: f64 = a.iter().map(|c| c.norm()).sum();
+            let z = zoom.outputs(&a);
+            assert_eq!(z.len(), count);
+            for (m, z) in z.iter().enumerate() {
+                let j = first + m as i64;
+                let direct: Complex64 = a
+                    .iter()
+                    .enumerate()
+                    .map(|(i, a)| {
+                        let s = i as i64 - k_hi as i64;
+                        let e = (s * j).rem_euclid(n as i64) as f64;
+                        let (sn, cs) = libm::sincos(2.0 * PI * e / n as f64);
+                        a * Complex64::new(cs, sn)
+                    })
+                    .sum();
+                assert!(
+                    (z - direct).norm() < 1e-13 * scale,
+                    "n {n} j {j}: {z} vs {direct}"
+                );
+            }
+        }
     }
 
     fn irr(sides: Sides) -> Irregularity {
