@@ -26,7 +26,7 @@ pub mod surface;
 use crate::guideway::{Guideway, Location};
 use crate::levitation::{CoilBank, Levitation, MagnetBank};
 use crate::motion::Motion;
-use crate::solver::{ConnectorLaw, ConnectorLaws, CoupledSystem, Force, SpringDamper};
+use crate::solver::{ConnectorEditor, ConnectorLaw, ConnectorLaws, CoupledSystem, Force, SpringDamper};
 use crate::vehicle::{MaglevVehicle, PointForce, Vehicle};
 pub use surface::{Flat, Rail, Surface, SurfaceProfile};
 
@@ -236,6 +236,51 @@ pub struct Interaction {
     /// the surface elevation under each magnet there (m), for recording without evaluating the
     /// profile again.
     under_magnets: (f64, Vec<f64>),
+    /// The magnets' points grouped by rail, so that the surface is sampled once per rail.
+    rail_points: Vec<RailPoints>,
+}
+
+/// The load points of the magnets on one rail.
+#[derive(Debug)]
+struct RailPoints {
+    rail: Rail,
+    /// Offsets from the reference point (m), magnet by magnet.
+    offsets: Vec<f64>,
+    /// Each magnet on the rail, the range of its points in `offsets` and their weight.
+    magnets: Vec<(usize, usize, usize, f64)>,
+    /// `(elevation, slope)` at each point, last sampled.
+    values: Vec<(f64, f64)>,
+    /// Every magnet is one point of weight 1 (its value is the point's).
+    single: bool,
+}
+
+impl RailPoints {
+    /// The points of `magnets`, rail by rail (in order of first appearance).
+    fn of(magnets: &[MagnetPoints]) -> Vec<Self> {
+        let mut groups: Vec<RailPoints> = Vec::new();
+        for (j, p) in magnets.iter().enumerate() {
+            let at = match groups.iter().position(|g| g.rail == p.rail) {
+                Some(at) => at,
+                None => {
+                    groups.push(RailPoints {
+                        rail: p.rail,
+                        offsets: Vec::new(),
+                        magnets: Vec::new(),
+                        values: Vec::new(),
+                        single: true,
+                    });
+                    groups.len() - 1
+                }
+            };
+            let g = &mut groups[at];
+            g.magnets
+                .push((j, g.offsets.len(), g.offsets.len() + p.offsets.len(), p.weight));
+            g.offsets.extend(&p.offsets);
+            g.single &= p.offsets.len() == 1 && p.weight == 1.0;
+            g.values.resize(g.offsets.len(), (0.0, 0.0));
+        }
+        groups
+    }
 }
 
 impl Interaction {
@@ -260,6 +305,10 @@ impl Interaction {
             }
         };
         let n = offsets.len();
+        let rail_points = match &coupling {
+            Coupling::Magnets { magnets, .. } => RailPoints::of(magnets),
+            _ => Vec::new(),
+        };
         Self {
             coupling,
             surface,
@@ -275,6 +324,7 @@ impl Interaction {
             active: (0..n_structures).collect(),
             spare: Vec::new(),
             under_magnets: (f64::NAN, Vec::new()),
+            rail_points,
         }
     }
 
@@ -498,16 +548,32 @@ impl Interaction {
             self.layout.extend(self.locations.iter().map(structure_of));
         }
         if !self.surface.is_flat() {
-            let s = &self.surface;
-            let (x_last, under) = &mut self.under_magnets;
-            *x_last = x_ref;
-            under.resize(magnets.len(), 0.0);
-            for (j, p) in magnets.iter().enumerate() {
+            let (g0, n) = (*g0, magnets.len());
+            self.surface_offsets(x_ref, v, g0, n, &mut e);
+        }
+    }
+
+    /// Sample the surface under every magnet with the reference point at `x_ref` (m), moving
+    /// at `v` (m/s), and set the gap connectors' offsets to `g0 + h` (m) and `v h'` (m/s).
+    #[inline(always)]
+    fn surface_offsets(&mut self, x_ref: f64, v: f64, g0: f64, n: usize, e: &mut ConnectorEditor) {
+        let (x_last, under) = &mut self.under_magnets;
+        *x_last = x_ref;
+        under.resize(n, 0.0);
+        for g in &mut self.rail_points {
+            self.surface.sample(g.rail, x_ref, &g.offsets, &mut g.values);
+            if g.single {
+                for (&(j, ..), &(h, slope)) in g.magnets.iter().zip(&g.values) {
+                    under[j] = h;
+                    e.set_offsets(j, g0 + h, v * slope);
+                }
+                continue;
+            }
+            for &(j, start, end, w) in &g.magnets {
                 let (mut h, mut slope) = (0.0, 0.0);
-                for &o in &p.offsets {
-                    let (hi, si) = s.at(p.rail, x_ref + o);
-                    h += p.weight * hi;
-                    slope += p.weight * si;
+                for &(hi, si) in &g.values[start..end] {
+                    h += w * hi;
+                    slope += w * si;
                 }
                 under[j] = h;
                 e.set_offsets(j, g0 + h, v * slope);

@@ -33,6 +33,14 @@ impl Rail {
 pub trait SurfaceProfile: std::fmt::Debug + Send + Sync {
     /// `(elevation (m, up), slope (-))` of `rail` at route position `x` (m).
     fn at(&self, rail: Rail, x: f64) -> (f64, f64);
+
+    /// [`SurfaceProfile::at`] of `rail` at `x_ref + offsets[i]` into `out[i]`, for every `i`
+    /// (several points at once: a profile can look its parts up once for all of them).
+    fn sample(&self, rail: Rail, x_ref: f64, offsets: &[f64], out: &mut [(f64, f64)]) {
+        for (o, &dx) in out.iter_mut().zip(offsets) {
+            *o = self.at(rail, x_ref + dx);
+        }
+    }
 }
 
 /// The surface the interaction evaluates: flat (nothing to evaluate), the guideway's built
@@ -60,6 +68,14 @@ impl Surface {
             Surface::Flat => (0.0, 0.0),
             Surface::Profile(p) => p.at(rail, x),
             Surface::Custom(p) => p.at(rail, x),
+        }
+    }
+    /// [`SurfaceProfile::sample`]: `rail` at `x_ref + offsets[i]` into `out[i]`.
+    pub fn sample(&self, rail: Rail, x_ref: f64, offsets: &[f64], out: &mut [(f64, f64)]) {
+        match self {
+            Surface::Flat => out.iter_mut().for_each(|o| *o = (0.0, 0.0)),
+            Surface::Profile(p) => p.sample(rail, x_ref, offsets, out),
+            Surface::Custom(p) => p.sample(rail, x_ref, offsets, out),
         }
     }
 }

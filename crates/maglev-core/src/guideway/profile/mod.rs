@@ -245,6 +245,19 @@ impl SurfaceProfile for GuidewayProfile {
         let (a, b) = self.deterministic_at(rail, x);
         (e + a, s + b)
     }
+
+    fn sample(&self, rail: Rail, x_ref: f64, offsets: &[f64], out: &mut [(f64, f64)]) {
+        match &self.random {
+            Some(r) => r.sample(rail, x_ref, offsets, out),
+            None => out.iter_mut().for_each(|o| *o = (0.0, 0.0)),
+        }
+        if self.measured.is_some() || self.geometry.is_some() {
+            for (o, &dx) in out.iter_mut().zip(offsets) {
+                let (a, b) = self.deterministic_at(rail, x_ref + dx);
+                *o = (o.0 + a, o.1 + b);
+            }
+        }
+    }
 }
 
 /// Sorted positions with an O(1) search for near-uniform spacing: `partition_point(|p| p <= x)`

@@ -379,6 +379,14 @@ impl SurfaceProfile for RandomProfile {
         let u = x * self.inv_dx - self.first as f64;
         self.cubics(rail).at(u, self.inv_dx)
     }
+
+    fn sample(&self, rail: Rail, x_ref: f64, offsets: &[f64], out: &mut [(f64, f64)]) {
+        let c = self.cubics(rail);
+        let (first, inv_dx) = (self.first as f64, self.inv_dx);
+        for (o, &dx) in out.iter_mut().zip(offsets) {
+            *o = c.at((x_ref + dx) * inv_dx - first, inv_dx);
+        }
+    }
 }
 
 /// An FFT of `n` points in `direction` from rustfft's scalar planner, kept for the next
