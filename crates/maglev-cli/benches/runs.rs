@@ -8,7 +8,7 @@ use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
 use maglev_cli::scenario;
 use maglev_core::guideway::profile::{Irregularity, Sides, Spectrum};
 use maglev_core::model::Model;
-use maglev_core::simulation::Simulation;
+use maglev_core::simulation::{Record, Simulation, Summary};
 
 fn model(file: Option<&str>, sets: &[&str]) -> Model {
     let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
@@ -16,6 +16,26 @@ fn model(file: Option<&str>, sets: &[&str]) -> Model {
         .map(|f| std::path::PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/")).join(f));
     let l = scenario::load(path.as_deref(), &sets).expect("scenario");
     Model::new(l.scenario).expect("model")
+}
+
+/// `m` and a record with room for its whole run, the memory already written once. The time
+/// loop then records into mapped pages, as it does in every run after the first of a process
+/// whatever the allocator did before: left to glibc, whether the record's 1.4 MB come back as
+/// fresh pages (about 340 page faults, 1 ms, in the run) depends on what the previous
+/// iteration freed, which differs between the cases compared (BENCHMARKS.md, issue 14).
+fn with_record(m: Model) -> (Model, Record) {
+    let mut record = Record::default();
+    let len = (m.output_rows() as usize + 1) * m.channels().len();
+    record.data.resize(len, 0.0);
+    (m, record)
+}
+
+/// The whole run of `m` into `record` (what [`Simulation::run`] does into a record of its own),
+/// the record handed back to be dropped outside the timing, as `run`'s output is.
+fn run_into_record(m: Model, mut record: Record) -> (Summary, Record) {
+    let (summary, failure) = Simulation::new(m).run_into(&mut record, |_| {});
+    assert!(failure.is_none());
+    (summary, record)
 }
 
 fn bench(c: &mut Criterion) {
@@ -49,8 +69,8 @@ fn bench(c: &mut Criterion) {
     for (name, file, sets) in cases {
         g.bench_function(name, |b| {
             b.iter_batched(
-                || checked(file, sets),
-                |m| Simulation::new(m).run(),
+                || with_record(checked(file, sets)),
+                |(m, record)| run_into_record(m, record),
                 BatchSize::LargeInput,
             )
         });
@@ -101,9 +121,9 @@ fn bench(c: &mut Criterion) {
                 l.scenario.guideway.profile.irregularity = Some(irr);
                 let m = Model::new(l.scenario).expect("model");
                 m.derived();
-                m
+                with_record(m)
             },
-            |m| Simulation::new(m).run(),
+            |(m, record)| run_into_record(m, record),
             BatchSize::LargeInput,
         )
     });

@@ -475,6 +475,36 @@ mod tests {
         .is_flat());
     }
 
+    /// Sampling several points at once gives what `at` gives at each, bit for bit, for a random
+    /// profile alone and with a deterministic part, on each rail, inside and outside the route.
+    #[test]
+    fn sample_is_at_at_every_point() {
+        let random = ProfileSpec {
+            irregularity: Some(Irregularity {
+                sides: Sides::Independent,
+                ..Irregularity::new(Spectrum::GermanHigh, 3)
+            }),
+            ..ProfileSpec::default()
+        };
+        let with_camber = ProfileSpec {
+            camber: 2e-3,
+            ..random.clone()
+        };
+        let offsets: Vec<f64> = (0..9).map(|i| -11.3 + 2.71 * i as f64).collect();
+        for spec in [random, with_camber] {
+            let p = GuidewayProfile::build(&spec, &[27.0; 3], (-20.0, 100.0)).unwrap();
+            for rail in [Rail::Left, Rail::Right, Rail::Centre] {
+                for x_ref in [-40.0, 0.3, 13.37, 80.0, 140.0] {
+                    let mut out = vec![(f64::NAN, f64::NAN); offsets.len()];
+                    p.sample(rail, x_ref, &offsets, &mut out);
+                    for (&o, &v) in offsets.iter().zip(&out) {
+                        assert_eq!(v, p.at(rail, x_ref + o), "{rail:?} at {x_ref} + {o}");
+                    }
+                }
+            }
+        }
+    }
+
     /// The guided search agrees with a binary search on uniform, irregular and clustered knots.
     #[test]
     fn knot_search_is_partition_point() {
