@@ -24,9 +24,8 @@ fn model(file: Option<&str>, sets: &[&str]) -> Model {
 /// fresh pages (about 340 page faults, 1 ms, in the run) depends on what the previous
 /// iteration freed, which differs between the cases compared (BENCHMARKS.md, issue 14).
 fn with_record(m: Model) -> (Model, Record) {
-    let mut record = Record::default();
-    let len = (m.output_rows() as usize + 1) * m.channels().len();
-    record.data.resize(len, 0.0);
+    let mut record = Record::for_run(&m);
+    record.data.resize(record.data.capacity(), 0.0);
     (m, record)
 }
 

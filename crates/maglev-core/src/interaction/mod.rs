@@ -247,7 +247,7 @@ struct RailPoints {
     /// Offsets from the reference point (m), magnet by magnet.
     offsets: Vec<f64>,
     /// Each magnet on the rail, the range of its points in `offsets` and their weight.
-    magnets: Vec<(usize, usize, usize, f64)>,
+    magnets: Vec<(usize, std::ops::Range<usize>, f64)>,
     /// `(elevation, slope)` at each point, last sampled.
     values: Vec<(f64, f64)>,
     /// Every magnet is one point of weight 1 (its value is the point's).
@@ -273,8 +273,8 @@ impl RailPoints {
                 }
             };
             let g = &mut groups[at];
-            g.magnets
-                .push((j, g.offsets.len(), g.offsets.len() + p.offsets.len(), p.weight));
+            let at = g.offsets.len();
+            g.magnets.push((j, at..at + p.offsets.len(), p.weight));
             g.offsets.extend(&p.offsets);
             g.single &= p.offsets.len() == 1 && p.weight == 1.0;
             g.values.resize(g.offsets.len(), (0.0, 0.0));
@@ -305,9 +305,9 @@ impl Interaction {
             }
         };
         let n = offsets.len();
-        let rail_points = match &coupling {
-            Coupling::Magnets { magnets, .. } => RailPoints::of(magnets),
-            _ => Vec::new(),
+        let (rail_points, n_magnets) = match &coupling {
+            Coupling::Magnets { magnets, .. } => (RailPoints::of(magnets), magnets.len()),
+            _ => (Vec::new(), 0),
         };
         Self {
             coupling,
@@ -323,7 +323,7 @@ impl Interaction {
             structure_offsets,
             active: (0..n_structures).collect(),
             spare: Vec::new(),
-            under_magnets: (f64::NAN, Vec::new()),
+            under_magnets: (f64::NAN, vec![0.0; n_magnets]),
             rail_points,
         }
     }
@@ -548,18 +548,17 @@ impl Interaction {
             self.layout.extend(self.locations.iter().map(structure_of));
         }
         if !self.surface.is_flat() {
-            let (g0, n) = (*g0, magnets.len());
-            self.surface_offsets(x_ref, v, g0, n, &mut e);
+            let g0 = *g0;
+            self.surface_offsets(x_ref, v, g0, &mut e);
         }
     }
 
     /// Sample the surface under every magnet with the reference point at `x_ref` (m), moving
     /// at `v` (m/s), and set the gap connectors' offsets to `g0 + h` (m) and `v h'` (m/s).
     #[inline(always)]
-    fn surface_offsets(&mut self, x_ref: f64, v: f64, g0: f64, n: usize, e: &mut ConnectorEditor) {
+    fn surface_offsets(&mut self, x_ref: f64, v: f64, g0: f64, e: &mut ConnectorEditor) {
         let (x_last, under) = &mut self.under_magnets;
         *x_last = x_ref;
-        under.resize(n, 0.0);
         for g in &mut self.rail_points {
             self.surface.sample(g.rail, x_ref, &g.offsets, &mut g.values);
             if g.single {
@@ -569,9 +568,10 @@ impl Interaction {
                 }
                 continue;
             }
-            for &(j, start, end, w) in &g.magnets {
+            for (j, points, w) in &g.magnets {
+                let (j, w) = (*j, *w);
                 let (mut h, mut slope) = (0.0, 0.0);
-                for &(hi, si) in &g.values[start..end] {
+                for &(hi, si) in &g.values[points.clone()] {
                     h += w * hi;
                     slope += w * si;
                 }

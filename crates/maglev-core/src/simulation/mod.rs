@@ -101,13 +101,7 @@ impl Simulation {
 
     /// [`Simulation::run`], calling `observer` about every 1% of the duration.
     pub fn run_with(self, observer: impl FnMut(Progress)) -> RunOutput {
-        let mut record = Record::default();
-        let rows = self.model.output_rows() as usize + 1;
-        // Reserved when it can be: a record too large for memory grows until it fails instead
-        // of aborting here (the CLI streams and refuses such runs before they start).
-        let _ = record
-            .data
-            .try_reserve_exact(rows.saturating_mul(self.model.channels().len()));
+        let mut record = Record::for_run(&self.model);
         let (summary, failure) = self.run_into(&mut record, observer);
         RunOutput {
             record,

@@ -1,7 +1,7 @@
 //! Where recorded rows go: a [`Recorder`] receives the channel list once and then one row per
 //! output instant. [`Record`] keeps them in memory; the CLI's writers stream them to files.
 
-use crate::model::{Channel, Quantity};
+use crate::model::{Channel, Model, Quantity};
 
 /// A sink for recorded rows.
 pub trait Recorder {
@@ -34,6 +34,18 @@ impl Recorder for Record {
 }
 
 impl Record {
+    /// An empty record with room for every row of `model`'s run, reserved when it can be: a
+    /// record too large for memory grows until it fails instead of aborting here (the CLI
+    /// streams and refuses such runs before they start).
+    pub fn for_run(model: &Model) -> Self {
+        let mut record = Self::default();
+        let rows = model.output_rows() as usize + 1;
+        let _ = record
+            .data
+            .try_reserve_exact(rows.saturating_mul(model.channels().len()));
+        record
+    }
+
     /// Number of rows.
     pub fn rows(&self) -> usize {
         if self.channels.is_empty() {

@@ -360,6 +360,12 @@ impl RandomProfile {
         }
     }
 
+    /// Route position `x` (m) in grid spacings from the first kept point.
+    #[inline(always)]
+    fn grid_coordinate(&self, x: f64) -> f64 {
+        x * self.inv_dx - self.first as f64
+    }
+
     /// The grid points kept: `(x (m), elevation (m), slope (-))` of `rail` (Centre: the mean).
     pub fn grid(&self, rail: Rail) -> Vec<(f64, f64, f64)> {
         let c = self.cubics(rail);
@@ -376,15 +382,13 @@ impl RandomProfile {
 impl SurfaceProfile for RandomProfile {
     #[inline(always)]
     fn at(&self, rail: Rail, x: f64) -> (f64, f64) {
-        let u = x * self.inv_dx - self.first as f64;
-        self.cubics(rail).at(u, self.inv_dx)
+        self.cubics(rail).at(self.grid_coordinate(x), self.inv_dx)
     }
 
     fn sample(&self, rail: Rail, x_ref: f64, offsets: &[f64], out: &mut [(f64, f64)]) {
         let c = self.cubics(rail);
-        let (first, inv_dx) = (self.first as f64, self.inv_dx);
         for (o, &dx) in out.iter_mut().zip(offsets) {
-            *o = c.at((x_ref + dx) * inv_dx - first, inv_dx);
+            *o = c.at(self.grid_coordinate(x_ref + dx), self.inv_dx);
         }
     }
 }
@@ -440,7 +444,6 @@ fn phasors(seed: u64, stream: u64, lines: usize) -> Vec<Complex64> {
 /// chirps' phases are `pi e / n` of exact integer exponents `e` reduced modulo `2 n`, their
 /// sines and cosines libm's, and the FFTs rustfft's scalar ones: the same bits on every machine.
 struct Zoom {
-    n: i64,
     k_hi: usize,
     /// `e^{i pi s^2 / n}`, `s = -k_hi ..= k_hi`.
     line_chirp: Vec<Complex64>,
@@ -454,6 +457,8 @@ struct Zoom {
 
 impl Zoom {
     fn new(n: usize, k_hi: usize, first: i64, count: usize) -> Self {
+        // The lines `-k_hi ..= k_hi` are distinct bins of the period.
+        debug_assert!(2 * k_hi < n);
         let n = n as i64;
         let chirp = |e: i64| {
             let (s, c) = libm::sincos(PI * e.rem_euclid(2 * n) as f64 / n as f64);
@@ -481,7 +486,6 @@ impl Zoom {
         kernel.iter_mut().for_each(|k| *k *= inv_len);
         let out_chirp = (first..first + count as i64).map(|j| chirp(j * j)).collect();
         Self {
-            n,
             k_hi,
             line_chirp,
             kernel,
@@ -520,7 +524,6 @@ fn realise(
     d_omega: f64,
     dx: f64,
 ) -> Vec<[f64; 2]> {
-    debug_assert!(2 * zoom.k_hi < zoom.n as usize);
     // z_j = h_j + i h'_j: the two-sided spectra of the real h and h' combined as H + i H'.
     let k_hi = zoom.k_hi;
     let mut a = vec![Complex64::new(0.0, 0.0); 2 * k_hi + 1];
