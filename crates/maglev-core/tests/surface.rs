@@ -584,3 +584,61 @@ fn newton_setting_for_a_rough_surface_does_not_move_the_solution() {
         );
     }
 }
+
+/// A profile seen through `at` alone: the trait's default `sample`, point by point.
+#[derive(Debug)]
+struct AtOnly(maglev_core::guideway::profile::GuidewayProfile);
+
+impl SurfaceProfile for AtOnly {
+    fn at(&self, rail: Rail, x: f64) -> (f64, f64) {
+        self.0.at(rail, x)
+    }
+}
+
+/// The time loop reads the surface under the magnets from rows sampled ahead of it, one load
+/// point along many steps at a time (four at a time where the CPU has AVX2). Over a random
+/// guideway with camber, magnets spread over their length (a weighted mean of points) and the
+/// vehicle starting on the approach: the run gives the same histories, bit for bit, as over
+/// the same profile seen only through `at`, and the surface recorded under each magnet in each
+/// row is the weighted mean of `at` over its points at that row's time.
+#[test]
+fn the_surface_sampled_ahead_is_the_surface_at_each_step() {
+    use maglev_core::guideway::profile::{Irregularity, Sides, Spectrum};
+    let mut irr = Irregularity::new(Spectrum::GermanHigh, 7);
+    irr.sides = Sides::Independent;
+    let spec = ProfileSpec {
+        irregularity: Some(irr),
+        camber: 2e-3,
+        ..Default::default()
+    };
+    let mut lev = odu_levitation(ForceLaw::Nonlinear);
+    lev.spread_over_length = true;
+    let sc = scenario(
+        odu_guideway(spec),
+        Vehicle::Maglev(Box::new(odu_vehicle()), lev),
+        constant_speed(-10.0, 20.0),
+        1.0,
+        1e-3,
+    );
+    let model = Model::new(sc.clone()).expect("model builds");
+    let p = match model.interaction().surface() {
+        Surface::Profile(p) => (**p).clone(),
+        s => panic!("a built profile, not {s:?}"),
+    };
+    let magnets = model.interaction().magnets().to_vec();
+    assert!(magnets.iter().all(|m| m.offsets.len() > 1));
+    let ahead = Simulation::new(model).run();
+    let pointwise = run_on(sc.clone(), Surface::Custom(Box::new(AtOnly(p.clone()))));
+    assert!(ahead.failure.is_none());
+    assert_eq!(ahead.record.channels, pointwise.record.channels);
+    assert!(ahead.record.data == pointwise.record.data, "the histories differ");
+    let time = column(&ahead, "time");
+    for (j, m) in magnets.iter().enumerate() {
+        let recorded = column(&ahead, &format!("surface_{}", j + 1));
+        for (&t, &h) in time.iter().zip(&recorded) {
+            let x = sc.motion.position(t);
+            let mean: f64 = m.offsets.iter().map(|&o| m.weight * p.at(m.rail, x + o).0).sum();
+            assert_eq!(h, mean, "magnet {} at t = {t}", j + 1);
+        }
+    }
+}

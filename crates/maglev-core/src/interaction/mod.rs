@@ -238,6 +238,43 @@ pub struct Interaction {
     under_magnets: (f64, Vec<f64>),
     /// The magnets' points grouped by rail, so that the surface is sampled once per rail.
     rail_points: Vec<RailPoints>,
+    /// The surface under every magnet at the time steps ahead.
+    ahead: Ahead,
+}
+
+/// Rows of the surface under the magnets sampled in one pass, [`Ahead::ROWS`] time steps at
+/// a time ([`Interaction::prepare_step`]): the time loop's step `k` ends at `k dt` and the
+/// motion is prescribed, so where every magnet will be is known in advance. The sampling runs
+/// as one loop per load point along the rows, not as a few points at every step among the
+/// solver's work; the values are the same bit for bit.
+#[derive(Debug, Default)]
+struct Ahead {
+    /// The time step (s) and the index of the step of the first row.
+    dt: f64,
+    first: u64,
+    /// The rows held (0 before the first pass).
+    rows: u64,
+    /// `(elevation (m), slope (-))` under magnet `j` in row `r`: `values[r * n_magnets + j]`.
+    values: Vec<(f64, f64)>,
+    /// The reference point's position (m) in each row.
+    x_refs: Vec<f64>,
+}
+
+impl Ahead {
+    /// Time steps sampled in one pass.
+    const ROWS: u64 = 32;
+
+    /// The row of step `step` (of `n` magnets) if it is held.
+    #[inline(always)]
+    fn row(&self, step: u64, dt: f64, n: usize) -> Option<&[(f64, f64)]> {
+        let r = step.wrapping_sub(self.first);
+        if r < self.rows && dt == self.dt {
+            let r = r as usize;
+            self.values.get(r * n..(r + 1) * n)
+        } else {
+            None
+        }
+    }
 }
 
 /// The load points of the magnets on one rail.
@@ -248,7 +285,8 @@ struct RailPoints {
     offsets: Vec<f64>,
     /// Each magnet on the rail, the range of its points in `offsets` and their weight.
     magnets: Vec<(usize, std::ops::Range<usize>, f64)>,
-    /// `(elevation, slope)` at each point, last sampled.
+    /// `(elevation, slope)` at each point, last sampled (at several reference positions: row
+    /// by row).
     values: Vec<(f64, f64)>,
     /// Every magnet is one point of weight 1 (its value is the point's).
     single: bool,
@@ -277,7 +315,6 @@ impl RailPoints {
             g.magnets.push((j, at..at + p.offsets.len(), p.weight));
             g.offsets.extend(&p.offsets);
             g.single &= p.offsets.len() == 1 && p.weight == 1.0;
-            g.values.resize(g.offsets.len(), (0.0, 0.0));
         }
         groups
     }
@@ -325,6 +362,7 @@ impl Interaction {
             spare: Vec::new(),
             under_magnets: (f64::NAN, vec![0.0; n_magnets]),
             rail_points,
+            ahead: Ahead::default(),
         }
     }
 
@@ -399,6 +437,35 @@ impl Interaction {
         g: &Guideway,
         sys: &mut CoupledSystem<L>,
     ) {
+        self.prepare_at(t, None, motion, g, sys)
+    }
+
+    /// [`Interaction::prepare`] for the time loop's next step, which ends at
+    /// `sys.next_time()`: the surface under the magnets is read from rows sampled ahead along
+    /// `motion` ([`Ahead`]), which must be the same motion at every step of the run. The same
+    /// values as `prepare` at that time, bit for bit.
+    #[inline(always)]
+    pub fn prepare_step<L: ConnectorLaws>(
+        &mut self,
+        motion: &Motion,
+        g: &Guideway,
+        sys: &mut CoupledSystem<L>,
+    ) {
+        let step = (sys.steps() + 1, sys.dt());
+        self.prepare_at(sys.next_time(), Some(step), motion, g, sys)
+    }
+
+    /// [`Interaction::prepare`] at `t`, which is the end of step `step = (k, dt)` of the time
+    /// loop if given (`t = k dt`).
+    #[inline(always)]
+    fn prepare_at<L: ConnectorLaws>(
+        &mut self,
+        t: f64,
+        step: Option<(u64, f64)>,
+        motion: &Motion,
+        g: &Guideway,
+        sys: &mut CoupledSystem<L>,
+    ) {
         let x_ref = motion.position(t);
         let v = motion.speed_at(t);
         self.locate(x_ref, g, sys);
@@ -430,7 +497,10 @@ impl Interaction {
                     g.add_mode_values_and_slopes(l, 1.0, val, v, rate);
                 }
             }
-            Coupling::Magnets { .. } => self.magnet_gaps(x_ref, v, g, sys),
+            Coupling::Magnets { .. } => {
+                let ahead = step.map(|(k, dt)| (k, dt, motion));
+                self.magnet_gaps(x_ref, v, ahead, g, sys)
+            }
         }
     }
 
@@ -482,6 +552,7 @@ impl Interaction {
         &mut self,
         x_ref: f64,
         v: f64,
+        ahead: Option<(u64, f64, &Motion)>,
         g: &Guideway,
         sys: &mut CoupledSystem<L>,
     ) {
@@ -549,34 +620,92 @@ impl Interaction {
         }
         if !self.surface.is_flat() {
             let g0 = *g0;
-            self.surface_offsets(x_ref, v, g0, &mut e);
+            self.surface_offsets(x_ref, v, ahead, g0, &mut e);
         }
     }
 
-    /// Sample the surface under every magnet with the reference point at `x_ref` (m), moving
-    /// at `v` (m/s), and set the gap connectors' offsets to `g0 + h` (m) and `v h'` (m/s).
+    /// Set the gap connectors' offsets to `g0 + h` (m) and `v h'` (m/s), with `h` the surface
+    /// under each magnet with the reference point at `x_ref` (m), moving at `v` (m/s). With
+    /// `ahead = (k, dt, motion)`, `x_ref` is `motion.position(k dt)` and the surface is read
+    /// from the rows sampled ahead (sampled now if step `k` is not held); without, it is
+    /// sampled at `x_ref` alone (and the rows held are dropped).
     #[inline(always)]
-    fn surface_offsets(&mut self, x_ref: f64, v: f64, g0: f64, e: &mut ConnectorEditor) {
-        let (x_last, under) = &mut self.under_magnets;
-        *x_last = x_ref;
-        for g in &mut self.rail_points {
-            self.surface.sample(g.rail, x_ref, &g.offsets, &mut g.values);
+    fn surface_offsets(
+        &mut self,
+        x_ref: f64,
+        v: f64,
+        ahead: Option<(u64, f64, &Motion)>,
+        g0: f64,
+        e: &mut ConnectorEditor,
+    ) {
+        self.under_magnets.0 = x_ref;
+        let n = self.under_magnets.1.len();
+        let row = match ahead {
+            Some((step, dt, motion)) => {
+                if self.ahead.row(step, dt, n).is_none() {
+                    self.sample_ahead(step, dt, motion);
+                }
+                self.ahead.row(step, dt, n)
+            }
+            None => None,
+        };
+        let row = match row {
+            Some(row) => row,
+            None => {
+                let a = &mut self.ahead;
+                a.rows = 0;
+                a.x_refs.clear();
+                a.x_refs.push(x_ref);
+                a.values.resize(n.max(a.values.len()), (0.0, 0.0));
+                let row = &mut a.values[..n];
+                sample_magnets(&self.surface, &mut self.rail_points, &a.x_refs, row);
+                row
+            }
+        };
+        for (j, (&(h, slope), u)) in row.iter().zip(&mut self.under_magnets.1).enumerate() {
+            *u = h;
+            e.set_offsets(j, g0 + h, v * slope);
+        }
+    }
+
+    /// Sample the surface under the magnets for [`Ahead::ROWS`] steps from step `first`.
+    #[inline(never)]
+    fn sample_ahead(&mut self, first: u64, dt: f64, motion: &Motion) {
+        let n = self.under_magnets.1.len();
+        let a = &mut self.ahead;
+        a.x_refs.clear();
+        a.x_refs
+            .extend((first..first + Ahead::ROWS).map(|k| motion.position(k as f64 * dt)));
+        a.values.resize(Ahead::ROWS as usize * n, (0.0, 0.0));
+        sample_magnets(&self.surface, &mut self.rail_points, &a.x_refs, &mut a.values);
+        (a.first, a.rows, a.dt) = (first, Ahead::ROWS, dt);
+    }
+}
+
+/// The surface `(elevation (m), slope (-))` under every magnet, the weighted mean over its
+/// points, with the reference point at `x_refs[r]` (m): magnet `j` into `out[r * n + j]`, with
+/// `n` magnets.
+#[inline(always)]
+fn sample_magnets(surface: &Surface, rail_points: &mut [RailPoints], x_refs: &[f64], out: &mut [(f64, f64)]) {
+    let n = out.len() / x_refs.len().max(1);
+    for g in rail_points {
+        let np = g.offsets.len().max(1);
+        g.values.resize(x_refs.len() * np, (0.0, 0.0));
+        surface.sample(g.rail, x_refs, &g.offsets, &mut g.values);
+        for (values, row) in g.values.chunks_exact(np).zip(out.chunks_exact_mut(n.max(1))) {
             if g.single {
-                for (&(j, ..), &(h, slope)) in g.magnets.iter().zip(&g.values) {
-                    under[j] = h;
-                    e.set_offsets(j, g0 + h, v * slope);
+                for (&(j, ..), &v) in g.magnets.iter().zip(values) {
+                    row[j] = v;
                 }
                 continue;
             }
             for (j, points, w) in &g.magnets {
-                let (j, w) = (*j, *w);
                 let (mut h, mut slope) = (0.0, 0.0);
-                for &(hi, si) in &g.values[points.clone()] {
+                for &(hi, si) in &values[points.clone()] {
                     h += w * hi;
                     slope += w * si;
                 }
-                under[j] = h;
-                e.set_offsets(j, g0 + h, v * slope);
+                row[*j] = (h, slope);
             }
         }
     }

@@ -34,11 +34,15 @@ pub trait SurfaceProfile: std::fmt::Debug + Send + Sync {
     /// `(elevation (m, up), slope (-))` of `rail` at route position `x` (m).
     fn at(&self, rail: Rail, x: f64) -> (f64, f64);
 
-    /// [`SurfaceProfile::at`] of `rail` at `x_ref + offsets[i]` into `out[i]`, for every `i`
-    /// (several points at once: a profile can look its parts up once for all of them).
-    fn sample(&self, rail: Rail, x_ref: f64, offsets: &[f64], out: &mut [(f64, f64)]) {
-        for (o, &dx) in out.iter_mut().zip(offsets) {
-            *o = self.at(rail, x_ref + dx);
+    /// [`SurfaceProfile::at`] of `rail` at `x_refs[k] + offsets[i]` into
+    /// `out[k * offsets.len() + i]`, for every `k` and `i`: the points of a vehicle (`offsets`)
+    /// with its reference point at several positions (`x_refs`). A profile can look its parts
+    /// up once for all of them.
+    fn sample(&self, rail: Rail, x_refs: &[f64], offsets: &[f64], out: &mut [(f64, f64)]) {
+        for (&x_ref, row) in x_refs.iter().zip(out.chunks_exact_mut(offsets.len().max(1))) {
+            for (o, &dx) in row.iter_mut().zip(offsets) {
+                *o = self.at(rail, x_ref + dx);
+            }
         }
     }
 }
@@ -70,12 +74,13 @@ impl Surface {
             Surface::Custom(p) => p.at(rail, x),
         }
     }
-    /// [`SurfaceProfile::sample`]: `rail` at `x_ref + offsets[i]` into `out[i]`.
-    pub fn sample(&self, rail: Rail, x_ref: f64, offsets: &[f64], out: &mut [(f64, f64)]) {
+    /// [`SurfaceProfile::sample`]: `rail` at `x_refs[k] + offsets[i]` into
+    /// `out[k * offsets.len() + i]`.
+    pub fn sample(&self, rail: Rail, x_refs: &[f64], offsets: &[f64], out: &mut [(f64, f64)]) {
         match self {
             Surface::Flat => out.iter_mut().for_each(|o| *o = (0.0, 0.0)),
-            Surface::Profile(p) => p.sample(rail, x_ref, offsets, out),
-            Surface::Custom(p) => p.sample(rail, x_ref, offsets, out),
+            Surface::Profile(p) => p.sample(rail, x_refs, offsets, out),
+            Surface::Custom(p) => p.sample(rail, x_refs, offsets, out),
         }
     }
 }

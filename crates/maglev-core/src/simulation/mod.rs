@@ -53,10 +53,9 @@ pub struct Progress {
     pub speed: f64,
 }
 
-/// One time step as a [`Kernel`]: the interaction writes loads and connectors for time `t`,
-/// then the solver steps.
+/// One time step as a [`Kernel`]: the interaction writes loads and connectors for the step's
+/// end time, then the solver steps.
 struct Step<'a> {
-    t: f64,
     motion: &'a Motion,
     interaction: &'a mut Interaction,
     guideway: &'a Guideway,
@@ -68,7 +67,7 @@ impl Kernel for Step<'_> {
     #[inline(always)]
     fn run(self) -> Self::Output {
         self.interaction
-            .prepare(self.t, self.motion, self.guideway, self.system);
+            .prepare_step(self.motion, self.guideway, self.system);
         self.system.step()
     }
 }
@@ -137,7 +136,6 @@ impl Simulation {
         while failure.is_none() && step < n_steps {
             let t_new = model.system.next_time();
             let stepped = simd.run(Step {
-                t: t_new,
                 motion: &model.scenario.motion,
                 interaction: &mut model.interaction,
                 guideway: &model.guideway,

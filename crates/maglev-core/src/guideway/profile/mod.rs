@@ -246,15 +246,17 @@ impl SurfaceProfile for GuidewayProfile {
         (e + a, s + b)
     }
 
-    fn sample(&self, rail: Rail, x_ref: f64, offsets: &[f64], out: &mut [(f64, f64)]) {
+    fn sample(&self, rail: Rail, x_refs: &[f64], offsets: &[f64], out: &mut [(f64, f64)]) {
         match &self.random {
-            Some(r) => r.sample(rail, x_ref, offsets, out),
+            Some(r) => r.sample(rail, x_refs, offsets, out),
             None => out.iter_mut().for_each(|o| *o = (0.0, 0.0)),
         }
         if self.measured.is_some() || self.geometry.is_some() {
-            for (o, &dx) in out.iter_mut().zip(offsets) {
-                let (a, b) = self.deterministic_at(rail, x_ref + dx);
-                *o = (o.0 + a, o.1 + b);
+            for (&x_ref, row) in x_refs.iter().zip(out.chunks_exact_mut(offsets.len().max(1))) {
+                for (o, &dx) in row.iter_mut().zip(offsets) {
+                    let (a, b) = self.deterministic_at(rail, x_ref + dx);
+                    *o = (o.0 + a, o.1 + b);
+                }
             }
         }
     }
@@ -475,8 +477,9 @@ mod tests {
         .is_flat());
     }
 
-    /// Sampling several points at once gives what `at` gives at each, bit for bit, for a random
-    /// profile alone and with a deterministic part, on each rail, inside and outside the route.
+    /// Sampling several points at several reference positions at once gives what `at` gives at
+    /// each, bit for bit, for a random profile alone and with a deterministic part, on each rail,
+    /// inside and outside the route.
     #[test]
     fn sample_is_at_at_every_point() {
         let random = ProfileSpec {
@@ -494,11 +497,19 @@ mod tests {
         for spec in [random, with_camber] {
             let p = GuidewayProfile::build(&spec, &[27.0; 3], (-20.0, 100.0)).unwrap();
             for rail in [Rail::Left, Rail::Right, Rail::Centre] {
-                for x_ref in [-40.0, 0.3, 13.37, 80.0, 140.0] {
-                    let mut out = vec![(f64::NAN, f64::NAN); offsets.len()];
-                    p.sample(rail, x_ref, &offsets, &mut out);
-                    for (&o, &v) in offsets.iter().zip(&out) {
-                        assert_eq!(v, p.at(rail, x_ref + o), "{rail:?} at {x_ref} + {o}");
+                // Single positions, and a sweep in and out of the route (four at a time where
+                // the CPU has AVX2; groups with a position outside or NaN, and the last three,
+                // one at a time).
+                let mut x_refs = vec![-40.0, 0.3, 13.37, 80.0, 140.0];
+                x_refs.extend((0..203).map(|k| -31.0 + 0.6137 * k as f64));
+                x_refs[100] = f64::NAN;
+                let mut out = vec![(f64::NAN, f64::NAN); x_refs.len() * offsets.len()];
+                p.sample(rail, &x_refs, &offsets, &mut out);
+                for (&x_ref, row) in x_refs.iter().zip(out.chunks_exact(offsets.len())) {
+                    for (&o, &v) in offsets.iter().zip(row) {
+                        let (e, s) = p.at(rail, x_ref + o);
+                        assert_eq!(v.0.to_bits(), e.to_bits(), "{rail:?} at {x_ref} + {o}");
+                        assert_eq!(v.1.to_bits(), s.to_bits(), "{rail:?} at {x_ref} + {o}");
                     }
                 }
             }

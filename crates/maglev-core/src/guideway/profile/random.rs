@@ -385,10 +385,16 @@ impl SurfaceProfile for RandomProfile {
         self.cubics(rail).at(self.grid_coordinate(x), self.inv_dx)
     }
 
-    fn sample(&self, rail: Rail, x_ref: f64, offsets: &[f64], out: &mut [(f64, f64)]) {
+    /// Point by point, along the reference positions: one point's grid cells are read in
+    /// order.
+    fn sample(&self, rail: Rail, x_refs: &[f64], offsets: &[f64], out: &mut [(f64, f64)]) {
         let c = self.cubics(rail);
-        for (o, &dx) in out.iter_mut().zip(offsets) {
-            *o = c.at(self.grid_coordinate(x_ref + dx), self.inv_dx);
+        let n = offsets.len();
+        for (i, &dx) in offsets.iter().enumerate() {
+            let column = out.get_mut(i..).unwrap_or_default().iter_mut().step_by(n);
+            for (o, &x_ref) in column.zip(x_refs) {
+                *o = c.at(self.grid_coordinate(x_ref + dx), self.inv_dx);
+            }
         }
     }
 }
