@@ -245,8 +245,8 @@ pub struct Interaction {
 /// Rows of the surface under the magnets sampled in one pass, [`Ahead::ROWS`] time steps at
 /// a time ([`Interaction::prepare_step`]): the time loop's step `k` ends at `k dt` and the
 /// motion is prescribed, so where every magnet will be is known in advance. The sampling runs
-/// as one loop per load point along the rows, not as a few points at every step among the
-/// solver's work; the values are the same bit for bit.
+/// as one loop per load point along the rows (four rows at a time where the CPU has AVX2), not
+/// as a few points at every step among the solver's work; the values are the same bit for bit.
 #[derive(Debug, Default)]
 struct Ahead {
     /// The time step (s) and the index of the step of the first row.

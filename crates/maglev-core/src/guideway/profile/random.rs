@@ -216,6 +216,108 @@ impl Cubics {
         }
     }
 
+    /// [`Cubics::at`] of one load point `p` at every reference position `x_refs[k]`, into
+    /// `out[p.start + k p.stride]`. Four at a time where the CPU has AVX2, bit for bit the same
+    /// values.
+    fn along(&self, x_refs: &[f64], p: Along, out: &mut [(f64, f64)]) {
+        let mut done = 0;
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2.
+            done = unsafe { self.along_avx2(x_refs, p, out) };
+        }
+        for (k, &x_ref) in x_refs.iter().enumerate().skip(done) {
+            out[p.start + k * p.stride] = self.at(p.u(x_ref), p.inv_dx);
+        }
+    }
+
+    /// [`Cubics::along`] for the first `4 floor(n / 4)` of the `n` positions, four at a time:
+    /// the operations of [`Cubics::at`] in the same order on four lanes (none fused into a
+    /// multiply-add), so each lane's value is `at`'s bit for bit. Four positions of which one is
+    /// not strictly inside the grid (or NaN) are left to `at`. Returns the positions done (none
+    /// for a grid of `i32::MAX` intervals or more).
+    ///
+    /// # Safety
+    /// The CPU must have AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn along_avx2(&self, x_refs: &[f64], p: Along, out: &mut [(f64, f64)]) -> usize {
+        use std::arch::x86_64::*;
+        let Along {
+            dx,
+            inv_dx,
+            first,
+            start,
+            stride,
+        } = p;
+        let coef = &self.coef[..];
+        let n = x_refs.len();
+        if n < 4 || coef.len() >= i32::MAX as usize {
+            return 0;
+        }
+        // Every row's element is in `out` (checked once, for the writes below).
+        assert!(start + (n - 1) * stride < out.len());
+        let to = out.as_mut_ptr().add(start);
+        let (vdx, vinv, vfirst) = (_mm256_set1_pd(dx), _mm256_set1_pd(inv_dx), _mm256_set1_pd(first));
+        let (zero, end) = (_mm256_setzero_pd(), _mm256_set1_pd(coef.len() as f64));
+        let (two, three) = (_mm256_set1_pd(2.0), _mm256_set1_pd(3.0));
+        let quads = x_refs.chunks_exact(4);
+        let done = n - quads.remainder().len();
+        for (q, x) in quads.enumerate() {
+            let k = 4 * q;
+            // u = (x_ref + dx) inv_dx - first, as `at`'s caller forms it.
+            let u = _mm256_sub_pd(
+                _mm256_mul_pd(_mm256_add_pd(_mm256_loadu_pd(x.as_ptr()), vdx), vinv),
+                vfirst,
+            );
+            // Strictly inside, 0 < u < coef.len() (false for NaN): then the truncation is
+            // floor(u), an interval's index.
+            let inside = _mm256_and_pd(
+                _mm256_cmp_pd::<_CMP_GT_OQ>(u, zero),
+                _mm256_cmp_pd::<_CMP_LT_OQ>(u, end),
+            );
+            if _mm256_movemask_pd(inside) != 0b1111 {
+                for (l, &x_ref) in x.iter().enumerate() {
+                    out[start + (k + l) * stride] = self.at(p.u(x_ref), inv_dx);
+                }
+                continue;
+            }
+            let j = _mm256_cvttpd_epi32(u);
+            let t = _mm256_sub_pd(u, _mm256_cvtepi32_pd(j));
+            // The four intervals' coefficients, transposed: c_i holds coefficient i of each.
+            // (Each index is in 0..coef.len(), as u is.)
+            let row = |j: i32| _mm256_loadu_pd(coef.get_unchecked(j as usize).as_ptr());
+            let (r0, r1) = (row(_mm_cvtsi128_si32(j)), row(_mm_extract_epi32::<1>(j)));
+            let (r2, r3) = (row(_mm_extract_epi32::<2>(j)), row(_mm_extract_epi32::<3>(j)));
+            let (a, b) = (_mm256_unpacklo_pd(r0, r1), _mm256_unpackhi_pd(r0, r1));
+            let (c, d) = (_mm256_unpacklo_pd(r2, r3), _mm256_unpackhi_pd(r2, r3));
+            let (c0, c1) = (
+                _mm256_permute2f128_pd::<0x20>(a, c),
+                _mm256_permute2f128_pd::<0x20>(b, d),
+            );
+            let (c2, c3) = (
+                _mm256_permute2f128_pd::<0x31>(a, c),
+                _mm256_permute2f128_pd::<0x31>(b, d),
+            );
+            // e = c0 + t (c1 + t (c2 + t c3)), slope = (c1 + t (2 c2 + t (3 c3))) inv_dx.
+            let e = _mm256_mul_pd(t, c3);
+            let e = _mm256_mul_pd(t, _mm256_add_pd(c2, e));
+            let e = _mm256_mul_pd(t, _mm256_add_pd(c1, e));
+            let e = _mm256_add_pd(c0, e);
+            let s = _mm256_mul_pd(t, _mm256_mul_pd(three, c3));
+            let s = _mm256_mul_pd(t, _mm256_add_pd(_mm256_mul_pd(two, c2), s));
+            let s = _mm256_mul_pd(_mm256_add_pd(c1, s), vinv);
+            let (mut ev, mut sv) = ([0.0; 4], [0.0; 4]);
+            _mm256_storeu_pd(ev.as_mut_ptr(), e);
+            _mm256_storeu_pd(sv.as_mut_ptr(), s);
+            for l in 0..4 {
+                // In `out`: k + l < n (asserted above).
+                to.add((k + l) * stride).write((ev[l], sv[l]));
+            }
+        }
+        done
+    }
+
     /// `(elevation, slope)` at `u` grid spacings from the first point.
     #[inline(always)]
     fn at(&self, u: f64, inv_dx: f64) -> (f64, f64) {
@@ -232,6 +334,27 @@ impl Cubics {
         let e = c0 + t * (c1 + t * (c2 + t * c3));
         let d = c1 + t * (2.0 * c2 + t * (3.0 * c3));
         (e, d * inv_dx)
+    }
+}
+
+/// One load point sampled along several reference positions ([`Cubics::along`]): its offset
+/// `dx` (m) from the reference point, the grid (`1 / spacing` (1/m), the first point's index),
+/// and where its values go: position `k` into `out[start + k stride]`.
+#[derive(Debug, Clone, Copy)]
+struct Along {
+    dx: f64,
+    inv_dx: f64,
+    first: f64,
+    start: usize,
+    stride: usize,
+}
+
+impl Along {
+    /// The point's grid coordinate with the reference point at `x_ref` (m): `(x_ref + dx)
+    /// inv_dx - first`, as [`RandomProfile::at`] forms it.
+    #[inline(always)]
+    fn u(&self, x_ref: f64) -> f64 {
+        (x_ref + self.dx) * self.inv_dx - self.first
     }
 }
 
@@ -390,11 +513,16 @@ impl SurfaceProfile for RandomProfile {
     fn sample(&self, rail: Rail, x_refs: &[f64], offsets: &[f64], out: &mut [(f64, f64)]) {
         let c = self.cubics(rail);
         let n = offsets.len();
+        let rows = x_refs.len().min(out.len() / n.max(1));
         for (i, &dx) in offsets.iter().enumerate() {
-            let column = out.get_mut(i..).unwrap_or_default().iter_mut().step_by(n);
-            for (o, &x_ref) in column.zip(x_refs) {
-                *o = c.at(self.grid_coordinate(x_ref + dx), self.inv_dx);
-            }
+            let p = Along {
+                dx,
+                inv_dx: self.inv_dx,
+                first: self.first as f64,
+                start: i,
+                stride: n,
+            };
+            c.along(&x_refs[..rows], p, out);
         }
     }
 }
