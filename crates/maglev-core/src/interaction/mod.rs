@@ -442,8 +442,8 @@ impl Interaction {
 
     /// [`Interaction::prepare`] for the time loop's next step, which ends at
     /// `sys.next_time()`: the surface under the magnets is read from rows sampled ahead along
-    /// `motion` ([`Ahead`]), which must be the same motion at every step of the run. The same
-    /// values as `prepare` at that time, bit for bit.
+    /// `motion` (32 steps in one pass), which must be the same motion at every step of the run.
+    /// The same values as `prepare` at that time, bit for bit.
     #[inline(always)]
     pub fn prepare_step<L: ConnectorLaws>(
         &mut self,
