@@ -233,9 +233,9 @@ pub struct Interaction {
     active: Vec<usize>,
     spare: Vec<usize>,
     /// The reference position (m) of the last gaps set over a surface that is not flat, and
-    /// the surface elevation under each magnet there (m), for recording without evaluating the
-    /// profile again.
-    under_magnets: (f64, Vec<f64>),
+    /// where the row of the surface under the magnets there starts in `ahead.values`, for
+    /// recording without evaluating the profile again.
+    under_magnets: (f64, usize),
     /// The magnets' points grouped by rail, so that the surface is sampled once per rail.
     rail_points: Vec<RailPoints>,
     /// The surface under every magnet at the time steps ahead.
@@ -249,6 +249,8 @@ pub struct Interaction {
 /// as a few points at every step among the solver's work; the values are the same bit for bit.
 #[derive(Debug, Default)]
 struct Ahead {
+    /// Magnets in a row.
+    n: usize,
     /// The time step (s) and the index of the step of the first row.
     dt: f64,
     first: u64,
@@ -264,16 +266,11 @@ impl Ahead {
     /// Time steps sampled in one pass.
     const ROWS: u64 = 32;
 
-    /// The row of step `step` (of `n` magnets) if it is held.
+    /// Where the row of step `step` starts in `values`, if it is held.
     #[inline(always)]
-    fn row(&self, step: u64, dt: f64, n: usize) -> Option<&[(f64, f64)]> {
+    fn row(&self, step: u64, dt: f64) -> Option<usize> {
         let r = step.wrapping_sub(self.first);
-        if r < self.rows && dt == self.dt {
-            let r = r as usize;
-            self.values.get(r * n..(r + 1) * n)
-        } else {
-            None
-        }
+        (r < self.rows && dt == self.dt).then_some(r as usize * self.n)
     }
 }
 
@@ -360,9 +357,12 @@ impl Interaction {
             structure_offsets,
             active: (0..n_structures).collect(),
             spare: Vec::new(),
-            under_magnets: (f64::NAN, vec![0.0; n_magnets]),
+            under_magnets: (f64::NAN, 0),
             rail_points,
-            ahead: Ahead::default(),
+            ahead: Ahead {
+                n: n_magnets,
+                ..Ahead::default()
+            },
         }
     }
 
@@ -396,10 +396,12 @@ impl Interaction {
 
     /// [`Interaction::surface_under_magnet`] of magnets `first..first + out.len()`.
     pub fn surface_under_magnets(&self, first: usize, x_ref: f64, out: &mut [f64]) {
-        let (x_last, h_last) = &self.under_magnets;
-        match h_last.get(first..first + out.len()) {
-            Some(h) if *x_last == x_ref => out.copy_from_slice(h),
-            _ => {
+        match self
+            .last_row(x_ref)
+            .and_then(|row| row.get(first..first + out.len()))
+        {
+            Some(row) => out.iter_mut().zip(row).for_each(|(o, &(h, _))| *o = h),
+            None => {
                 for (j, o) in out.iter_mut().enumerate() {
                     *o = self.surface_under_magnet(first + j, x_ref);
                 }
@@ -407,14 +409,20 @@ impl Interaction {
         }
     }
 
+    /// The surface `(elevation, slope)` under each magnet as the last gaps were set, if that
+    /// was with the reference point at `x_ref` (m).
+    fn last_row(&self, x_ref: f64) -> Option<&[(f64, f64)]> {
+        let (x_last, start) = self.under_magnets;
+        (x_last == x_ref)
+            .then(|| self.ahead.values.get(start..start + self.ahead.n))
+            .flatten()
+    }
+
     /// The surface elevation under magnet `j` (m, up), the mean over its points, with the
     /// reference point at `x_ref` (m).
     pub fn surface_under_magnet(&self, j: usize, x_ref: f64) -> f64 {
-        let (x_last, h_last) = &self.under_magnets;
-        if *x_last == x_ref {
-            if let Some(&h) = h_last.get(j) {
-                return h;
-            }
+        if let Some(&(h, _)) = self.last_row(x_ref).and_then(|row| row.get(j)) {
+            return h;
         }
         let p = &self.magnets()[j];
         let mut h = 0.0;
@@ -625,10 +633,7 @@ impl Interaction {
     }
 
     /// Set the gap connectors' offsets to `g0 + h` (m) and `v h'` (m/s), with `h` the surface
-    /// under each magnet with the reference point at `x_ref` (m), moving at `v` (m/s). With
-    /// `ahead = (k, dt, motion)`, `x_ref` is `motion.position(k dt)` and the surface is read
-    /// from the rows sampled ahead (sampled now if step `k` is not held); without, it is
-    /// sampled at `x_ref` alone (and the rows held are dropped).
+    /// under each magnet with the reference point at `x_ref` (m), moving at `v` (m/s).
     #[inline(always)]
     fn surface_offsets(
         &mut self,
@@ -638,47 +643,50 @@ impl Interaction {
         g0: f64,
         e: &mut ConnectorEditor,
     ) {
-        self.under_magnets.0 = x_ref;
-        let n = self.under_magnets.1.len();
-        let row = match ahead {
-            Some((step, dt, motion)) => {
-                if self.ahead.row(step, dt, n).is_none() {
-                    self.sample_ahead(step, dt, motion);
-                }
-                self.ahead.row(step, dt, n)
-            }
-            None => None,
-        };
-        let row = match row {
-            Some(row) => row,
-            None => {
-                let a = &mut self.ahead;
-                a.rows = 0;
-                a.x_refs.clear();
-                a.x_refs.push(x_ref);
-                a.values.resize(n.max(a.values.len()), (0.0, 0.0));
-                let row = &mut a.values[..n];
-                sample_magnets(&self.surface, &mut self.rail_points, &a.x_refs, row);
-                row
-            }
-        };
-        for (j, (&(h, slope), u)) in row.iter().zip(&mut self.under_magnets.1).enumerate() {
-            *u = h;
+        let start = self.surface_row(x_ref, ahead);
+        self.under_magnets = (x_ref, start);
+        let a = &self.ahead;
+        for (j, &(h, slope)) in a.values[start..start + a.n].iter().enumerate() {
             e.set_offsets(j, g0 + h, v * slope);
+        }
+    }
+
+    /// Where the row of the surface under the magnets with the reference point at `x_ref` (m)
+    /// starts in `ahead.values`. With `ahead = (k, dt, motion)`, `x_ref` is
+    /// `motion.position(k dt)`: the row sampled ahead (the next 32 sampled now if step `k` is
+    /// not held). Without, `x_ref` alone is sampled, in place of the rows held.
+    #[inline(always)]
+    fn surface_row(&mut self, x_ref: f64, ahead: Option<(u64, f64, &Motion)>) -> usize {
+        let Some((step, dt, motion)) = ahead else {
+            self.sample_rows(&[x_ref], (0, 0, 0.0));
+            return 0;
+        };
+        match self.ahead.row(step, dt) {
+            Some(start) => start,
+            None => {
+                self.sample_ahead(step, dt, motion);
+                0
+            }
         }
     }
 
     /// Sample the surface under the magnets for [`Ahead::ROWS`] steps from step `first`.
     #[inline(never)]
     fn sample_ahead(&mut self, first: u64, dt: f64, motion: &Motion) {
-        let n = self.under_magnets.1.len();
+        let mut x_refs = std::mem::take(&mut self.ahead.x_refs);
+        x_refs.clear();
+        x_refs.extend((first..first + Ahead::ROWS).map(|k| motion.position(k as f64 * dt)));
+        self.sample_rows(&x_refs, (first, Ahead::ROWS, dt));
+        self.ahead.x_refs = x_refs;
+    }
+
+    /// Sample the surface under the magnets with the reference point at each of `x_refs` into
+    /// the rows of `ahead`, held as `(first step, rows, dt)`.
+    fn sample_rows(&mut self, x_refs: &[f64], (first, rows, dt): (u64, u64, f64)) {
         let a = &mut self.ahead;
-        a.x_refs.clear();
-        a.x_refs
-            .extend((first..first + Ahead::ROWS).map(|k| motion.position(k as f64 * dt)));
-        a.values.resize(Ahead::ROWS as usize * n, (0.0, 0.0));
-        sample_magnets(&self.surface, &mut self.rail_points, &a.x_refs, &mut a.values);
-        (a.first, a.rows, a.dt) = (first, Ahead::ROWS, dt);
+        a.values.resize(x_refs.len() * a.n, (0.0, 0.0));
+        sample_magnets(&self.surface, &mut self.rail_points, x_refs, &mut a.values);
+        (a.first, a.rows, a.dt) = (first, rows, dt);
     }
 }
 

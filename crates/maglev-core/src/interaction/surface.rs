@@ -39,10 +39,21 @@ pub trait SurfaceProfile: std::fmt::Debug + Send + Sync {
     /// with its reference point at several positions (`x_refs`). A profile can look its parts
     /// up once for all of them.
     fn sample(&self, rail: Rail, x_refs: &[f64], offsets: &[f64], out: &mut [(f64, f64)]) {
-        for (&x_ref, row) in x_refs.iter().zip(out.chunks_exact_mut(offsets.len().max(1))) {
-            for (o, &dx) in row.iter_mut().zip(offsets) {
-                *o = self.at(rail, x_ref + dx);
-            }
+        each_point(x_refs, offsets, out, |o, x| *o = self.at(rail, x));
+    }
+}
+
+/// `f(out[k * offsets.len() + i], x_refs[k] + offsets[i])` for every `k` and `i`: the layout of
+/// [`SurfaceProfile::sample`]'s output.
+pub(crate) fn each_point(
+    x_refs: &[f64],
+    offsets: &[f64],
+    out: &mut [(f64, f64)],
+    mut f: impl FnMut(&mut (f64, f64), f64),
+) {
+    for (&x_ref, row) in x_refs.iter().zip(out.chunks_exact_mut(offsets.len().max(1))) {
+        for (o, &dx) in row.iter_mut().zip(offsets) {
+            f(o, x_ref + dx);
         }
     }
 }

@@ -17,6 +17,11 @@
 //! do: its body is a function of its own that the compiler may leave out of line, and then
 //! portable.) The benchmark `odu_maglev_5.5s_portable` times the same run on the portable path,
 //! so that a lost annotation shows as a lost gain rather than silently.
+//!
+//! One kernel outside the step is written in AVX2 intrinsics and chosen by [`Simd::detect`]
+//! on its own: the random profile's cubic lookups along a load point's positions
+//! (`guideway::profile::random`), which do not vectorise as plain code. Its values are `at`'s
+//! bit for bit, and it runs on either path of the step.
 
 /// Work that [`Simd::run`] compiles for AVX2: `run` must be `#[inline(always)]`, and so must
 /// everything hot it calls.

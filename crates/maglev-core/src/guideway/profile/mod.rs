@@ -30,6 +30,7 @@ pub use measured::MeasuredProfile;
 pub use random::{Irregularity, RandomProfile, Sides};
 pub use spectra::{FraClass, PowerLaw, Spectrum};
 
+use crate::interaction::surface::each_point;
 use crate::interaction::{Rail, SurfaceProfile};
 use crate::problem::{Checker, Problem};
 use crate::ride::{welch, Detrend, RideError, WelchOptions, Window};
@@ -252,12 +253,10 @@ impl SurfaceProfile for GuidewayProfile {
             None => out.iter_mut().for_each(|o| *o = (0.0, 0.0)),
         }
         if self.measured.is_some() || self.geometry.is_some() {
-            for (&x_ref, row) in x_refs.iter().zip(out.chunks_exact_mut(offsets.len().max(1))) {
-                for (o, &dx) in row.iter_mut().zip(offsets) {
-                    let (a, b) = self.deterministic_at(rail, x_ref + dx);
-                    *o = (o.0 + a, o.1 + b);
-                }
-            }
+            each_point(x_refs, offsets, out, |o, x| {
+                let (a, b) = self.deterministic_at(rail, x);
+                *o = (o.0 + a, o.1 + b);
+            });
         }
     }
 }

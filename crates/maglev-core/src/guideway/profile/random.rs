@@ -222,7 +222,7 @@ impl Cubics {
     fn along(&self, x_refs: &[f64], p: Along, out: &mut [(f64, f64)]) {
         let mut done = 0;
         #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx2") {
+        if crate::solver::kernels::Simd::detect().is_avx2() {
             // SAFETY: the CPU has AVX2.
             done = unsafe { self.along_avx2(x_refs, p, out) };
         }
@@ -350,12 +350,17 @@ struct Along {
 }
 
 impl Along {
-    /// The point's grid coordinate with the reference point at `x_ref` (m): `(x_ref + dx)
-    /// inv_dx - first`, as [`RandomProfile::at`] forms it.
+    /// The point's grid coordinate with the reference point at `x_ref` (m).
     #[inline(always)]
     fn u(&self, x_ref: f64) -> f64 {
-        (x_ref + self.dx) * self.inv_dx - self.first
+        grid_coordinate(x_ref + self.dx, self.inv_dx, self.first)
     }
+}
+
+/// Route position `x` (m) in grid spacings `1 / inv_dx` from grid point `first`.
+#[inline(always)]
+fn grid_coordinate(x: f64, inv_dx: f64, first: f64) -> f64 {
+    x * inv_dx - first
 }
 
 /// One realisation over the route: elevation and slope on a uniform grid, cubic Hermite
@@ -483,12 +488,6 @@ impl RandomProfile {
         }
     }
 
-    /// Route position `x` (m) in grid spacings from the first kept point.
-    #[inline(always)]
-    fn grid_coordinate(&self, x: f64) -> f64 {
-        x * self.inv_dx - self.first as f64
-    }
-
     /// The grid points kept: `(x (m), elevation (m), slope (-))` of `rail` (Centre: the mean).
     pub fn grid(&self, rail: Rail) -> Vec<(f64, f64, f64)> {
         let c = self.cubics(rail);
@@ -505,7 +504,8 @@ impl RandomProfile {
 impl SurfaceProfile for RandomProfile {
     #[inline(always)]
     fn at(&self, rail: Rail, x: f64) -> (f64, f64) {
-        self.cubics(rail).at(self.grid_coordinate(x), self.inv_dx)
+        let u = grid_coordinate(x, self.inv_dx, self.first as f64);
+        self.cubics(rail).at(u, self.inv_dx)
     }
 
     /// Point by point, along the reference positions: one point's grid cells are read in
